@@ -1,0 +1,259 @@
+"""The command line: ``run_diagram.py`` and the ``drake-flex`` entry point.
+
+Exit status: 0 when the run reached its final time, 2 for bad input (one
+line on stderr, no traceback, nothing written), 3 when the run diverged and
+was stopped (its outputs up to that time are still written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+import sys
+
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_flex.scenario import (
+    CONTROLLERS,
+    INITIAL_CONDITIONS,
+    PLANTS,
+    Scenario,
+    load_scenario,
+)
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 2, 3
+
+# Computed torque, thesis section 3.2.1: closed loop ten times faster than
+# the prefilter, lambda = 10 / T, xi = 0.7, Kp = lambda^2, Kd = 2 xi lambda.
+CT_XI = 0.7
+
+
+class BadInput(Exception):
+    """Invalid user input; the message is one line."""
+
+
+def first_line(err: BaseException) -> str:
+    """The first line of an exception's message (its type if empty)."""
+    lines = str(err).strip().splitlines()
+    return lines[0] if lines else type(err).__name__
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit 2, no usage dump
+        raise BadInput(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The CLI's argument parser (every default None = 'not given')."""
+    p = _Parser(
+        prog="run_diagram.py",
+        description="Simulate an arm under a controller and write logs, "
+        "metrics and plots.",
+    )
+    p.add_argument("--plant", choices=PLANTS, help="plant (default rigid2)")
+    p.add_argument("--ctrl", choices=CONTROLLERS, help="controller "
+                   "(default pd)")
+    p.add_argument("--scenario", metavar="FILE", help="YAML scenario file")
+    p.add_argument("--set", metavar="KEY=VALUE", action="append",
+                   default=[], help="override a scenario field, e.g. "
+                   "pd.kp=[400,400] (repeatable)")
+    p.add_argument("--duration", type=float, help="simulated time [s] "
+                   "(default 10)")
+    p.add_argument("--out", metavar="DIR", help="output folder "
+                   "(default results/<plant>_<ctrl>)")
+    p.add_argument("--ic", choices=sorted(INITIAL_CONDITIONS),
+                   help="thesis initial condition set (default I)")
+    p.add_argument("--reference", choices=("step", "sine"),
+                   help="step to the target (default) or r = sin t")
+    p.add_argument("--disturbance", type=float, metavar="TAU",
+                   help="constant torque on joint 1 [N m] (thesis: 10)")
+    p.add_argument("--disturbance-start", type=float, metavar="T",
+                   help="time the disturbance switches on [s] (default 0)")
+    p.add_argument("--saturation", type=float, nargs="?", const=50.0,
+                   metavar="LIMIT", help="saturate torques at +-LIMIT "
+                   "[N m] (default 50 when given)")
+    p.add_argument("--kp", metavar="K", help="proportional gain, one value "
+                   "or one per joint (comma separated)")
+    p.add_argument("--kd", metavar="K", help="derivative gain, likewise")
+    p.add_argument("--T", type=float, dest="design_T", metavar="T",
+                   help="ct: thesis design with prefilter time constant T "
+                   "(lambda = 10/T, xi = 0.7); default T = 0.5")
+    p.add_argument("--no-prefilter", action="store_true",
+                   help="ct: feed the step to the law directly")
+    p.add_argument("--gravity", type=float, metavar="G",
+                   help="gravity along -Y [m/s^2] (default 0)")
+    p.add_argument("--gravity-compensation", action="store_true",
+                   help="pd: add g(q) to the law (thesis 3.9)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    return p
+
+
+def _gains(text: str, n: int, flag: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise BadInput(f"{flag} must be numbers separated by commas, "
+                       f"got {text!r}") from None
+    if len(values) == 1:
+        values = values * n
+    if len(values) != n:
+        raise BadInput(f"{flag} takes 1 or {n} values, got {len(values)}")
+    return values
+
+
+def apply_override(scenario: Scenario, item: str) -> Scenario:
+    """Apply one ``dotted.key=value`` (value in YAML) to the scenario."""
+    key, sep, value = item.partition("=")
+    if not sep or not key.strip():
+        raise BadInput(f"--set takes KEY=VALUE, got {item!r}")
+    parts = key.strip().split(".")
+    text = value.strip() or "''"
+    for part in reversed(parts):
+        text = f"{{{part}: {text}}}"
+    try:
+        return yaml_load_typed(
+            schema=Scenario, data=text, defaults=scenario,
+            retain_map_defaults=True,
+        )
+    except Exception as err:  # Drake raises RuntimeError for schema errors
+        raise BadInput(f"--set {item}: {first_line(err)}") from None
+
+
+def scenario_from_args(args) -> Scenario:
+    """The scenario a command line asks for (file, then flags, then --set)."""
+    if args.scenario:
+        path = Path(args.scenario)
+        if not path.is_file():
+            raise BadInput(f"--scenario {args.scenario}: no such file")
+        try:
+            scenario = load_scenario(filename=str(path))
+        except ValueError as err:
+            raise BadInput(f"--scenario {args.scenario}: {err}") from None
+        except Exception as err:
+            raise BadInput(
+                f"--scenario {args.scenario}: {first_line(err)}"
+            ) from None
+    else:
+        scenario = Scenario()
+    if args.plant:
+        scenario.plant = args.plant
+    if args.ctrl:
+        scenario.controller = args.ctrl
+    n = scenario.num_joints()
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and args.duration > 0):
+            raise BadInput(f"--duration must be > 0 s, got {args.duration}")
+        scenario.duration = args.duration
+    if args.ic:
+        scenario.initial_condition.q = list(INITIAL_CONDITIONS[args.ic])
+        scenario.initial_condition.v = [0.0] * n
+    if args.reference:
+        scenario.reference.kind = args.reference
+    if args.disturbance is not None:
+        scenario.disturbance.torque = [args.disturbance] + [0.0] * (n - 1)
+    if args.disturbance_start is not None:
+        scenario.disturbance.start_time = args.disturbance_start
+    if args.saturation is not None:
+        if not args.saturation > 0:
+            raise BadInput(f"--saturation must be > 0 N m, "
+                           f"got {args.saturation}")
+        scenario.saturation.enabled = True
+        scenario.saturation.limit = [args.saturation] * n
+    if args.gravity is not None:
+        scenario.plant_params().gravity = args.gravity
+    if args.gravity_compensation:
+        scenario.pd.gravity_compensation = True
+    if scenario.controller == "ct":
+        _apply_ct_design(scenario, args, n)
+    gains = {"pd": scenario.pd, "ct": scenario.ct}.get(scenario.controller)
+    if args.kp is not None:
+        gains.kp = _gains(args.kp, n, "--kp")
+    if args.kd is not None:
+        gains.kd = _gains(args.kd, n, "--kd")
+    for item in args.set:
+        scenario = apply_override(scenario, item)
+    try:
+        scenario.validate()
+    except ValueError as err:
+        raise BadInput(str(err)) from None
+    return scenario
+
+
+def _apply_ct_design(scenario: Scenario, args, n: int) -> None:
+    """Thesis section 3.2.1: a step goes through the prefilter of time
+    constant T and the loop is ten times faster. Without a scenario file the
+    default is design (b), T = 0.5; --T picks another design."""
+    prefilter = scenario.reference.prefilter
+    if args.design_T is not None:
+        if not (math.isfinite(args.design_T) and args.design_T > 0):
+            raise BadInput(f"--T must be > 0 s, got {args.design_T}")
+        lam = 10.0 / args.design_T
+        scenario.ct.kp = [lam**2] * n
+        scenario.ct.kd = [2.0 * CT_XI * lam] * n
+        prefilter.T = args.design_T
+        prefilter.enabled = True
+    elif not args.scenario:
+        prefilter.enabled = True
+    if args.no_prefilter or scenario.reference.kind == "sine":
+        prefilter.enabled = False
+
+
+def format_summary(metrics: dict, out: Path) -> str:
+    """A short table of the run's metrics."""
+    status = "stable" if metrics["stable"] else "UNSTABLE"
+    lines = [
+        f"{metrics['plant']} + {metrics['ctrl']}: {status}, "
+        f"t_final = {metrics['t_final']:.3f} s",
+    ]
+    if "diverged_at" in metrics:
+        lines.append(f"diverged at t = {metrics['diverged_at']:.4g} s: "
+                     f"{metrics['reason']}")
+    lines.append(f"{'output':>8} {'t_s [s]':>9} {'r - y':>12} "
+                 f"{'tip err':>12} {'|tau|max':>10}")
+    track = metrics.get("tracking_error_bound")
+    for i, err in enumerate(metrics["final_error"]):
+        ts = metrics["settling_time"][i]
+        ts_text = f"{ts:9.3f}" if ts is not None else f"{'-':>9}"
+        lines.append(
+            f"{i + 1:>8} {ts_text} {err:12.4e} "
+            f"{metrics['tip_error'][i]:12.4e} "
+            f"{metrics['max_abs_torque'][i]:10.3f}"
+        )
+    if track:
+        lines.append("tracking error bound after 5 s: " + ", ".join(
+            f"{v:.4e}" for v in track if v is not None))
+    lines.append(f"outputs in {out}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse, run, write outputs, print the summary; return the exit code."""
+    prog = "run_diagram.py"
+    try:
+        args = build_parser().parse_args(argv)
+        scenario = scenario_from_args(args)
+        out = Path(args.out or f"results/{scenario.plant}_"
+                   f"{scenario.controller}")
+        from drake_flex.outputs import check_writable
+
+        try:
+            check_writable(out)
+        except OSError as err:
+            raise BadInput(f"--out {out} is not writable: "
+                           f"{err.strerror or err}") from None
+    except BadInput as err:
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+    from drake_flex.outputs import write_outputs
+    from drake_flex.run import run
+
+    result = run(scenario)
+    write_outputs(result, out, plots=not args.no_plots)
+    print(format_summary(result.metrics, out))
+    return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

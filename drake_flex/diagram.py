@@ -1,0 +1,151 @@
+"""A Scenario becomes a Drake Diagram with named systems and loggers.
+
+    reference --> controller --> [saturation] --> (+ disturbance) --> plant
+                      ^                                                 |
+                      +------------------ state ------------------------+
+
+Every signal the metrics and plots need is kept by a ``VectorLogSink``
+(Drake's ``LogVectorOutput``), listed in ``BuiltDiagram.loggers`` by name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    LogVectorOutput,
+    Saturation,
+    VectorLogSink,
+)
+
+from drake_flex.blocks import (
+    SecondOrderPrefilter,
+    SineReference,
+    StepDisturbance,
+    StepReference,
+)
+from drake_flex.controllers import ComputedTorqueController, PdController
+from drake_flex.plants import RigidTwoLinkPlant
+from drake_flex.scenario import Scenario
+
+
+@dataclasses.dataclass
+class BuiltDiagram:
+    """The built diagram and handles to the systems a run needs."""
+
+    diagram: Diagram
+    plant: object
+    controller: object
+    prefilter: SecondOrderPrefilter | None
+    loggers: dict[str, VectorLogSink]
+
+
+def make_plant(scenario: Scenario):
+    """The plant system the scenario selects."""
+    if scenario.plant == "rigid2":
+        return RigidTwoLinkPlant(scenario.rigid2)
+    raise ValueError(f"unknown plant {scenario.plant!r}")
+
+
+def make_controller(scenario: Scenario, plant):
+    """The controller system the scenario selects, using the plant's model."""
+    if scenario.controller == "pd":
+        cfg = scenario.pd
+        gravity_model = plant.model if cfg.gravity_compensation else None
+        return PdController(
+            kp=cfg.kp, kd=cfg.kd, gravity_model=gravity_model,
+            num_joints=plant.model.n_u,
+        )
+    if scenario.controller == "ct":
+        return ComputedTorqueController(
+            plant.model, kp=scenario.ct.kp, kd=scenario.ct.kd
+        )
+    raise ValueError(f"unknown controller {scenario.controller!r}")
+
+
+def _add_reference(
+    builder: DiagramBuilder, scenario: Scenario, loggers: dict, period: float
+) -> tuple[OutputPort, SecondOrderPrefilter | None]:
+    ref = scenario.reference
+    n = scenario.num_joints()
+    if ref.kind == "sine":
+        source = builder.AddSystem(SineReference(ref.amplitude, ref.frequency))
+        return source.get_output_port(0), None
+    if not ref.prefilter.enabled:
+        source = builder.AddSystem(StepReference(ref.target))
+        return source.get_output_port(0), None
+    target = builder.AddNamedSystem(
+        "target", ConstantVectorSource(np.asarray(ref.target, float))
+    )
+    prefilter = builder.AddNamedSystem(
+        "prefilter",
+        SecondOrderPrefilter(ref.prefilter.T, ref.prefilter.d, n),
+    )
+    builder.Connect(target.get_output_port(0), prefilter.get_input_port(0))
+    loggers["command"] = LogVectorOutput(
+        target.get_output_port(0), builder, period
+    )
+    return prefilter.get_output_port(0), prefilter
+
+
+def build_diagram(scenario: Scenario) -> BuiltDiagram:
+    """Wire plant, controller, reference, saturation and disturbance."""
+    period = scenario.log_period
+    builder = DiagramBuilder()
+    loggers: dict[str, VectorLogSink] = {}
+    plant = builder.AddNamedSystem("plant", make_plant(scenario))
+    controller = builder.AddNamedSystem(
+        "controller", make_controller(scenario, plant)
+    )
+    n = plant.model.n_u
+    reference, prefilter = _add_reference(builder, scenario, loggers, period)
+    builder.Connect(reference, controller.GetInputPort("reference"))
+    builder.Connect(
+        plant.GetOutputPort("state"),
+        controller.GetInputPort("estimated_state"),
+    )
+
+    torque = controller.GetOutputPort("actuation")
+    if scenario.saturation.enabled:
+        limit = np.asarray(scenario.saturation.limit, float)
+        saturation = builder.AddNamedSystem(
+            "saturation", Saturation(-limit, limit)
+        )
+        builder.Connect(torque, saturation.get_input_port(0))
+        torque = saturation.get_output_port(0)
+
+    if any(scenario.disturbance.torque):
+        disturbance = builder.AddSystem(
+            StepDisturbance(
+                scenario.disturbance.torque, scenario.disturbance.start_time
+            )
+        )
+        adder = builder.AddNamedSystem("actuation_adder", Adder(2, n))
+        builder.Connect(torque, adder.get_input_port(0))
+        builder.Connect(
+            disturbance.get_output_port(0), adder.get_input_port(1)
+        )
+        builder.Connect(
+            adder.get_output_port(0), plant.GetInputPort("actuation")
+        )
+        loggers["disturbance"] = LogVectorOutput(
+            disturbance.get_output_port(0), builder, period
+        )
+    else:
+        builder.Connect(torque, plant.GetInputPort("actuation"))
+
+    loggers["torque"] = LogVectorOutput(torque, builder, period)
+    loggers["reference"] = LogVectorOutput(reference, builder, period)
+    for name in ("state", "controlled_output", "tip_position", "tip_angle"):
+        loggers[name] = LogVectorOutput(
+            plant.GetOutputPort(name), builder, period
+        )
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name(f"{scenario.plant}_{scenario.controller}")
+    return BuiltDiagram(diagram, plant, controller, prefilter, loggers)

@@ -1,0 +1,40 @@
+"""Small scalar-generic linear algebra.
+
+``np.linalg.solve`` works on float arrays only; ``pydrake.math.inv`` is
+limited on Expression. Mass matrices are symmetric positive definite, so an
+unpivoted LDL^T factorisation is exact and works for every scalar type.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve M x = b for a symmetric positive definite M, any scalar type.
+
+    ``b`` may be a vector or a matrix of right-hand sides.
+    """
+    M = np.asarray(M)
+    b = np.asarray(b)
+    if M.dtype != object and b.dtype != object:
+        return np.linalg.solve(M, b)
+    n = M.shape[0]
+    L = np.eye(n, dtype=object)
+    d = np.empty(n, dtype=object)
+    for j in range(n):
+        d[j] = M[j, j] - sum(L[j, k] * L[j, k] * d[k] for k in range(j))
+        for i in range(j + 1, n):
+            L[i, j] = (
+                M[i, j] - sum(L[i, k] * L[j, k] * d[k] for k in range(j))
+            ) / d[j]
+    x = np.array(b, dtype=object)
+    for i in range(n):  # L y = b
+        for k in range(i):
+            x[i] = x[i] - L[i, k] * x[k]
+    for i in range(n):  # D z = y
+        x[i] = x[i] / d[i]
+    for i in reversed(range(n)):  # L^T x = z
+        for k in range(i + 1, n):
+            x[i] = x[i] - L[k, i] * x[k]
+    return x

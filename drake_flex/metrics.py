@@ -1,0 +1,89 @@
+"""Metrics of a run, computed from the logged signals (design section 2).
+
+- settling time: per output, the last time |r - y| is outside a band of 2%
+  of the step size |r(t_f) - y(0)| (for a step reference); 0 if never out;
+- for tracking (sine): ``tracking_error_bound``, max |r - y| after 5 s;
+- final errors r - y and tip errors r - tip angle at t_final;
+- peak torque: max |actuation| at the actuators (after saturation,
+  the external disturbance excluded, as in the thesis's tables).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+BAND = 0.02
+TRACKING_START = 5.0
+
+
+def settling_time(t: np.ndarray, e: np.ndarray, band: float) -> float:
+    """Last time |e| is outside ``band``, the sample after it (s)."""
+    outside = np.flatnonzero(np.abs(e) > band)
+    if outside.size == 0:
+        return 0.0
+    last = outside[-1]
+    return float(t[min(last + 1, t.size - 1)])
+
+
+def is_growing(t: np.ndarray, e: np.ndarray) -> bool:
+    """True when the error envelope of the last quarter of the run is more
+    than twice that of the third quarter (and not negligible)."""
+    if t.size < 8:
+        return False
+    k = t.size // 4
+    late = np.max(np.abs(e[:, 3 * k:]))
+    before = np.max(np.abs(e[:, 2 * k:3 * k]))
+    return bool(late > 2.0 * before and late > 1e-3)
+
+
+def compute_metrics(
+    plant: str,
+    ctrl: str,
+    reference_kind: str,
+    signals: dict[str, tuple[np.ndarray, np.ndarray]],
+    n: int,
+    diverged_at: float | None = None,
+    reason: str | None = None,
+) -> dict:
+    """The contract's metrics dictionary from ``signals`` (name -> (t, x))."""
+    t, y_all = signals["controlled_output"]
+    y = y_all[:n]
+    if "command" in signals:
+        r = signals["command"][1][:n]
+    else:
+        r = signals["reference"][1][:n]
+    k = min(t.size, r.shape[1])
+    t, y, r = t[:k], y[:, :k], r[:, :k]
+    e = r - y
+    tip = signals["tip_angle"][1][:, :k]
+    torque = signals["torque"][1]
+    finite = bool(np.all(np.isfinite(e)))
+    metrics: dict = {
+        "plant": plant,
+        "ctrl": ctrl,
+        "reference": reference_kind,
+        "t_final": float(t[-1]) if t.size else 0.0,
+        "final_error": e[:, -1].tolist() if k else [],
+        "tip_error": (r[:, -1] - tip[:, -1]).tolist() if k else [],
+        "max_abs_torque": np.max(np.abs(torque), axis=1).tolist(),
+    }
+    if reference_kind == "step" and k:
+        step = np.abs(r[:, -1] - y[:, 0])
+        metrics["settling_time"] = [
+            settling_time(t, e[i], BAND * step[i]) for i in range(n)
+        ]
+    else:
+        metrics["settling_time"] = [None] * n
+        late = t >= TRACKING_START
+        metrics["tracking_error_bound"] = (
+            np.max(np.abs(e[:, late]), axis=1).tolist()
+            if np.any(late) else [None] * n
+        )
+    growing = finite and k > 0 and is_growing(t, e)
+    metrics["stable"] = bool(diverged_at is None and finite and not growing)
+    if diverged_at is not None:
+        metrics["diverged_at"] = float(diverged_at)
+        metrics["reason"] = reason
+    elif growing:
+        metrics["reason"] = "the error envelope grows at the end of the run"
+    return metrics

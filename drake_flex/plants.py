@@ -1,0 +1,101 @@
+"""Drake plants: LeafSystems with continuous state that integrate a model.
+
+State x = [q, qdot]; input port ``actuation`` (joint torques, zero when not
+connected, as for MultibodyPlant); output ports ``state``,
+``controlled_output`` ([y, ydot]), ``tip_position`` and ``tip_angle``, all
+state-only so that a controller can close the loop without an algebraic
+loop. Each plant is a ``TemplateSystem`` (float, AutoDiffXd, Expression), so
+``Linearize`` and ``ToAutoDiffXd`` work on it.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+from pydrake.systems.framework import (
+    BasicVector_,
+    ContinuousStateIndex,
+    LeafSystem_,
+)
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_flex.models.rigid2 import RigidTwoLinkModel
+from drake_flex.params import RigidTwoLinkParams
+
+
+def _declare_plant_ports(system, T, model) -> None:
+    """Ports shared by every plant; ``model`` supplies the output maps."""
+    nq, nu = model.n_q, model.n_u
+    system._actuation = system.DeclareVectorInputPort("actuation", nu)
+    system.DeclareContinuousState(nq, nq, 0)
+    system.DeclareStateOutputPort("state", ContinuousStateIndex(0))
+    state_only = {system.xc_ticket()}
+
+    def _state(context):
+        return context.get_continuous_state_vector().CopyToVector()
+
+    def _controlled_output(context, output):
+        output.SetFromVector(model.controlled_output(_state(context)))
+
+    def _tip_position(context, output):
+        output.SetFromVector(model.forward_kinematics(_state(context)[:nq]))
+
+    def _tip_angle(context, output):
+        output.SetFromVector(model.tip_angle(_state(context)[:nq]))
+
+    n = model.n_links
+    system.DeclareVectorOutputPort(
+        "controlled_output", BasicVector_[T](2 * model.n_u),
+        _controlled_output, prerequisites_of_calc=state_only,
+    )
+    system.DeclareVectorOutputPort(
+        "tip_position", BasicVector_[T](2), _tip_position,
+        prerequisites_of_calc=state_only,
+    )
+    system.DeclareVectorOutputPort(
+        "tip_angle", BasicVector_[T](n), _tip_angle,
+        prerequisites_of_calc=state_only,
+    )
+
+
+def actuation_or_zero(system, context, n: int) -> np.ndarray:
+    """The ``actuation`` input, or zeros when it is not connected."""
+    port = system.get_input_port(0)
+    if port.HasValue(context):
+        return port.Eval(context)
+    return np.zeros(n)
+
+
+@TemplateSystem.define("RigidTwoLinkPlant_")
+def RigidTwoLinkPlant_(T):
+    """Rigid two-link arm, thesis (2.27): D qdd + C qd + g = tau."""
+
+    class Impl(LeafSystem_[T]):
+        def _construct(
+            self,
+            params: RigidTwoLinkParams | None = None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            params = copy.deepcopy(params or RigidTwoLinkParams())
+            self.params = params
+            self.model = RigidTwoLinkModel(params)
+            _declare_plant_ports(self, T, self.model)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.params, converter=converter)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            x = context.get_continuous_state_vector().CopyToVector()
+            q, v = x[:2], x[2:]
+            tau = actuation_or_zero(self, context, 2)
+            qdd = self.model.forward_dynamics(q, v, tau)
+            derivatives.get_mutable_vector().SetFromVector(
+                np.concatenate([v, qdd])
+            )
+
+    return Impl
+
+
+RigidTwoLinkPlant = RigidTwoLinkPlant_[None]

@@ -1,0 +1,124 @@
+"""Figures like the thesis's four per run: outputs, errors, torques, tip path.
+
+Each function takes a ``RunResult`` and returns a matplotlib Figure; the
+Agg backend is used, so no display is needed.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _reference(result) -> tuple[np.ndarray, np.ndarray]:
+    n = result.built.plant.model.n_u
+    if "command" in result.signals:
+        t, r = result.signals["command"]
+        return t, r[:n]
+    t, r = result.signals["reference"]
+    return t, r[:n]
+
+
+def _title(result, what: str) -> str:
+    m = result.metrics
+    status = "" if m["stable"] else " (UNSTABLE)"
+    return f"{m['plant']} + {m['ctrl']}: {what}{status}"
+
+
+def plot_outputs(result):
+    """Outputs y_i against the reference (and the prefiltered trajectory)."""
+    n = result.built.plant.model.n_u
+    t, y = result.signals["controlled_output"]
+    tr, r = _reference(result)
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(7, 2.4 * n + 1))
+    for i, ax in enumerate(np.atleast_1d(axes)):
+        ax.plot(t, y[i], label=f"y{i + 1}")
+        ax.plot(tr, r[i], "--", label=f"r{i + 1}")
+        if "command" in result.signals:
+            tq, qd = result.signals["reference"]
+            ax.plot(tq, qd[i], ":", label=f"prefiltered r{i + 1}")
+        ax.set_ylabel(f"joint {i + 1} [rad]")
+        ax.grid(True)
+        ax.legend(loc="best", fontsize="small")
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]")
+    fig.suptitle(_title(result, "outputs"))
+    fig.tight_layout()
+    return fig
+
+
+def plot_errors(result):
+    """Errors r_i - y_i."""
+    n = result.built.plant.model.n_u
+    t, y = result.signals["controlled_output"]
+    _, r = _reference(result)
+    k = min(t.size, r.shape[1])
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for i in range(n):
+        ax.plot(t[:k], r[i, :k] - y[i, :k], label=f"e{i + 1} = r{i + 1} - y{i + 1}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("error [rad]")
+    ax.grid(True)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(_title(result, "errors"))
+    fig.tight_layout()
+    return fig
+
+
+def plot_torques(result):
+    """Actuator torques (after saturation)."""
+    t, tau = result.signals["torque"]
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for i in range(tau.shape[0]):
+        ax.plot(t, tau[i], label=f"tau{i + 1}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torque [N m]")
+    ax.grid(True)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(_title(result, "joint torques"))
+    fig.tight_layout()
+    return fig
+
+
+def plot_tip(result):
+    """The tip's path in the plane, with the arm drawn at start and end."""
+    _, p = result.signals["tip_position"]
+    _, x = result.signals["state"]
+    model = result.built.plant.model
+    nq = model.n_q
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    ax.plot(p[0], p[1], label="tip path")
+    for idx, style, label in ((0, "o-", "start"), (-1, "s-", "end")):
+        pts = model.link_points(x[:nq, idx])
+        ax.plot(pts[:, 0], pts[:, 1], style, color="0.4", alpha=0.7,
+                label=f"arm at {label}")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(_title(result, "tip position"))
+    fig.tight_layout()
+    return fig
+
+
+FIGURES = {
+    "outputs": plot_outputs,
+    "errors": plot_errors,
+    "torques": plot_torques,
+    "tip_position": plot_tip,
+}
+
+
+def save_figures(result, folder) -> list[str]:
+    """Write one PNG per figure into ``folder``; return the file names."""
+    names = []
+    for name, make in FIGURES.items():
+        fig = make(result)
+        filename = f"{name}.png"
+        fig.savefig(f"{folder}/{filename}", dpi=110)
+        plt.close(fig)
+        names.append(filename)
+    return names

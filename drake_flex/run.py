@@ -1,0 +1,101 @@
+"""Run a scenario: Drake's Simulator under the scenario's SimulatorConfig.
+
+A divergence monitor stops a run whose state leaves the finite box
+|x_i| <= divergence.max_abs_state (or becomes NaN), and an integrator
+failure is caught the same way: a diverged run is a result, with its logs
+kept up to the time it stopped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
+
+from drake_flex.diagram import BuiltDiagram, build_diagram
+from drake_flex.metrics import compute_metrics
+from drake_flex.scenario import Scenario
+
+
+@dataclasses.dataclass
+class RunResult:
+    """Logged signals (name -> (times, values[size, samples])), metrics."""
+
+    scenario: Scenario
+    built: BuiltDiagram
+    signals: dict[str, tuple[np.ndarray, np.ndarray]]
+    metrics: dict
+
+    @property
+    def diverged(self) -> bool:
+        return "diverged_at" in self.metrics
+
+
+def run(scenario: Scenario) -> RunResult:
+    """Build, initialise and simulate ``scenario``; return logs and metrics."""
+    scenario.validate()
+    built = build_diagram(scenario)
+    diagram, plant = built.diagram, built.plant
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    ic = scenario.initial_condition
+    nq = plant.model.n_q
+    q0 = np.zeros(nq)
+    v0 = np.zeros(nq)
+    q0[: len(ic.q)] = ic.q
+    v0[: len(ic.v)] = ic.v
+    plant_context.SetContinuousState(np.concatenate([q0, v0]))
+    if built.prefilter is not None:
+        built.prefilter.set_initial_output(
+            built.prefilter.GetMyMutableContextFromRoot(context),
+            q0[: plant.model.n_u],
+        )
+
+    limit = scenario.divergence.max_abs_state
+    failure: dict = {}
+
+    def monitor(root_context):
+        x = plant.GetMyContextFromRoot(root_context)
+        x = x.get_continuous_state_vector().CopyToVector()
+        if not np.all(np.isfinite(x)):
+            failure["reason"] = "the plant state is not finite"
+        elif np.max(np.abs(x)) > limit:
+            i = int(np.argmax(np.abs(x)))
+            failure["reason"] = (
+                f"|x[{i}]| = {abs(x[i]):.3g} exceeds "
+                f"divergence.max_abs_state = {limit:g}"
+            )
+        else:
+            return EventStatus.Succeeded()
+        failure["time"] = root_context.get_time()
+        # Failed/ReachedTermination must name the root Diagram (design 5).
+        return EventStatus.ReachedTermination(diagram, failure["reason"])
+
+    simulator.set_monitor(monitor)
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.duration)
+    except RuntimeError as err:
+        failure.setdefault("time", context.get_time())
+        failure.setdefault(
+            "reason", f"the integrator failed: {str(err).splitlines()[0]}"
+        )
+
+    signals = {}
+    for name, logger in built.loggers.items():
+        log = logger.FindLog(context)
+        signals[name] = (log.sample_times().copy(), log.data().copy())
+    metrics = compute_metrics(
+        scenario.plant,
+        scenario.controller,
+        scenario.reference.kind,
+        signals,
+        plant.model.n_u,
+        diverged_at=failure.get("time"),
+        reason=failure.get("reason"),
+    )
+    return RunResult(scenario, built, signals, metrics)

@@ -1,0 +1,254 @@
+"""The scenario: everything one run needs, as plain dataclasses.
+
+The shape follows Drake's ``examples/hardware_sim``: a ``Scenario`` holds a
+``SimulatorConfig`` and is loadable with ``yaml_load_typed``. Each plant and
+each controller has its own typed section; ``plant`` and ``controller``
+select which ones a run uses, so a file or a ``--set`` override can name any
+field (``pd.kp``, ``rigid2.m2``, ``simulator_config.accuracy``).
+"""
+
+
+import dataclasses
+import math
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_flex.params import RigidTwoLinkParams
+
+PLANTS = ("rigid2",)
+CONTROLLERS = ("pd", "ct")
+
+# Thesis chapter 3 initial conditions (design section 4); set I is default.
+INITIAL_CONDITIONS = {
+    "I": [-math.pi / 2, 0.0],
+    "II": [-math.pi / 2 + math.pi / 18, math.pi / 18],
+    "III": [0.0, 0.0],
+}
+RIGID_TARGET = [-math.pi, math.pi / 2]
+
+
+def _list(*values: float):
+    return dataclasses.field(default_factory=lambda: list(values))
+
+
+@dataclasses.dataclass
+class PdConfig:
+    """Joint PD (3.2): per-joint gains, optional gravity compensation (3.9)."""
+
+    kp: list[float] = _list(100.0, 100.0)
+    kd: list[float] = _list(20.0, 20.0)
+    gravity_compensation: bool = False
+
+
+@dataclasses.dataclass
+class ComputedTorqueConfig:
+    """Computed torque (3.10-3.12); default: thesis design (b), T = 0.5."""
+
+    kp: list[float] = _list(400.0, 400.0)
+    kd: list[float] = _list(28.0, 28.0)
+
+
+@dataclasses.dataclass
+class PrefilterConfig:
+    """The second-order trajectory calculus (3.14) between r and the law."""
+
+    enabled: bool = False
+    T: float = 0.5
+    d: float = 0.9
+
+
+@dataclasses.dataclass
+class ReferenceConfig:
+    """``step`` to ``target``, or ``sine``: r = amplitude sin(frequency t)."""
+
+    kind: str = "step"
+    target: list[float] = dataclasses.field(
+        default_factory=lambda: list(RIGID_TARGET)
+    )
+    amplitude: list[float] = _list(1.0, 1.0)
+    frequency: list[float] = _list(1.0, 1.0)
+    prefilter: PrefilterConfig = dataclasses.field(
+        default_factory=PrefilterConfig
+    )
+
+
+@dataclasses.dataclass
+class InitialCondition:
+    """Initial joint positions q and velocities v (rad, rad/s)."""
+
+    q: list[float] = dataclasses.field(
+        default_factory=lambda: list(INITIAL_CONDITIONS["I"])
+    )
+    v: list[float] = _list(0.0, 0.0)
+
+
+@dataclasses.dataclass
+class DisturbanceConfig:
+    """A constant joint torque (N m) switched on at ``start_time`` (s)."""
+
+    torque: list[float] = _list(0.0, 0.0)
+    start_time: float = 0.0
+
+
+@dataclasses.dataclass
+class SaturationConfig:
+    """Actuator limits |tau_i| <= limit_i (N m), off by default."""
+
+    enabled: bool = False
+    limit: list[float] = _list(50.0, 50.0)
+
+
+@dataclasses.dataclass
+class DivergenceConfig:
+    """A run stops as diverged when |x_i| exceeds ``max_abs_state``."""
+
+    max_abs_state: float = 1.0e4
+
+
+def _default_simulator_config() -> SimulatorConfig:
+    return SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        accuracy=1.0e-6,
+        max_step_size=0.01,
+    )
+
+
+@dataclasses.dataclass
+class Scenario:
+    """One run: plant, controller, reference, disturbance, simulator."""
+
+    plant: str = "rigid2"
+    controller: str = "pd"
+    duration: float = 10.0
+    log_period: float = 1.0e-3
+    rigid2: RigidTwoLinkParams = dataclasses.field(
+        default_factory=RigidTwoLinkParams
+    )
+    pd: PdConfig = dataclasses.field(default_factory=PdConfig)
+    ct: ComputedTorqueConfig = dataclasses.field(
+        default_factory=ComputedTorqueConfig
+    )
+    reference: ReferenceConfig = dataclasses.field(
+        default_factory=ReferenceConfig
+    )
+    initial_condition: InitialCondition = dataclasses.field(
+        default_factory=InitialCondition
+    )
+    disturbance: DisturbanceConfig = dataclasses.field(
+        default_factory=DisturbanceConfig
+    )
+    saturation: SaturationConfig = dataclasses.field(
+        default_factory=SaturationConfig
+    )
+    divergence: DivergenceConfig = dataclasses.field(
+        default_factory=DivergenceConfig
+    )
+    simulator_config: SimulatorConfig = dataclasses.field(
+        default_factory=_default_simulator_config
+    )
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        if self.plant not in PLANTS:
+            raise ValueError(
+                f"plant must be one of {', '.join(PLANTS)}, "
+                f"got {self.plant!r}"
+            )
+        if self.controller not in CONTROLLERS:
+            raise ValueError(
+                f"controller must be one of {', '.join(CONTROLLERS)}, "
+                f"got {self.controller!r}"
+            )
+        for name in ("duration", "log_period"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be > 0 s, got {value!r}")
+        self.plant_params().validate()
+        n = self.num_joints()
+        ref = self.reference
+        if ref.kind not in ("step", "sine"):
+            raise ValueError(
+                f"reference.kind must be step or sine, got {ref.kind!r}"
+            )
+        _check_vector("reference.target", ref.target, n)
+        _check_vector("reference.amplitude", ref.amplitude, n)
+        _check_vector("reference.frequency", ref.frequency, n)
+        for name in ("T", "d"):
+            value = getattr(ref.prefilter, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(
+                    f"reference.prefilter.{name} must be > 0, got {value!r}"
+                )
+        _check_vector("initial_condition.q", self.initial_condition.q, n)
+        _check_vector("initial_condition.v", self.initial_condition.v, n)
+        _check_vector("disturbance.torque", self.disturbance.torque, n)
+        if not self.disturbance.start_time >= 0.0:
+            raise ValueError(
+                "disturbance.start_time must be >= 0 s, "
+                f"got {self.disturbance.start_time!r}"
+            )
+        _check_vector(
+            "saturation.limit", self.saturation.limit, n, positive=True
+        )
+        for name, gains in (("pd", self.pd), ("ct", self.ct)):
+            _check_vector(f"{name}.kp", gains.kp, n, nonnegative=True)
+            _check_vector(f"{name}.kd", gains.kd, n, nonnegative=True)
+        if not self.divergence.max_abs_state > 0.0:
+            raise ValueError(
+                "divergence.max_abs_state must be > 0, "
+                f"got {self.divergence.max_abs_state!r}"
+            )
+        sc = self.simulator_config
+        if not (math.isfinite(sc.accuracy) and sc.accuracy > 0.0):
+            raise ValueError(
+                f"simulator_config.accuracy must be > 0, got {sc.accuracy!r}"
+            )
+        if not (math.isfinite(sc.max_step_size) and sc.max_step_size > 0):
+            raise ValueError(
+                "simulator_config.max_step_size must be > 0, "
+                f"got {sc.max_step_size!r}"
+            )
+
+    def plant_params(self):
+        """The parameter section of the selected plant."""
+        return getattr(self, self.plant)
+
+    def num_joints(self) -> int:
+        """Number of actuated joints of the selected plant."""
+        return {"rigid2": 2}[self.plant]
+
+
+def _check_vector(
+    name: str,
+    values,
+    n: int,
+    positive: bool = False,
+    nonnegative: bool = False,
+) -> None:
+    if len(values) != n:
+        raise ValueError(
+            f"{name} must have {n} entries (one per joint), got {len(values)}"
+        )
+    for v in values:
+        if not math.isfinite(v):
+            raise ValueError(f"{name} entries must be finite, got {values}")
+        if positive and v <= 0.0:
+            raise ValueError(f"{name} entries must be > 0, got {values}")
+        if nonnegative and v < 0.0:
+            raise ValueError(f"{name} entries must be >= 0, got {values}")
+
+
+def load_scenario(
+    filename: str | None = None, data: str | None = None
+) -> Scenario:
+    """Load a Scenario from a YAML file or string, with defaults retained.
+
+    Unknown keys raise (Drake's yaml_load_typed); values are validated.
+    """
+    kwargs = {"filename": filename} if filename else {"data": data or "{}"}
+    scenario = yaml_load_typed(
+        schema=Scenario, retain_map_defaults=True, **kwargs
+    )
+    scenario.validate()
+    return scenario

@@ -1,0 +1,9 @@
+#!/usr/bin/env python3
+"""Front door: simulate an arm under a controller (see README, "CLI")."""
+
+import sys
+
+from drake_flex.cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())
