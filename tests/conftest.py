@@ -1,0 +1,25 @@
+"""Shared test helpers."""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """Run scripts/run_diagram.py as a user would, capturing its output."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "run_diagram.py"), *args],
+        capture_output=True, text=True, cwd=cwd or ROOT, env=env,
+        timeout=600,
+    )
+
+
+@pytest.fixture
+def cli():
+    return run_cli
