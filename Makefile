@@ -4,7 +4,17 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint clean
+.PHONY: run test lint clean system-deps
+
+# Graphviz's dot draws the diagram; install it where we may (root + apt).
+system-deps:
+	@command -v dot >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing graphviz (Debian package) for diagram drawing"; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	      apt-get install -y -qq graphviz >/dev/null) || \
+	      echo "graphviz not installed: diagrams stay .dot only"; \
+	  else echo "graphviz (dot) not found: diagrams stay .dot only"; fi; }
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -14,10 +24,10 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
-run: $(STAMP)
+run: $(STAMP) system-deps
 	MPLBACKEND=Agg $(BIN)/python scripts/run_diagram.py --plant rigid2 --ctrl ct --out results/main
 
-test: $(STAMP)
+test: $(STAMP) system-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 lint: $(STAMP)

@@ -1,0 +1,109 @@
+"""The front door, run as a user runs it (a subprocess)."""
+
+import json
+from pathlib import Path
+import shutil
+
+import numpy as np
+import pytest
+
+EXPECTED = {"metrics.json", "log.npz", "log.csv", "outputs.png",
+            "errors.png", "torques.png", "tip_position.png", "diagram.dot"}
+
+
+def test_pd_run_writes_the_contract_outputs(cli, tmp_path):
+    out = tmp_path / "pd"
+    res = cli("--plant", "rigid2", "--ctrl", "pd", "--duration", "3",
+              "--out", str(out), "--disturbance", "10", "--kp", "100",
+              "--kd", "20")
+    assert res.returncode == 0, res.stderr
+    names = {p.name for p in out.iterdir()}
+    assert EXPECTED <= names
+    if shutil.which("dot"):
+        assert {"diagram.svg", "diagram.png"} <= names
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("plant", "ctrl", "stable", "t_final", "settling_time",
+                "final_error", "tip_error", "max_abs_torque"):
+        assert key in m
+    assert m["plant"] == "rigid2" and m["ctrl"] == "pd" and m["stable"]
+    assert m["t_final"] == pytest.approx(3.0)
+    assert m["final_error"][0] == pytest.approx(-0.1, rel=1e-4)
+    log = np.load(out / "log.npz")
+    assert log["state"].shape[0] == 4
+    header = (out / "log.csv").read_text().splitlines()[0].split(",")
+    assert header[0] == "time"
+    assert {"q1", "q2", "qdot1", "qdot2", "tau1", "tau2", "r1"} <= set(header)
+    assert "rigid2 + pd: stable" in res.stdout
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_ct_run_with_saturation_and_initial_condition(cli, tmp_path):
+    out = tmp_path / "ct"
+    res = cli("--ctrl", "ct", "--T", "0.125", "--ic", "III", "--saturation",
+              "--duration", "2", "--out", str(out), "--no-plots")
+    assert res.returncode == 0, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert max(m["max_abs_torque"]) <= 50.0 + 1e-9
+    assert not (out / "outputs.png").exists()
+
+
+def test_scenario_file_and_overrides(cli, tmp_path):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(
+        "controller: pd\nduration: 1.5\npd: {kp: [400, 400], kd: [40, 40]}\n"
+        "disturbance: {torque: [10, 0]}\n")
+    out = tmp_path / "out"
+    res = cli("--scenario", str(scenario), "--set", "duration=4",
+              "--out", str(out), "--no-plots")
+    assert res.returncode == 0, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["t_final"] == pytest.approx(4.0)
+    assert m["final_error"][0] == pytest.approx(-10 / 400, rel=1e-4)
+
+
+def test_diverged_run_exits_3_and_keeps_its_logs(cli, tmp_path):
+    out = tmp_path / "div"
+    res = cli("--ctrl", "pd", "--kp", "900", "--kd", "60", "--out", str(out),
+              "--set", "simulator_config.integration_scheme=explicit_euler",
+              "--set", "simulator_config.use_error_control=false",
+              "--set", "simulator_config.max_step_size=0.05",
+              "--set", "log_period=0.05")
+    assert res.returncode == 3, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["stable"] is False and m["diverged_at"] > 0 and m["reason"]
+    assert (out / "outputs.png").exists() and (out / "log.npz").exists()
+    assert "diverged at" in res.stdout
+
+
+def _bad_inputs(tmp_path: Path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    bad_yaml = tmp_path / "bad.yaml"
+    bad_yaml.write_text("pd: {kq: 3}\n")
+    return [
+        (["--plant", "nope"], "--plant"),
+        (["--ctrl", "nope"], "--ctrl"),
+        (["--duration", "-1"], "--duration"),
+        (["--duration", "abc"], "--duration"),
+        (["--out", str(blocker / "sub")], "--out"),
+        (["--set", "pd.kq=3"], "kq"),
+        (["--set", "rigid2.m1=-2"], "m1"),
+        (["--kp", "1,2,3"], "--kp"),
+        (["--scenario", str(tmp_path / "missing.yaml")], "--scenario"),
+        (["--scenario", str(bad_yaml)], "kq"),
+        (["--saturation", "-5"], "--saturation"),
+    ]
+
+
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(cli, tmp_path):
+    for args, needle in _bad_inputs(tmp_path):
+        out = tmp_path / "never"
+        extra = [] if "--out" in args else ["--out", str(out)]
+        res = cli(*args, *extra)
+        assert res.returncode == 2, (args, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1, (args, res.stderr)
+        assert "Traceback" not in res.stderr
+        assert needle in lines[0], (args, lines[0])
+        assert not out.exists(), args
+        assert res.stdout == ""
