@@ -57,7 +57,8 @@ def plot_errors(result):
     k = min(t.size, r.shape[1])
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for i in range(n):
-        ax.plot(t[:k], r[i, :k] - y[i, :k], label=f"e{i + 1} = r{i + 1} - y{i + 1}")
+        label = f"e{i + 1} = r{i + 1} - y{i + 1}"
+        ax.plot(t[:k], r[i, :k] - y[i, :k], label=label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("error [rad]")
     ax.grid(True)

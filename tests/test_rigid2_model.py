@@ -2,7 +2,11 @@
 principles (thesis 2.1-2.8, 2.23-2.27; design 3.1)."""
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+from pydrake.autodiffutils import (
+    AutoDiffXd,
+    ExtractGradient,
+    InitializeAutoDiff,
+)
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import Linearize
 import pytest

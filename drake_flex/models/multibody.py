@@ -41,7 +41,8 @@ def make_multibody_rigid2(
         )
     )
     parents = (plant.world_frame(), elbow)
-    for i, (parent, link) in enumerate(zip(parents, links), start=1):
+    pairs = zip(parents, links, strict=True)
+    for i, (parent, link) in enumerate(pairs, start=1):
         joint = plant.AddJoint(
             RevoluteJoint(f"joint{i}", parent, link.body_frame(), [0, 0, 1])
         )
