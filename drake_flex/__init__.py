@@ -7,9 +7,14 @@ each can be dropped into any Drake diagram.
 from drake_flex.controllers import (
     ComputedTorqueController,
     ComputedTorqueController_,
+    DynamicController,
+    DynamicController_,
+    LocalizationController,
+    LocalizationController_,
     PdController,
     PdController_,
 )
+from drake_flex.filters import DifferentiatingFilter, DifferentiatingFilter_
 from drake_flex.models import RigidTwoLinkModel
 from drake_flex.params import RigidTwoLinkParams
 from drake_flex.plants import RigidTwoLinkPlant, RigidTwoLinkPlant_
@@ -17,6 +22,12 @@ from drake_flex.plants import RigidTwoLinkPlant, RigidTwoLinkPlant_
 __all__ = [
     "ComputedTorqueController",
     "ComputedTorqueController_",
+    "DifferentiatingFilter",
+    "DifferentiatingFilter_",
+    "DynamicController",
+    "DynamicController_",
+    "LocalizationController",
+    "LocalizationController_",
     "PdController",
     "PdController_",
     "RigidTwoLinkModel",

@@ -17,6 +17,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
+    Demultiplexer,
     LogVectorOutput,
     Saturation,
     VectorLogSink,
@@ -28,7 +29,13 @@ from drake_flex.blocks import (
     StepDisturbance,
     StepReference,
 )
-from drake_flex.controllers import ComputedTorqueController, PdController
+from drake_flex.controllers import (
+    ComputedTorqueController,
+    DynamicController,
+    LocalizationController,
+    PdController,
+)
+from drake_flex.filters import DifferentiatingFilter
 from drake_flex.plants import RigidTwoLinkPlant
 from drake_flex.scenario import Scenario
 
@@ -42,6 +49,7 @@ class BuiltDiagram:
     controller: object
     prefilter: SecondOrderPrefilter | None
     loggers: dict[str, VectorLogSink]
+    filter: DifferentiatingFilter | None = None
 
 
 def make_plant(scenario: Scenario):
@@ -64,7 +72,33 @@ def make_controller(scenario: Scenario, plant):
         return ComputedTorqueController(
             plant.model, kp=scenario.ct.kp, kd=scenario.ct.kd
         )
+    if scenario.controller == "loc":
+        cfg = scenario.loc
+        return LocalizationController(
+            plant.model, K=cfg.K, Td=cfg.Td, xi=cfg.xi,
+            accordance=cfg.accordance,
+        )
+    if scenario.controller == "dynamic":
+        cfg = scenario.dynamic
+        return DynamicController(
+            K1=cfg.K1, mu=cfg.mu, D1=cfg.D1, D0=cfg.D0, K0=cfg.K0,
+            model=plant.model, nominal_q=cfg.nominal_q, Td=cfg.Td,
+            xi=cfg.xi, b1=cfg.b1, b0=cfg.b0,
+        )
     raise ValueError(f"unknown controller {scenario.controller!r}")
+
+
+def make_filter(scenario: Scenario, n: int) -> DifferentiatingFilter | None:
+    """The differentiating filter the controller needs, if any."""
+    if scenario.controller == "loc":
+        return DifferentiatingFilter(n, scenario.loc.filter_mu,
+                                     scenario.loc.filter_d)
+    if (scenario.controller == "dynamic"
+            and scenario.dynamic.acceleration == "filter"):
+        dyn = scenario.dynamic
+        return DifferentiatingFilter(n, dyn.resolved_filter_mu(),
+                                     dyn.filter_d)
+    return None
 
 
 def _add_reference(
@@ -103,11 +137,28 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     )
     n = plant.model.n_u
     reference, prefilter = _add_reference(builder, scenario, loggers, period)
-    builder.Connect(reference, controller.GetInputPort("reference"))
-    builder.Connect(
-        plant.GetOutputPort("state"),
-        controller.GetInputPort("estimated_state"),
-    )
+    diff_filter = make_filter(scenario, n)
+    sources = {
+        "reference": reference,
+        "estimated_state": plant.GetOutputPort("state"),
+        "controlled_output": plant.GetOutputPort("controlled_output"),
+        "yddot": plant.GetOutputPort("controlled_acceleration"),
+    }
+    if diff_filter is not None:
+        builder.AddNamedSystem("differentiating_filter", diff_filter)
+        split = builder.AddNamedSystem("output_split", Demultiplexer([n, n]))
+        builder.Connect(plant.GetOutputPort("controlled_output"),
+                        split.get_input_port(0))
+        builder.Connect(split.get_output_port(0),
+                        diff_filter.GetInputPort("y"))
+        sources["estimate"] = diff_filter.GetOutputPort("estimate")
+        sources["yddot"] = diff_filter.GetOutputPort("yddot_hat")
+        loggers["estimate"] = LogVectorOutput(
+            diff_filter.GetOutputPort("estimate"), builder, period
+        )
+    for i in range(controller.num_input_ports()):
+        port = controller.get_input_port(i)
+        builder.Connect(sources[port.get_name()], port)
 
     torque = controller.GetOutputPort("actuation")
     if scenario.saturation.enabled:
@@ -148,4 +199,5 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         logger.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name(f"{scenario.plant}_{scenario.controller}")
-    return BuiltDiagram(diagram, plant, controller, prefilter, loggers)
+    return BuiltDiagram(diagram, plant, controller, prefilter, loggers,
+                        diff_filter)

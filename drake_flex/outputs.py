@@ -30,6 +30,9 @@ def signal_columns(name: str, size: int, model) -> list[str]:
                 for i in range(n)]
     if name == "tip_position":
         return ["tip_x", "tip_y"]
+    if name == "estimate":
+        return [f"{p}{i + 1}" for p in ("y_hat", "ydot_hat", "yddot_hat")
+                for i in range(n)]
     if name == "command":
         return [f"r_cmd{i + 1}" for i in range(size)]
     prefix = {"torque": "tau", "disturbance": "tau_d", "tip_angle":

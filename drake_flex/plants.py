@@ -4,7 +4,8 @@ State x = [q, qdot]; input port ``actuation`` (joint torques, zero when not
 connected, as for MultibodyPlant); output ports ``state``,
 ``controlled_output`` ([y, ydot]), ``tip_position`` and ``tip_angle``, all
 state-only so that a controller can close the loop without an algebraic
-loop. Each plant is a ``TemplateSystem`` (float, AutoDiffXd, Expression), so
+loop, and ``controlled_acceleration`` (ydd, a direct feedthrough of the
+actuation). Each plant is a ``TemplateSystem`` (float, AutoDiffXd, Expression), so
 ``Linearize`` and ``ToAutoDiffXd`` work on it.
 """
 
@@ -44,6 +45,12 @@ def _declare_plant_ports(system, T, model) -> None:
     def _tip_angle(context, output):
         output.SetFromVector(model.tip_angle(_state(context)[:nq]))
 
+    def _controlled_acceleration(context, output):
+        tau = actuation_or_zero(system, context, nu)
+        output.SetFromVector(
+            model.controlled_acceleration(_state(context), tau)
+        )
+
     n = model.n_links
     system.DeclareVectorOutputPort(
         "controlled_output", BasicVector_[T](2 * model.n_u),
@@ -56,6 +63,12 @@ def _declare_plant_ports(system, T, model) -> None:
     system.DeclareVectorOutputPort(
         "tip_angle", BasicVector_[T](n), _tip_angle,
         prerequisites_of_calc=state_only,
+    )
+    # ydd depends on the actuation (direct feedthrough): the exact
+    # acceleration a controller may use instead of a differentiating filter.
+    system.DeclareVectorOutputPort(
+        "controlled_acceleration", BasicVector_[T](nu),
+        _controlled_acceleration,
     )
 
 

@@ -55,6 +55,13 @@ def run(scenario: Scenario) -> RunResult:
             q0[: plant.model.n_u],
         )
 
+    if built.filter is not None:
+        y0 = plant.GetOutputPort("controlled_output").Eval(plant_context)
+        built.filter.set_initial_output(
+            built.filter.GetMyMutableContextFromRoot(context),
+            y0[: plant.model.n_u],
+        )
+
     limit = scenario.divergence.max_abs_state
     failure: dict = {}
 

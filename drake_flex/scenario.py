@@ -17,7 +17,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_flex.params import RigidTwoLinkParams
 
 PLANTS = ("rigid2",)
-CONTROLLERS = ("pd", "ct")
+CONTROLLERS = ("pd", "ct", "loc", "dynamic")
 
 # Thesis chapter 3 initial conditions (design section 4); set I is default.
 INITIAL_CONDITIONS = {
@@ -47,6 +47,60 @@ class ComputedTorqueConfig:
 
     kp: list[float] = _list(400.0, 400.0)
     kd: list[float] = _list(28.0, 28.0)
+
+
+@dataclasses.dataclass
+class LocalizationConfig:
+    """Localization (3.17-3.22). ``K`` are the thesis's gain pairs (K1, K2),
+    read as per-joint gains after the accordance matrix: k = D(q) diag(K).
+    The differentiating filter uses the thesis's mu = 0.2, d = 3."""
+
+    K: list[float] = _list(100.0, 200.0)
+    Td: float = 1.0
+    xi: float = 1.0
+    accordance: str = "mass_matrix"
+    filter_mu: float = 0.2
+    filter_d: float = 3.0
+
+
+@dataclasses.dataclass
+class DynamicConfig:
+    """Dynamic control (3.33-3.35) with the reference model
+    Td^2 xdd + 2 xi Td xd + x = b1 rd + b0 r (thesis: 1, 1, 2, 1).
+
+    ``D1`` null means 2 sqrt(K1) (critically damped fast channels);
+    ``K0`` null means B(nominal_q)^-1 of the controller's model.
+    ``acceleration`` is ``filter`` (a differentiating filter on y with
+    ``filter_mu``, null meaning mu / (2 sqrt(max K1)): twice as fast as the
+    fast loop, which a linear analysis shows keeps every channel stable for
+    B K0 between 0.3 and 3; the thesis's 0.2 destabilises it) or ``exact``
+    (the plant's ``controlled_acceleration`` port).
+
+    mu = 0.01 puts the fast poles at sqrt(K1)/mu (632 rad/s for K1 = 40):
+    the loop realises ydd = F up to e_F ~ 2 v'/(sqrt(K1)/mu), which keeps
+    the joints within 1e-3 rad of the reference model (mu = 0.1 leaves
+    about 1e-2 at K1 = 40).
+    """
+
+    K1: list[float] = _list(40.0, 40.0)
+    mu: float = 0.01
+    D1: list[float] | None = None
+    D0: list[float] = _list(0.0, 0.0)
+    K0: list[list[float]] | None = None
+    nominal_q: list[float] | None = None
+    Td: float = 1.0
+    xi: float = 1.0
+    b1: float = 2.0
+    b0: float = 1.0
+    acceleration: str = "filter"
+    filter_mu: float | None = None
+    filter_d: float = 1.0
+
+    def resolved_filter_mu(self) -> float:
+        """The filter's mu (the default rule when ``filter_mu`` is null)."""
+        if self.filter_mu is not None:
+            return self.filter_mu
+        return self.mu / (2.0 * math.sqrt(max(self.K1)))
 
 
 @dataclasses.dataclass
@@ -129,6 +183,10 @@ class Scenario:
     ct: ComputedTorqueConfig = dataclasses.field(
         default_factory=ComputedTorqueConfig
     )
+    loc: LocalizationConfig = dataclasses.field(
+        default_factory=LocalizationConfig
+    )
+    dynamic: DynamicConfig = dataclasses.field(default_factory=DynamicConfig)
     reference: ReferenceConfig = dataclasses.field(
         default_factory=ReferenceConfig
     )
@@ -194,6 +252,8 @@ class Scenario:
         for name, gains in (("pd", self.pd), ("ct", self.ct)):
             _check_vector(f"{name}.kp", gains.kp, n, nonnegative=True)
             _check_vector(f"{name}.kd", gains.kd, n, nonnegative=True)
+        self._validate_loc(n)
+        self._validate_dynamic(n)
         if not self.divergence.max_abs_state > 0.0:
             raise ValueError(
                 "divergence.max_abs_state must be > 0, "
@@ -210,6 +270,40 @@ class Scenario:
                 f"got {sc.max_step_size!r}"
             )
 
+    def _validate_loc(self, n: int) -> None:
+        loc = self.loc
+        _check_vector("loc.K", loc.K, n, nonnegative=True)
+        for name in ("Td", "xi", "filter_mu", "filter_d"):
+            _check_positive(f"loc.{name}", getattr(loc, name))
+        if loc.accordance not in ("mass_matrix", "identity"):
+            raise ValueError("loc.accordance must be mass_matrix or "
+                             f"identity, got {loc.accordance!r}")
+
+    def _validate_dynamic(self, n: int) -> None:
+        dyn = self.dynamic
+        _check_vector("dynamic.K1", dyn.K1, n, positive=True)
+        _check_vector("dynamic.D0", dyn.D0, n, nonnegative=True)
+        if dyn.D1 is not None:
+            _check_vector("dynamic.D1", dyn.D1, n, positive=True)
+        if dyn.K0 is not None:
+            if len(dyn.K0) != n:
+                raise ValueError(f"dynamic.K0 must be {n} rows of {n}, "
+                                 f"got {len(dyn.K0)} rows")
+            for row in dyn.K0:
+                _check_vector("dynamic.K0 rows", row, n)
+        if dyn.nominal_q is not None:
+            _check_vector("dynamic.nominal_q", dyn.nominal_q, n)
+        for name in ("mu", "Td", "xi", "filter_d"):
+            _check_positive(f"dynamic.{name}", getattr(dyn, name))
+        for name in ("b1", "b0"):
+            if not math.isfinite(getattr(dyn, name)):
+                raise ValueError(f"dynamic.{name} must be finite")
+        if dyn.filter_mu is not None:
+            _check_positive("dynamic.filter_mu", dyn.filter_mu)
+        if dyn.acceleration not in ("filter", "exact"):
+            raise ValueError("dynamic.acceleration must be filter or exact, "
+                             f"got {dyn.acceleration!r}")
+
     def plant_params(self):
         """The parameter section of the selected plant."""
         return getattr(self, self.plant)
@@ -217,6 +311,12 @@ class Scenario:
     def num_joints(self) -> int:
         """Number of actuated joints of the selected plant."""
         return {"rigid2": 2}[self.plant]
+
+
+def _check_positive(name: str, value) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be > 0, got {value!r}")
 
 
 def _check_vector(

@@ -141,6 +141,10 @@ class RigidTwoLinkModel:
         """B: joint torques act directly on q."""
         return np.eye(2)
 
+    def output_gain(self, q) -> np.ndarray:
+        """B(q) = D(q)^-1 of ydd = f + B u with y = q, eq. (3.26)."""
+        return solve_spd(self.mass_matrix(q), np.eye(2))
+
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = D^-1 (tau - C v - g)."""
         rhs = np.asarray(tau) - self.bias(q, v) - self.gravity(q)
@@ -176,6 +180,11 @@ class RigidTwoLinkModel:
     def state_names(self) -> list[str]:
         """Names of the state entries, x = [q, qdot]."""
         return ["q1", "q2", "qdot1", "qdot2"]
+
+    def controlled_acceleration(self, x, tau) -> np.ndarray:
+        """ydd for y = q: the joint accelerations."""
+        x = np.asarray(x)
+        return self.forward_dynamics(x[:2], x[2:], tau)
 
     def tip_angle(self, q) -> np.ndarray:
         """Angle of each link's tip relative to its joint frame: q itself."""

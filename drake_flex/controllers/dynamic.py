@@ -1,0 +1,181 @@
+"""The two-time-scale dynamic controller, thesis eq. (3.33)-(3.35), (4.35)-(4.37).
+
+Reference model (3.30): ydd = F = -A1d yd - A0d y + B1d rd + B0d r, here
+from Td^2 xdd + 2 xi Td xd + x = b1 rd + b0 r (A1d = 2 xi / Td,
+A0d = 1 / Td^2, B1d = b1 / Td^2, B0d = b0 / Td^2). The law:
+
+    mu^2 v'' + mu D1 v' + D0 v = K1 e_F,   e_F = F - ydd,   u = K0 v
+
+Choosing the parameters (fast/slow analysis, thesis 4.38 and 4.48): with
+ydd = a + B u, the fast subsystem is
+    mu^2 v'' + mu D1 v' + (D0 + K1 B K0) v = K1 (F - a)            (4.38)
+and, once it has settled, the slow motion is
+    ydd = F + K1^-1 D0 (K1^-1 D0 + B K0)^-1 (a - F)                 (4.48)
+so D0 = 0 makes the slow motion exactly the reference model (and gives the
+law an integral action that rejects constant disturbances). K0 = B^-1 at a
+nominal configuration makes K1 B K0 ~ K1, so each fast channel is
+mu^2 s^2 + mu D1 s + k_i with natural frequency sqrt(k_i) / mu and damping
+D1 / (2 sqrt(k_i)): D1 = 2 sqrt(K1) (critical damping) is the default.
+With finite mu the slow motion keeps a residual e_F = (mu^2 v'' + mu D1 v')
+/ K1 ~ 2 v' mu / sqrt(K1): mu = 0.01 (fast poles at 632 rad/s for k = 40,
+1414 rad/s for k = 200, against the reference model's 1 rad/s) keeps the
+joints of rigid2 within 1e-3 rad of the reference model; mu = 0.1 leaves
+about 1e-2 at k = 40. The construction checks that (4.38) is stable for
+the nominal B.
+"""
+
+from collections.abc import Sequence
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_flex.controllers.gains import as_gain_vector
+
+
+def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
+    """State matrix of the fast subsystem (4.38) in v_bar = [v, v']."""
+    n = len(K1)
+    I, Z = np.eye(n), np.zeros((n, n))
+    stiffness = np.diag(D0) + np.diag(K1) @ B @ K0
+    return np.block([[Z, I], [-stiffness / mu**2, -np.diag(D1) / mu]])
+
+
+@TemplateSystem.define("DynamicController_")
+def DynamicController_(T):
+    """Dynamic controller with continuous state [v, v'] (2n).
+
+    Inputs: ``controlled_output`` = [y, ydot] (2n), ``reference`` =
+    [r, rdot, rddot] (3n), ``yddot`` (n: from a ``DifferentiatingFilter`` or
+    the plant's exact ``controlled_acceleration``). Output ``actuation`` =
+    K0 v (state-only, so ``yddot`` may depend on the actuation without an
+    algebraic loop).
+
+    ``K0`` defaults to B(q_nominal)^-1 from ``model.output_gain`` (the B of
+    (3.26) or (4.24)); ``nominal_q`` defaults to the model's zero
+    configuration.
+    """
+
+    class Impl(LeafSystem_[T]):
+        def _construct(
+            self,
+            K1: float | Sequence[float] = 40.0,
+            mu: float = 0.01,
+            D1: float | Sequence[float] | None = None,
+            D0: float | Sequence[float] = 0.0,
+            K0=None,
+            model=None,
+            nominal_q=None,
+            Td: float = 1.0,
+            xi: float = 1.0,
+            b1: float = 2.0,
+            b0: float = 1.0,
+            num_joints: int | None = None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            if model is not None:
+                n = model.n_u
+            elif K0 is not None:
+                n = np.atleast_2d(K0).shape[0]
+            else:
+                n = num_joints or np.atleast_1d(K1).size
+            if not (math.isfinite(mu) and mu > 0.0):
+                raise ValueError(f"DynamicController.mu must be > 0, "
+                                 f"got {mu!r}")
+            for name, value in (("Td", Td), ("xi", xi)):
+                if not (math.isfinite(value) and value > 0.0):
+                    raise ValueError(f"DynamicController.{name} must be "
+                                     f"> 0, got {value!r}")
+            self.n, self.mu, self.model = n, float(mu), model
+            self.K1 = as_gain_vector(K1, n, "K1")
+            if np.any(self.K1 <= 0.0):
+                raise ValueError(f"DynamicController.K1 must be > 0, got "
+                                 f"{self.K1.tolist()}")
+            self.D1 = (2.0 * np.sqrt(self.K1) if D1 is None
+                       else as_gain_vector(D1, n, "D1"))
+            self.D0 = as_gain_vector(D0, n, "D0")
+            self.Td, self.xi, self.b1, self.b0 = Td, xi, b1, b0
+            self.A1d = np.full(n, 2.0 * xi / Td)
+            self.A0d = np.full(n, 1.0 / Td**2)
+            self.B1d = np.full(n, b1 / Td**2)
+            self.B0d = np.full(n, b0 / Td**2)
+            self.nominal_q = nominal_q
+            self.B_nominal = None
+            if model is not None:
+                q_nom = (np.zeros(model.n_q) if nominal_q is None
+                         else np.asarray(nominal_q, float))
+                self.B_nominal = np.asarray(model.output_gain(q_nom), float)
+            if K0 is None:
+                if self.B_nominal is None:
+                    raise ValueError("DynamicController needs K0 or a model "
+                                     "to take K0 = B(q_nominal)^-1 from")
+                K0 = np.linalg.inv(self.B_nominal)
+            self.K0 = np.array(np.atleast_2d(K0), dtype=float)
+            if self.K0.shape != (n, n):
+                raise ValueError(f"DynamicController.K0 must be {n} x {n}, "
+                                 f"got {self.K0.shape}")
+            if self.B_nominal is not None:
+                self.check_fast_subsystem(self.B_nominal)
+            self.DeclareVectorInputPort("controlled_output", 2 * n)
+            self.DeclareVectorInputPort("reference", 3 * n)
+            self.DeclareVectorInputPort("yddot", n)
+            self.DeclareContinuousState(n, n, 0)
+            self.DeclareVectorOutputPort(
+                "actuation", BasicVector_[T](n), self._calc_actuation,
+                prerequisites_of_calc={self.xc_ticket()},
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(
+                self, other.K1, other.mu, other.D1, other.D0, other.K0,
+                other.model, other.nominal_q, other.Td, other.xi, other.b1,
+                other.b0, other.n, converter=converter,
+            )
+
+        def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
+            """Eigenvalues of (4.38) for the output gain B."""
+            A = fast_subsystem_matrix(self.mu, self.D0, self.D1, self.K1,
+                                      np.asarray(B, float), self.K0)
+            return np.linalg.eigvals(A)
+
+        def check_fast_subsystem(self, B) -> None:
+            """Raise ValueError when (4.38) is not stable for B."""
+            eig = self.fast_subsystem_eigenvalues(B)
+            if np.max(eig.real) >= 0.0:
+                raise ValueError(
+                    "DynamicController: the fast subsystem (4.38) is "
+                    "unstable for the nominal B (eigenvalue real parts up "
+                    f"to {np.max(eig.real):.3g}); K0 B must be positive "
+                    "definite (K0 ~ B^-1) and D1 > 0"
+                )
+
+        def reference_model(self, y, ydot, r, rdot):
+            """F of eq. (3.30)."""
+            return (-self.A1d * ydot - self.A0d * y + self.B1d * rdot
+                    + self.B0d * r)
+
+        def _calc_actuation(self, context, output):
+            v = context.get_continuous_state_vector().CopyToVector()
+            output.SetFromVector(self.K0 @ v[:self.n])  # (3.34)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            n, mu = self.n, self.mu
+            x = context.get_continuous_state_vector().CopyToVector()
+            v, vdot = x[:n], x[n:]
+            yo = self.get_input_port(0).Eval(context)
+            ref = self.get_input_port(1).Eval(context)
+            yddot = self.get_input_port(2).Eval(context)
+            F = self.reference_model(yo[:n], yo[n:], ref[:n], ref[n:2 * n])
+            e_F = F - yddot  # (3.31)
+            vddot = (self.K1 * e_F - mu * self.D1 * vdot
+                     - self.D0 * v) / mu**2  # (3.33)
+            derivatives.get_mutable_vector().SetFromVector(
+                np.concatenate([vdot, vddot])
+            )
+
+    return Impl
+
+
+DynamicController = DynamicController_[None]
