@@ -79,6 +79,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--T", type=float, dest="design_T", metavar="T",
                    help="ct: thesis design with prefilter time constant T "
                    "(lambda = 10/T, xi = 0.7); default T = 0.5")
+    p.add_argument("--K", metavar="K", help="loc: the gain pair (K1, K2), "
+                   "read as k = D(q) diag(K) (default 100,200)")
+    p.add_argument("--K1", metavar="K", help="dynamic: K1, one value or one "
+                   "per joint (default 40)")
+    p.add_argument("--mu", type=float, help="dynamic: the fast time scale "
+                   "mu (default 0.01)")
+    p.add_argument("--acceleration", choices=("filter", "exact"),
+                   help="dynamic: ydd from a differentiating filter "
+                   "(default) or the plant's exact acceleration")
     p.add_argument("--no-prefilter", action="store_true",
                    help="ct: feed the step to the law directly")
     p.add_argument("--gravity", type=float, metavar="G",
@@ -167,10 +176,20 @@ def scenario_from_args(args) -> Scenario:
     if scenario.controller == "ct":
         _apply_ct_design(scenario, args, n)
     gains = {"pd": scenario.pd, "ct": scenario.ct}.get(scenario.controller)
-    if args.kp is not None:
-        gains.kp = _gains(args.kp, n, "--kp")
-    if args.kd is not None:
-        gains.kd = _gains(args.kd, n, "--kd")
+    for flag, value in (("--kp", args.kp), ("--kd", args.kd)):
+        if value is not None:
+            if gains is None:
+                raise BadInput(f"{flag} is for --ctrl pd or ct; use --K "
+                               "(loc) or --K1 (dynamic)")
+            setattr(gains, flag[2:], _gains(value, n, flag))
+    if args.K is not None:
+        scenario.loc.K = _gains(args.K, n, "--K")
+    if args.K1 is not None:
+        scenario.dynamic.K1 = _gains(args.K1, n, "--K1")
+    if args.mu is not None:
+        scenario.dynamic.mu = args.mu
+    if args.acceleration is not None:
+        scenario.dynamic.acceleration = args.acceleration
     for item in args.set:
         scenario = apply_override(scenario, item)
     try:

@@ -2,6 +2,8 @@
 
 - settling time: per output, the last time |r - y| is outside a band of 2%
   of the step size |r(t_f) - y(0)| (for a step reference); 0 if never out;
+  ``settling_time_final_value`` uses the same band around y(t_f) instead of
+  r (the classical definition; it differs when a steady error remains);
 - for tracking (sine): ``tracking_error_bound``, max |r - y| after 5 s;
 - final errors r - y and tip errors r - tip angle at t_final;
 - peak torque: max |actuation| at the actuators (after saturation,
@@ -71,6 +73,10 @@ def compute_metrics(
         step = np.abs(r[:, -1] - y[:, 0])
         metrics["settling_time"] = [
             settling_time(t, e[i], BAND * step[i]) for i in range(n)
+        ]
+        metrics["settling_time_final_value"] = [
+            settling_time(t, y[i] - y[i, -1], BAND * step[i])
+            for i in range(n)
         ]
     else:
         metrics["settling_time"] = [None] * n

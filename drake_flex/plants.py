@@ -5,8 +5,8 @@ connected, as for MultibodyPlant); output ports ``state``,
 ``controlled_output`` ([y, ydot]), ``tip_position`` and ``tip_angle``, all
 state-only so that a controller can close the loop without an algebraic
 loop, and ``controlled_acceleration`` (ydd, a direct feedthrough of the
-actuation). Each plant is a ``TemplateSystem`` (float, AutoDiffXd, Expression), so
-``Linearize`` and ``ToAutoDiffXd`` work on it.
+actuation). Each plant is a ``TemplateSystem`` (float, AutoDiffXd,
+Expression), so ``Linearize`` and ``ToAutoDiffXd`` work on it.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The two-time-scale dynamic controller, thesis eq. (3.33)-(3.35), (4.35)-(4.37).
+"""The two-time-scale dynamic controller, thesis (3.33)-(3.35), (4.35)-(4.37).
 
 Reference model (3.30): ydd = F = -A1d yd - A0d y + B1d rd + B0d r, here
 from Td^2 xdd + 2 xi Td xd + x = b1 rd + b0 r (A1d = 2 xi / Td,

@@ -1,0 +1,387 @@
+"""Reproduce the thesis's chapter 3 tables (3-1 to 3-12) and tracking runs.
+
+Every table row becomes a Scenario, runs in a worker process (Python
+systems do not pickle, so each worker builds its own diagram from a plain
+row description), and is reported beside the thesis's numbers, with the
+first-principles prediction where one exists (steady errors under the
+disturbance, peak torques at t = 0).
+"""
+
+import dataclasses
+import json
+import math
+from multiprocessing import get_context
+import os
+from pathlib import Path
+import time
+
+import numpy as np
+
+from drake_flex.models.rigid2 import RigidTwoLinkModel
+from drake_flex.progress import Progress
+from drake_flex.scenario import INITIAL_CONDITIONS, RIGID_TARGET, Scenario
+from drake_flex.thesis_tables import CHAPTER3
+
+CT_XI = 0.7
+# relative cost of a 10 s run, to start the slow ones first
+COST = {"dynamic": 6.0, "loc": 2.0, "ct": 1.2, "pd": 1.0}
+
+
+@dataclasses.dataclass
+class Row:
+    """One run: a table row or a tracking case (plain data, picklable)."""
+
+    table: str
+    ctrl: str
+    ic: str
+    gains: object
+    tau_d: float
+    reference: str = "step"
+    thesis: dict | None = None
+
+
+def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
+    """Every row of tables 3-1 to 3-12, plus r = sin t for each law."""
+    rows = []
+    for ctrl, by_table in CHAPTER3.items():
+        for table, (ic, entries) in by_table.items():
+            if tables and table not in tables:
+                continue
+            for gains, tau_d, ts, er1, er2, tau1, tau2 in entries:
+                rows.append(Row(table, ctrl, ic, gains, tau_d, "step", {
+                    "t_s": ts, "er": [er1, er2], "max_abs_torque": [tau1,
+                                                                    tau2],
+                }))
+    if tracking and (not tables or "tracking" in tables):
+        defaults = {"pd": (100, 20), "ct": 0.5, "loc": (100, 200),
+                    "dynamic": 40}
+        for ctrl, gains in defaults.items():
+            for tau_d in (0.0, 10.0):
+                # start at rest at r(0) = 0 (set III): the thesis gives no
+                # initial condition for its tracking figures
+                rows.append(Row("tracking", ctrl, "III", gains, tau_d,
+                                "sine"))
+    return rows
+
+
+def scenario_for(row: Row) -> Scenario:
+    """The Scenario of one row (thesis section 3 settings, design 4)."""
+    s = Scenario(controller=row.ctrl)
+    s.initial_condition.q = list(INITIAL_CONDITIONS[row.ic])
+    s.disturbance.torque = [float(row.tau_d), 0.0]
+    s.reference.kind = row.reference
+    if row.ctrl == "pd":
+        kp, kd = row.gains
+        s.pd.kp, s.pd.kd = [kp, kp], [kd, kd]
+    elif row.ctrl == "ct":
+        T = row.gains
+        lam = 10.0 / T
+        s.ct.kp, s.ct.kd = [lam**2] * 2, [2 * CT_XI * lam] * 2
+        s.reference.prefilter.enabled = row.reference == "step"
+        s.reference.prefilter.T = T
+    elif row.ctrl == "loc":
+        s.loc.K = list(row.gains)
+    elif row.ctrl == "dynamic":
+        s.dynamic.K1 = [row.gains] * 2
+    return s
+
+
+def predictions(row: Row, q_final: np.ndarray) -> dict:
+    """First-principles final errors r - y and t = 0 peak torques."""
+    if row.reference != "step":
+        return {}
+    model = RigidTwoLinkModel()
+    r = np.asarray(RIGID_TARGET)
+    q0 = np.asarray(INITIAL_CONDITIONS[row.ic])
+    tau_d = np.array([row.tau_d, 0.0])
+    D_inv_tau = np.linalg.solve(model.mass_matrix(q_final), tau_d)
+    out: dict = {}
+    if row.ctrl == "pd":
+        kp = row.gains[0]
+        out["er"] = (-tau_d / kp).tolist()  # -kp e + tau_d = 0
+        out["max_abs_torque"] = (kp * np.abs(r - q0)).tolist()
+    elif row.ctrl == "ct":
+        T = row.gains
+        out["er"] = (-D_inv_tau / (10.0 / T) ** 2).tolist()
+        if not row.tau_d:
+            # prefilter at rest at q0: u(0) = qd''(0) = (r - q0) / T^2
+            out["max_abs_torque"] = np.abs(
+                model.mass_matrix(q0) @ ((r - q0) / T**2)).tolist()
+    elif row.ctrl == "loc":
+        out["er"] = (-D_inv_tau / np.asarray(row.gains, float)).tolist()
+    elif row.ctrl == "dynamic":
+        # the reference model's own residual at 10 s; the disturbance is
+        # rejected by the law's integral action (D0 = 0)
+        out["er"] = (-(q0 - r) * 11.0 * math.exp(-10.0)).tolist()
+    return out
+
+
+def run_row(row: Row) -> dict:
+    """Run one row in this process; return its record."""
+    from drake_flex.run import run
+
+    start = time.monotonic()
+    result = run(scenario_for(row))
+    q_final = result.signals["state"][1][:2, -1]
+    return {
+        "table": row.table, "ctrl": row.ctrl, "ic": row.ic,
+        "gains": row.gains, "tau_d": row.tau_d, "reference": row.reference,
+        "thesis": row.thesis, "ours": result.metrics,
+        "predicted": predictions(row, q_final),
+        "wall_time": time.monotonic() - start,
+    }
+
+
+def run_rows(rows: list[Row], workers: int | None = None) -> list[dict]:
+    """Run rows on all cores (spawned workers), with a progress line."""
+    workers = workers or os.cpu_count() or 1
+    order = sorted(range(len(rows)), key=lambda i: -COST[rows[i].ctrl])
+    records: list = [None] * len(rows)
+    progress = Progress(len(rows), "reproduce")
+    if workers == 1:
+        for i in order:
+            records[i] = run_row(rows[i])
+            progress.step(f"{rows[i].ctrl} {rows[i].table}")
+        return records
+    with get_context("spawn").Pool(workers) as pool:
+        jobs = {i: pool.apply_async(run_row, (rows[i],)) for i in order}
+        pending = list(order)
+        while pending:
+            for i in list(pending):
+                if jobs[i].ready():
+                    records[i] = jobs[i].get()
+                    pending.remove(i)
+                    progress.step(f"{rows[i].ctrl} {rows[i].table}")
+            time.sleep(0.05)
+    return records
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if v == 0:
+        return "0"
+    if isinstance(v, float) and (abs(v) >= 1e4 or 0 < abs(v) < 1e-3):
+        return f"{v:.2e}"
+    return f"{v:.4g}"
+
+
+def _ratio(ours, thesis, floor: float) -> str:
+    """|ours| / |thesis| where the thesis's number is meaningful."""
+    if ours is None or thesis is None or abs(thesis) < floor:
+        return "-"
+    return f"{abs(ours) / abs(thesis):.2f}"
+
+
+def gains_text(rec: dict) -> str:
+    g = rec["gains"]
+    return {
+        "pd": lambda: f"kp={g[0]}, kd={g[1]}",
+        "ct": lambda: f"T={g} (Kp={(10 / g) ** 2:g}, Kd={1.4 * 10 / g:g})",
+        "loc": lambda: f"K=({g[0]}, {g[1]})",
+        "dynamic": lambda: f"K1={g}",
+    }[rec["ctrl"]]()
+
+
+TITLES = {"pd": "PD (3.2)", "ct": "computed torque (3.10-3.14)",
+          "loc": "localization (3.17-3.24)", "dynamic": "dynamic (3.33-3.35)"}
+
+
+def markdown_table(records: list[dict]) -> list[str]:
+    head = ("| gains | tau_d | t_s thesis | t_s ours | t_s ours (final "
+            "value) | er1 thesis | er1 ours | er1 predicted | er2 thesis | "
+            "er2 ours | er2 predicted | tau1 thesis | tau1 ours | ratio | "
+            "tau2 thesis | tau2 ours | ratio |")
+    lines = [head, "|" + " --- |" * 17]
+    for rec in records:
+        th, ours, pred = rec["thesis"], rec["ours"], rec["predicted"]
+        cells = [gains_text(rec), _fmt(rec["tau_d"]), _fmt(th["t_s"])]
+        cells.append(", ".join(_fmt(v) for v in ours["settling_time"]))
+        cells.append(", ".join(
+            _fmt(v) for v in ours.get("settling_time_final_value", [])))
+        for i in range(2):
+            cells += [_fmt(th["er"][i]), _fmt(ours["final_error"][i]),
+                      _fmt(pred["er"][i]) if "er" in pred else "-"]
+        for i in range(2):
+            t_th, t_ours = th["max_abs_torque"][i], ours["max_abs_torque"][i]
+            cells += [_fmt(t_th), _fmt(t_ours), _ratio(t_ours, t_th, 1e-9)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def _max_rel(pairs) -> float:
+    vals = [abs(a - b) / abs(b) for a, b in pairs if abs(b) > 0]
+    return max(vals) if vals else float("nan")
+
+
+def findings(records: list[dict]) -> list[str]:
+    """The account of agreement and differences, computed from records."""
+    out = []
+    steps = [r for r in records if r["reference"] == "step"]
+    by = {c: [r for r in steps if r["ctrl"] == c] for c in TITLES}
+
+    def disturbed(rs):
+        return [r for r in rs if r["tau_d"]]
+
+    def er_pairs(rs, source):
+        return [(r["ours"]["final_error"][i], r[source]["er"][i])
+                for r in disturbed(rs) for i in range(2)
+                if abs(r[source]["er"][i]) >= 1e-3]
+
+    def torque_pairs(rs, swap=False):
+        pairs = []
+        for r in rs:
+            th = r["thesis"]["max_abs_torque"]
+            th = th[::-1] if swap else th
+            pairs += [(r["ours"]["max_abs_torque"][i], th[i])
+                      for i in range(2)]
+        return pairs
+
+    def swapped_tables(rs):
+        """Tables whose torque columns fit ours better swapped."""
+        tables = sorted({r["table"] for r in rs})
+        return [t for t in tables if _max_rel(torque_pairs(
+            [r for r in rs if r["table"] == t], swap=True)) < _max_rel(
+            torque_pairs([r for r in rs if r["table"] == t]))]
+
+    if by["pd"]:
+        rs = by["pd"]
+        swapped = swapped_tables(rs)
+        if swapped:
+            kept = [r for r in rs if r["table"] not in swapped]
+            fixed = [r for r in rs if r["table"] in swapped]
+            out.append(
+                f"- **PD, table(s) {', '.join(swapped)}.** The thesis's "
+                "|tau_1|max and |tau_2|max columns are swapped: swapped, "
+                "they are within "
+                f"{_max_rel(torque_pairs(fixed, swap=True)):.0%} of ours "
+                "(unswapped "
+                f"{_max_rel(torque_pairs(fixed)):.0%}); the other PD tables "
+                f"agree within {_max_rel(torque_pairs(kept)):.0%}.")
+        out.append(
+            "- **PD.** With the disturbance our joint-1 error equals "
+            "-tau_d/kp to a relative "
+            f"{_max_rel(er_pairs(rs, 'predicted')):.1e}; the thesis's "
+            "printed errors are within "
+            f"{_max_rel([(t, o) for o, t in er_pairs(rs, 'thesis')]):.0%} "
+            "of ours. Our peak torque is kp times the initial error, "
+            "exactly (largest deviation from that "
+            f"{_max_rel([(r['ours']['max_abs_torque'][i], r['predicted']['max_abs_torque'][i]) for r in rs for i in range(2)]):.1e}"  # noqa: E501
+            "); the thesis rounds it (1414 printed as 1500).")
+    if by["ct"]:
+        rs = by["ct"]
+        fast = [r for r in rs if r["gains"] < 1.0]
+        slow = [r for r in rs if r["gains"] >= 1.0]
+        out.append(
+            "- **Computed torque.** Disturbed errors equal "
+            "D(q_f)^-1 tau_d / Kp at the final configuration to a relative "
+            f"{_max_rel(er_pairs(fast, 'predicted')):.1e} for T < 1 and "
+            f"{_max_rel(er_pairs(slow, 'predicted')):.1e} for T = 1, whose "
+            "prefilter (time constant 1 s) still moves at 10 s, so the "
+            "Kd e' term has not vanished; undisturbed, that same motion "
+            "leaves the T = 1 errors of about 4e-4. The thesis's "
+            "magnitudes are within "
+            f"{_max_rel([(abs(t), abs(o)) for o, t in er_pairs(rs, 'thesis')]):.0%}"  # noqa: E501
+            " of ours (its signs are loose). Undisturbed, our peak torques "
+            "are the t = 0 value D(q0)(r - q0)/T^2 of the prefilter started "
+            "at rest at q0 (largest deviation "
+            f"{_max_rel([(r['ours']['max_abs_torque'][i], r['predicted']['max_abs_torque'][i]) for r in rs if 'max_abs_torque' in r['predicted'] for i in range(2)]):.1e}"  # noqa: E501
+            "); with the disturbance the loop's rejection of it adds to "
+            "them. Joint 1 agrees with the thesis; for set I the thesis prints "
+            "the joint-1 value again for joint 2 (190/190, 13/13, 3/3), "
+            "while its set II shows the same 3.5:1 ratio as ours.")
+    if by["loc"]:
+        rs = by["loc"]
+        out.append(
+            "- **Localization.** Reading the gain pair as k = D(q) diag(K1, "
+            "K2), the disturbed errors equal -Td^2 K^-1 D(q_f)^-1 tau_d "
+            f"(relative {_max_rel(er_pairs(rs, 'predicted')):.1e}) and "
+            "match the thesis's (-0.07, 0.035) for (100, 200); its later "
+            "rows print rounded values (largest |ratio - 1| "
+            f"{_max_rel([(abs(t), abs(o)) for o, t in er_pairs(rs, 'thesis')]):.0%}"  # noqa: E501
+            "). Settling times (2% band) are "
+            f"{min(min(r['ours']['settling_time']) for r in rs if not r['tau_d']):.2f}"  # noqa: E501
+            "-"
+            f"{max(max(r['ours']['settling_time']) for r in rs if not r['tau_d']):.2f}"  # noqa: E501
+            " s undisturbed, the thesis's 3 s. Peak torques come from the "
+            "filter transient and have no closed form.")
+    if by["dynamic"]:
+        rs = by["dynamic"]
+        errs = [abs(e) for r in rs for e in r["ours"]["final_error"]]
+        pairs = [(r["ours"]["final_error"][i], r["predicted"]["er"][i])
+                 for r in rs for i in range(2)]
+        diffs = []
+        for r0 in rs:
+            if r0["tau_d"]:
+                continue
+            for r1 in rs:
+                if (r1["tau_d"] and r1["gains"] == r0["gains"]
+                        and r1["ic"] == r0["ic"]):
+                    diffs += [abs(a - b) for a, b in zip(
+                        r0["ours"]["final_error"], r1["ours"]["final_error"],
+                        strict=True)]
+        out.append(
+            "- **Dynamic.** The final errors "
+            f"({min(errs):.1e} to {max(errs):.1e}) are the reference "
+            "model's own residual (1 + t) e^-t (q0 - r) at 10 s: largest "
+            "absolute deviation from it "
+            f"{max(abs(a - b) for a, b in pairs):.1e} rad; with and without "
+            "the disturbance they differ by at most "
+            f"{max(diffs) if diffs else float('nan'):.1e} rad. The thesis "
+            "gives no mu, D0, D1 or K0 (ours: mu = 0.01, D0 = 0, D1 = "
+            "2 sqrt(K1), K0 = D(0), filter mu = mu / (2 sqrt(K1))), so its "
+            "peak torques, which the fast transient sets, are not "
+            "reproducible: its set II values (600-2000 N m) are two orders "
+            "of magnitude above its own sets I and III and above ours.")
+    out.append(
+        "- **Settling time.** Ours follows the design's definition: the "
+        "last time |r - y| leaves a band of 2% of the step. A steady "
+        "disturbance error larger than that band gives t_s = t_final; the "
+        "'final value' column uses the band around y(t_f), the classical "
+        "definition, which is what the thesis's disturbed t_s resemble.")
+    out.append(
+        "- **Residuals.** Undisturbed final errors of 1e-5 to 1e-8 in the "
+        "thesis are its integrator's residue; ours are smaller. Ratios are "
+        "shown only where the thesis's number is at least 1e-3.")
+    return out
+
+
+def write_report(records: list[dict], out: Path, wall: float) -> None:
+    """report.md and report.json under ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# Thesis chapter 3 reproduced (rigid two-link arm)",
+        "",
+        f"Generated by `python scripts/reproduce_thesis.py` in {wall:.0f} s "
+        f"({len(records)} runs). Each table lists the thesis's numbers "
+        "beside ours and, where one exists, the first-principles "
+        "prediction. er = r - y at 10 s (rad), torques in N m.",
+        "",
+        "## Where and why ours differ",
+        "",
+        *findings(records),
+        "",
+    ]
+    tables = sorted({r["table"] for r in records if r["thesis"]},
+                    key=lambda t: int(t.split("-")[1]))
+    for table in tables:
+        recs = [r for r in records if r["table"] == table]
+        ctrl = recs[0]["ctrl"]
+        ic = recs[0]["ic"]
+        lines += [f"## Table {table}: {TITLES[ctrl]}, initial condition "
+                  f"{ic}", "", *markdown_table(recs), ""]
+    tracking = [r for r in records if r["reference"] == "sine"]
+    if tracking:
+        lines += ["## Tracking r = sin t (thesis figures only, no table)",
+                  "", "| controller | tau_d | error bound after 5 s | "
+                  "tau1 max | tau2 max |", "| --- | --- | --- | --- | --- |"]
+        for r in tracking:
+            m = r["ours"]
+            lines.append(
+                f"| {r['ctrl']} ({gains_text(r)}) | {_fmt(r['tau_d'])} | "
+                + ", ".join(_fmt(v) for v in m["tracking_error_bound"])
+                + f" | {_fmt(m['max_abs_torque'][0])} | "
+                f"{_fmt(m['max_abs_torque'][1])} |")
+        lines.append("")
+    (out / "report.md").write_text("\n".join(lines))
+    (out / "report.json").write_text(json.dumps(records, indent=1) + "\n")

@@ -1,0 +1,39 @@
+#!/usr/bin/env python3
+"""Reproduce the thesis's tables; write report.md and report.json.
+
+    python scripts/reproduce_thesis.py [--out results/thesis]
+        [--tables 3-1,3-10,tracking] [--workers N]
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import time
+
+from drake_flex.reproduce import chapter3_rows, run_rows, write_report
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="results/thesis", help="output folder")
+    p.add_argument("--tables", help="comma-separated subset, e.g. "
+                   "3-1,3-10,tracking (default: all)")
+    p.add_argument("--workers", type=int, help="processes (default: all "
+                   "cores)")
+    args = p.parse_args(argv)
+    tables = set(args.tables.split(",")) if args.tables else None
+    rows = chapter3_rows(tables)
+    if not rows:
+        print(f"reproduce_thesis.py: error: no rows match --tables "
+              f"{args.tables}", file=sys.stderr)
+        return 2
+    start = time.monotonic()
+    records = run_rows(rows, args.workers)
+    write_report(records, Path(args.out), time.monotonic() - start)
+    print(f"wrote {args.out}/report.md and report.json "
+          f"({len(records)} runs, {time.monotonic() - start:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

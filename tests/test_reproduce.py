@@ -1,0 +1,44 @@
+"""scripts/reproduce_thesis.py on a subset: the report holds the thesis's
+numbers beside ours, on two worker processes."""
+
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_reproduce_table_3_1_and_3_7(tmp_path):
+    out = tmp_path / "thesis"
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "reproduce_thesis.py"),
+         "--out", str(out), "--tables", "3-1,3-7", "--workers", "2"],
+        capture_output=True, text=True, cwd=tmp_path, timeout=600,
+        env=dict(os.environ, MPLBACKEND="Agg"),
+    )
+    assert res.returncode == 0, res.stderr
+    assert "14/14" in res.stderr  # progress counted every run
+    records = json.loads((out / "report.json").read_text())
+    assert len(records) == 14
+    for rec in records:
+        assert rec["thesis"] and rec["ours"]["stable"]
+    pd = [r for r in records if r["ctrl"] == "pd" and r["tau_d"]]
+    for r in pd:  # the first-principles rows agree with the thesis
+        assert abs(r["ours"]["final_error"][0] - r["thesis"]["er"][0]) \
+            <= 0.1 * abs(r["thesis"]["er"][0])
+    text = (out / "report.md").read_text()
+    assert "## Table 3-1" in text and "## Table 3-7" in text
+    assert "Where and why ours differ" in text
+
+
+def test_reproduce_rejects_unknown_tables(tmp_path):
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "reproduce_thesis.py"),
+         "--out", str(tmp_path / "x"), "--tables", "9-9"],
+        capture_output=True, text=True, cwd=tmp_path,
+    )
+    assert res.returncode == 2
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x").exists()
