@@ -28,7 +28,7 @@ run: $(STAMP) system-deps
 	MPLBACKEND=Agg $(BIN)/python scripts/run_diagram.py --plant rigid2 --ctrl ct --out results/main
 
 test: $(STAMP) system-deps
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 
 lint: $(STAMP)
 	$(BIN)/ruff check drake_flex scripts tests
