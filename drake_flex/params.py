@@ -75,3 +75,137 @@ class RigidTwoLinkParams:
                     f"RigidTwoLinkParams.{lc} must lie in [0, {l}] "
                     f"= [0, {getattr(self, l)}], got {getattr(self, lc)!r}"
                 )
+
+
+@dataclasses.dataclass
+class BeamParams:
+    """A uniform flexible link of rectangular section (SI units).
+
+    ``mass`` = rho * width * thickness * length and EI = E * width *
+    thickness^3 / 12 follow from these fields. ``damping_ratios`` empty
+    selects the thesis's E2 = diag(0.2 sqrt(K_ii)); otherwise
+    E2 = diag(2 zeta_i omega_i (M_dd)_ii) with one ratio (for every mode)
+    or one per mode.
+    """
+
+    length: float = 1.2
+    density: float = 2700.0
+    youngs_modulus: float = 69.0e9
+    width: float = 0.05
+    # 1.356 kg / (rho * width * length): the thesis gives the mass 1.356 kg
+    # and the 8.37 mm section; this thickness keeps the mass exact.
+    thickness: float = 1.356 / (2700.0 * 0.05 * 1.2)
+    payload_mass: float = 0.0
+    payload_inertia: float = 0.0
+    damping_ratios: list[float] = dataclasses.field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        check_positive(self, "length", "density", "youngs_modulus", "width",
+                       "thickness")
+        check_nonnegative(self, "payload_mass", "payload_inertia")
+        for z in self.damping_ratios:
+            if not (isinstance(z, (int, float)) and math.isfinite(z)
+                    and z >= 0.0):
+                raise ValueError(
+                    f"{type(self).__name__}.damping_ratios must be finite "
+                    f"and >= 0, got {self.damping_ratios!r}")
+
+    @property
+    def mass(self) -> float:
+        """m_b = rho A L [kg]."""
+        return self.density * self.width * self.thickness * self.length
+
+    @property
+    def EI(self) -> float:
+        """Flexural rigidity [N m^2]."""
+        return self.youngs_modulus * self.width * self.thickness**3 / 12.0
+
+
+def _check_alpha(obj, name: str = "alpha") -> None:
+    values = getattr(obj, name)
+    values = values if isinstance(values, list) else [values]
+    for a in values:
+        if not (isinstance(a, (int, float)) and math.isfinite(a)
+                and -1.0 <= a <= 1.0):
+            raise ValueError(
+                f"{type(obj).__name__}.{name} must lie in [-1, 1], "
+                f"got {getattr(obj, name)!r}")
+
+
+@dataclasses.dataclass
+class FlexibleLinkParams:
+    """The single flexible link of thesis section 4.3.1 (design 3.3).
+
+    Thesis: m = 1.356 kg, l = 1.2 m; our defaults add aluminium
+    (E = 69 GPa, rho = 2700 kg/m^3), a 5 cm wide section, a hub inertia
+    J_h = 0.05 kg m^2 and no payload. ``alpha`` places the redefined output
+    y = theta + alpha w_e / L (default 0.7; alpha* = 0.758 without payload).
+    """
+
+    beam: BeamParams = dataclasses.field(default_factory=BeamParams)
+    hub_inertia: float = 0.05
+    hub_damping: float = 0.0
+    gravity: float = 0.0
+    alpha: float = 0.7
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        self.beam.validate()
+        check_nonnegative(self, "hub_inertia", "hub_damping", "gravity")
+        _check_alpha(self)
+
+
+def _flex2_beam() -> BeamParams:
+    # Link 2 of thesis ref. [55]: stainless steel, 5 cm x 0.9 mm, 0.6 m,
+    # payload M_l = 0.251 kg, J_l = 0.11e-4 kg m^2 (design 3.4).
+    return BeamParams(length=0.6, density=7981.0, youngs_modulus=194.0e9,
+                      width=0.05, thickness=0.9e-3, payload_mass=0.251,
+                      payload_inertia=0.11e-4)
+
+
+@dataclasses.dataclass
+class RigidFlexibleParams:
+    """Rigid link 1 + flexible link 2, thesis section 4.3.2 (design 3.4).
+
+    Link 1: a uniform aluminium bar, l1 = 0.20 m, m1 = 0.236 kg; at the
+    elbow a mass M1 = 1 kg and an inertia J1 = 0.11e-3 kg m^2 that rotates
+    with link 2; hub inertia J_h = 3.8e-5 kg m^2. ``alpha`` is per link
+    (link 1 is rigid, so its entry has no effect); default 0.45 on link 2.
+    """
+
+    l1: float = 0.20
+    m1: float = 0.236
+    elbow_mass: float = 1.0
+    elbow_inertia: float = 0.11e-3
+    hub_inertia: float = 3.8e-5
+    beam: BeamParams = dataclasses.field(default_factory=_flex2_beam)
+    hub_damping: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0])
+    gravity: float = 0.0
+    alpha: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.45])
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        check_positive(self, "l1", "m1")
+        check_nonnegative(self, "elbow_mass", "elbow_inertia",
+                          "hub_inertia", "gravity")
+        self.beam.validate()
+        if len(self.hub_damping) != 2 or any(
+                not (math.isfinite(e) and e >= 0) for e in self.hub_damping):
+            raise ValueError("RigidFlexibleParams.hub_damping must be 2 "
+                             f"values >= 0, got {self.hub_damping!r}")
+        if len(self.alpha) != 2:
+            raise ValueError("RigidFlexibleParams.alpha must have 2 entries "
+                             f"(one per link), got {self.alpha!r}")
+        _check_alpha(self)

@@ -21,8 +21,14 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.models.flex1 import FlexibleLinkModel
+from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
 from drake_flex.models.rigid2 import RigidTwoLinkModel
-from drake_flex.params import RigidTwoLinkParams
+from drake_flex.params import (
+    FlexibleLinkParams,
+    RigidFlexibleParams,
+    RigidTwoLinkParams,
+)
 
 
 def _declare_plant_ports(system, T, model) -> None:
@@ -80,35 +86,102 @@ def actuation_or_zero(system, context, n: int) -> np.ndarray:
     return np.zeros(n)
 
 
+class _ModelPlant:
+    """Derivatives shared by every plant: x' = [v, forward_dynamics]."""
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        x = context.get_continuous_state_vector().CopyToVector()
+        nq = self.model.n_q
+        q, v = x[:nq], x[nq:]
+        tau = actuation_or_zero(self, context, self.model.n_u)
+        qdd = self.model.forward_dynamics(q, v, tau)
+        derivatives.get_mutable_vector().SetFromVector(
+            np.concatenate([v, qdd])
+        )
+
+
 @TemplateSystem.define("RigidTwoLinkPlant_")
 def RigidTwoLinkPlant_(T):
     """Rigid two-link arm, thesis (2.27): D qdd + C qd + g = tau."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(_ModelPlant, LeafSystem_[T]):
         def _construct(
             self,
             params: RigidTwoLinkParams | None = None,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            params = copy.deepcopy(params or RigidTwoLinkParams())
-            self.params = params
-            self.model = RigidTwoLinkModel(params)
+            self.params = copy.deepcopy(params or RigidTwoLinkParams())
+            self.model = RigidTwoLinkModel(self.params)
             _declare_plant_ports(self, T, self.model)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.params, converter=converter)
 
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            x = context.get_continuous_state_vector().CopyToVector()
-            q, v = x[:2], x[2:]
-            tau = actuation_or_zero(self, context, 2)
-            qdd = self.model.forward_dynamics(q, v, tau)
-            derivatives.get_mutable_vector().SetFromVector(
-                np.concatenate([v, qdd])
-            )
-
     return Impl
 
 
 RigidTwoLinkPlant = RigidTwoLinkPlant_[None]
+
+
+@TemplateSystem.define("FlexibleLinkPlant_")
+def FlexibleLinkPlant_(T):
+    """Single flexible link (design 3.3), x = [theta, delta, thd, deltad].
+
+    ``model`` may be passed instead of params to share a model object
+    (computed once) between a plant and its scalar conversions.
+    """
+
+    class Impl(_ModelPlant, LeafSystem_[T]):
+        def _construct(
+            self,
+            params: FlexibleLinkParams | None = None,
+            n_modes: int = 2,
+            model: FlexibleLinkModel | None = None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            if model is None:
+                model = FlexibleLinkModel(
+                    copy.deepcopy(params or FlexibleLinkParams()), n_modes)
+            self.model, self.params = model, model.params
+            self.n_modes = model.n_modes
+            _declare_plant_ports(self, T, self.model)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, model=other.model, converter=converter)
+
+    return Impl
+
+
+FlexibleLinkPlant = FlexibleLinkPlant_[None]
+
+
+@TemplateSystem.define("RigidFlexibleTwoLinkPlant_")
+def RigidFlexibleTwoLinkPlant_(T):
+    """Rigid link 1 + flexible link 2 (design 3.4),
+    x = [q1, q2, delta, q1d, q2d, deltad]."""
+
+    class Impl(_ModelPlant, LeafSystem_[T]):
+        def _construct(
+            self,
+            params: RigidFlexibleParams | None = None,
+            n_modes: int = 2,
+            model: RigidFlexibleTwoLinkModel | None = None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter=converter)
+            if model is None:
+                model = RigidFlexibleTwoLinkModel(
+                    copy.deepcopy(params or RigidFlexibleParams()), n_modes)
+            self.model, self.params = model, model.params
+            self.n_modes = model.n_modes
+            _declare_plant_ports(self, T, self.model)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, model=other.model, converter=converter)
+
+    return Impl
+
+
+RigidFlexibleTwoLinkPlant = RigidFlexibleTwoLinkPlant_[None]

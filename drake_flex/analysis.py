@@ -1,0 +1,86 @@
+"""Zero dynamics, alpha* and modal frequencies of the flexible arms.
+
+Zero dynamics (thesis 4.14-4.16, sign corrected, design 3.5): holding
+y = q_joints + psi(alpha) delta = 0 means q_joints = -psi delta; linearised
+at rest,
+    A_z deltadd + E2 deltad + K delta = 0,   A_z = M_dd - M_dq psi,
+so with P0 = -A_z^-1 (the thesis's P0, whose sign it prints the other way)
+    A(alpha) = [[0, I], [P0 K, P0 E2]].
+alpha* is the first alpha > 0 at which A(alpha) stops being Hurwitz
+(damped) or, undamped, at which A_z^-1 K stops having real positive
+eigenvalues (two frequencies merge, or A_z turns singular).
+"""
+
+import numpy as np
+
+
+def zero_dynamics_matrices(model, alpha: float, damped: bool = True):
+    """(A_z, A(alpha)) for the flexible link's output weight ``alpha``."""
+    n = model.n_u
+    M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
+    M_dq, M_dd = M[n:, :n], M[n:, n:]
+    alpha_vec = np.array(model.alpha, float)
+    alpha_vec[-1] = alpha
+    A_z = M_dd - M_dq @ model.psi(alpha_vec)
+    m = model.n_modes
+    E2 = model.E2 if damped else np.zeros((m, m))
+    P0 = -np.linalg.inv(A_z)
+    A = np.block([[np.zeros((m, m)), np.eye(m)], [P0 @ model.K, P0 @ E2]])
+    return A_z, A
+
+
+def zero_dynamics_eigenvalues(model, alpha: float,
+                              damped: bool = True) -> np.ndarray:
+    """Eigenvalues of A(alpha)."""
+    return np.linalg.eigvals(zero_dynamics_matrices(model, alpha, damped)[1])
+
+
+def is_minimum_phase(model, alpha: float, damped: bool = True) -> bool:
+    """A(alpha) Hurwitz (damped), or A_z^-1 K with real positive
+    eigenvalues (undamped: a stable oscillation)."""
+    A_z, A = zero_dynamics_matrices(model, alpha, damped)
+    if damped:
+        return bool(np.max(np.linalg.eigvals(A).real) < 0.0)
+    try:
+        lam = np.linalg.eigvals(np.linalg.solve(A_z, model.K))
+    except np.linalg.LinAlgError:
+        return False
+    scale = np.max(np.abs(lam))
+    return bool(np.all(np.abs(lam.imag) <= 1e-9 * scale)
+                and np.all(lam.real > 0.0))
+
+
+def alpha_star(model, damped: bool = True, step: float = 1e-3,
+               tol: float = 1e-7, alpha_max: float = 4.0) -> float:
+    """The first alpha > 0 at which the zero dynamics stop being stable.
+
+    Scans alpha upwards in ``step`` and bisects the first change to ``tol``.
+    Returns ``inf`` when no change is found below ``alpha_max``.
+    """
+    lo = 0.0
+    if not is_minimum_phase(model, lo, damped):
+        return 0.0
+    a = step
+    while a <= alpha_max:
+        if not is_minimum_phase(model, a, damped):
+            hi = a
+            while hi - lo > tol:
+                mid = 0.5 * (lo + hi)
+                if is_minimum_phase(model, mid, damped):
+                    lo = mid
+                else:
+                    hi = mid
+            return 0.5 * (lo + hi)
+        lo, a = a, a + step
+    return float("inf")
+
+
+def natural_frequencies(model) -> np.ndarray:
+    """Undamped natural frequencies at rest [rad/s]: sqrt of the generalized
+    eigenvalues of (stiffness, M(0)); free joints give zeros."""
+    n = model.n_u
+    M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
+    Kfull = np.zeros_like(M)
+    Kfull[n:, n:] = model.K
+    lam = np.linalg.eigvals(np.linalg.solve(M, Kfull)).real
+    return np.sort(np.sqrt(np.clip(lam, 0.0, None)))

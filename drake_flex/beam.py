@@ -1,0 +1,188 @@
+"""Euler-Bernoulli clamped-mass beam modes (design 3.2, thesis 2.2.1).
+
+Clamped at the hub, a payload of mass M_p and inertia J_p at the tip. With
+xi = x / L, mu = M_p / (rho A L), kappa = J_p / (rho A L^3) and
+beta^4 = rho A L^4 omega^2 / EI, the frequency equation is (the thesis's
+(3.39) has L^3 where L belongs and omits J_p):
+
+    1 + cos b cosh b + mu b (cos b sinh b - sin b cosh b)
+      - kappa b^3 (cos b sinh b + sin b cosh b)
+      + mu kappa b^4 (1 - cos b cosh b) = 0
+
+and the mode shapes are
+    Phi(xi) = A [(cosh b xi - cos b xi) + r (sinh b xi - sin b xi)],
+    r = -[(sinh b - sin b) + mu b (cosh b - cos b)]
+         / [(cosh b + cos b) + mu b (sinh b - sin b)],
+normalised so that int_0^1 Phi^2 = 1 and Phi(1) > 0.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+QUADRATURE_NODES = 400
+
+
+def frequency_equation(b: float, mu: float, kappa: float) -> float:
+    """Left side of the frequency equation, divided by cosh b (bounded)."""
+    c, s = math.cos(b), math.sin(b)
+    ch = math.cosh(b)
+    th = math.tanh(b)
+    return (1.0 / ch + c + mu * b * (c * th - s)
+            - kappa * b**3 * (c * th + s)
+            + mu * kappa * b**4 * (1.0 / ch - c))
+
+
+def frequency_roots(n: int, mu: float = 0.0, kappa: float = 0.0,
+                    step: float = 0.01) -> np.ndarray:
+    """The first n positive roots beta_i of the frequency equation."""
+    if n < 1:
+        raise ValueError(f"n_modes must be >= 1, got {n}")
+    roots = []
+    a, fa = 1e-6, frequency_equation(1e-6, mu, kappa)
+    while len(roots) < n:
+        b = a + step
+        fb = frequency_equation(b, mu, kappa)
+        if fa == 0.0:
+            roots.append(a)
+        elif fa * fb < 0.0:
+            lo, hi, flo = a, b, fa
+            for _ in range(80):  # bisection to machine precision
+                mid = 0.5 * (lo + hi)
+                fm = frequency_equation(mid, mu, kappa)
+                if flo * fm <= 0.0:
+                    hi = mid
+                else:
+                    lo, flo = mid, fm
+            roots.append(0.5 * (lo + hi))
+        a, fa = b, fb
+    return np.array(roots[:n])
+
+
+@dataclasses.dataclass(frozen=True)
+class ModeShapes:
+    """Normalised clamped-mass mode shapes Phi_i(xi) and derivatives."""
+
+    beta: np.ndarray
+    ratio: np.ndarray  # r = B / A
+    scale: np.ndarray  # A
+
+    def _terms(self, xi, k: int):
+        b = self.beta[:, None]
+        x = b * np.atleast_1d(np.asarray(xi, float))[None, :]
+        ch, c, sh, s = np.cosh(x), np.cos(x), np.sinh(x), np.sin(x)
+        if k == 0:
+            t1, t2 = ch - c, sh - s
+        elif k == 1:
+            t1, t2 = sh + s, ch - c
+        elif k == 2:
+            t1, t2 = ch + c, sh + s
+        else:
+            t1, t2 = sh - s, ch + c
+        return (self.scale[:, None] * b**k
+                * (t1 + self.ratio[:, None] * t2))
+
+    def phi(self, xi) -> np.ndarray:
+        """Phi_i(xi), shape (n, len(xi))."""
+        return self._terms(xi, 0)
+
+    def dphi(self, xi) -> np.ndarray:
+        """dPhi_i/dxi."""
+        return self._terms(xi, 1)
+
+    def ddphi(self, xi) -> np.ndarray:
+        """d^2 Phi_i/dxi^2."""
+        return self._terms(xi, 2)
+
+    def dddphi(self, xi) -> np.ndarray:
+        """d^3 Phi_i/dxi^3."""
+        return self._terms(xi, 3)
+
+
+def gauss_legendre(n: int = QUADRATURE_NODES) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def mode_shapes(n: int, mu: float = 0.0, kappa: float = 0.0) -> ModeShapes:
+    """The first n normalised mode shapes for payload ratios mu, kappa."""
+    beta = frequency_roots(n, mu, kappa)
+    ratio = np.array([
+        -((math.sinh(b) - math.sin(b)) + mu * b * (math.cosh(b)
+                                                   - math.cos(b)))
+        / ((math.cosh(b) + math.cos(b)) + mu * b * (math.sinh(b)
+                                                    - math.sin(b)))
+        for b in beta
+    ])
+    raw = ModeShapes(beta, ratio, np.ones(n))
+    x, w = gauss_legendre()
+    norm = np.sqrt((raw.phi(x) ** 2) @ w)
+    sign = np.sign(raw.phi(1.0)[:, 0])
+    return ModeShapes(beta, ratio, sign / norm)
+
+
+@dataclasses.dataclass(frozen=True)
+class ModalLink:
+    """Modal quantities of one flexible link (design 3.2), SI units.
+
+    v [kg], w [kg m], N and M_dd [kg], K [N/m] (diagonal), s [kg m],
+    I0 [kg m^2], omega [rad/s] (clamped-mass natural frequencies), and the
+    tip values Phi(1) and Phi'(1) (per unit xi).
+    """
+
+    length: float
+    mass: float  # m_b = rho A L
+    EI: float
+    payload_mass: float
+    payload_inertia: float
+    shapes: ModeShapes
+    phi_tip: np.ndarray
+    dphi_tip: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    N: np.ndarray
+    M_dd: np.ndarray
+    K: np.ndarray
+    s: float
+    I0: float
+    omega: np.ndarray
+
+    @property
+    def n_modes(self) -> int:
+        return self.phi_tip.size
+
+
+def modal_link(length: float, mass: float, EI: float, n_modes: int,
+               payload_mass: float = 0.0,
+               payload_inertia: float = 0.0) -> ModalLink:
+    """Compute the modal quantities of a clamped-mass link once."""
+    L, m_b, Mp, Jp = length, mass, payload_mass, payload_inertia
+    rhoA = m_b / L
+    shapes = mode_shapes(n_modes, Mp / m_b, Jp / (rhoA * L**3))
+    x, wq = gauss_legendre()
+    phi, ddphi = shapes.phi(x), shapes.ddphi(x)
+    phi1 = shapes.phi(1.0)[:, 0]
+    dphi1 = shapes.dphi(1.0)[:, 0]
+    v = m_b * (phi @ wq) + Mp * phi1
+    w = rhoA * L**2 * (phi @ (x * wq)) + Mp * L * phi1 + Jp * dphi1 / L
+    N = m_b * (phi * wq) @ phi.T + Mp * np.outer(phi1, phi1)
+    M_dd = N + Jp * np.outer(dphi1, dphi1) / L**2
+    K = EI / L**3 * (ddphi * wq) @ ddphi.T
+    omega = shapes.beta**2 * math.sqrt(EI / (rhoA * L**4))
+    return ModalLink(
+        length=L, mass=m_b, EI=EI, payload_mass=Mp, payload_inertia=Jp,
+        shapes=shapes, phi_tip=phi1, dphi_tip=dphi1, v=v, w=w, N=N,
+        M_dd=M_dd, K=K, s=rhoA * L**2 / 2 + Mp * L,
+        I0=rhoA * L**3 / 3 + Mp * L**2 + Jp, omega=omega,
+    )
+
+
+def damping_matrix(link: ModalLink, ratios=None) -> np.ndarray:
+    """E2: the thesis's diag(0.2 sqrt(K_ii)) when ``ratios`` is None, else
+    diag(2 zeta_i omega_i (M_dd)_ii) for the damping ratios zeta_i."""
+    if ratios is None or len(ratios) == 0:
+        return np.diag(0.2 * np.sqrt(np.diag(link.K)))
+    zeta = np.broadcast_to(np.asarray(ratios, float), (link.n_modes,))
+    return np.diag(2.0 * zeta * link.omega * np.diag(link.M_dd))

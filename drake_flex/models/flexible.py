@@ -1,0 +1,139 @@
+"""Flexible arms by assumed modes: what the single link and the two-link arm
+share (design 3.3-3.5, thesis 2.2 and 4.1).
+
+    M(q) qdd + h(q, qd) + G(q) + [0; K delta] + [E1 qd_j; E2 deltad]
+        = [tau; 0]
+
+with q = [q_joints, delta]. The beam's modal quantities (``ModalLink``) are
+computed once, at construction, never in the derivative. Every dynamic
+method accepts float, AutoDiffXd and Expression scalars.
+"""
+
+import numpy as np
+
+from drake_flex.beam import ModalLink, damping_matrix, modal_link
+from drake_flex.linalg import solve_spd
+from drake_flex.params import BeamParams
+
+
+def make_link(beam: BeamParams, n_modes: int) -> ModalLink:
+    """The modal model of a flexible link (validated n_modes >= 1)."""
+    if not isinstance(n_modes, int) or isinstance(n_modes, bool) \
+            or n_modes < 1:
+        raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    return modal_link(beam.length, beam.mass, beam.EI, n_modes,
+                      beam.payload_mass, beam.payload_inertia)
+
+
+class FlexibleArmModel:
+    """Shared numerics; subclasses define M, h, G and the kinematics.
+
+    Attributes: ``link`` (the flexible link's ModalLink), ``K``, ``E2``,
+    ``E1`` (per joint), ``alpha`` (per joint), ``n_q``, ``n_u``.
+    """
+
+    n_u: int
+    n_links: int
+
+    def __init__(self, beam: BeamParams, n_modes: int, gravity: float,
+                 hub_damping, alpha) -> None:
+        self.link = make_link(beam, n_modes)
+        self.n_modes = n_modes
+        self.n_q = self.n_u + n_modes
+        self.g = float(gravity)
+        self.K = self.link.K
+        self.E2 = damping_matrix(self.link, beam.damping_ratios)
+        self.E1 = np.broadcast_to(np.asarray(hub_damping, float),
+                                  (self.n_u,)).copy()
+        self.alpha = np.broadcast_to(np.asarray(alpha, float),
+                                     (self.n_u,)).copy()
+
+    # --- pieces of the equations of motion -------------------------------
+    def split(self, q):
+        """(joint coordinates, delta)."""
+        q = np.asarray(q)
+        return q[: self.n_u], q[self.n_u:]
+
+    def elastic_forces(self, q) -> np.ndarray:
+        """[0; K delta]."""
+        _, delta = self.split(q)
+        return np.concatenate([0.0 * np.asarray(q)[: self.n_u],
+                               self.K @ delta])
+
+    def damping_forces(self, v) -> np.ndarray:
+        """[E1 qd_joints; E2 deltad]."""
+        qd, deltad = self.split(v)
+        return np.concatenate([self.E1 * qd, self.E2 @ deltad])
+
+    def input_matrix(self, q=None) -> np.ndarray:
+        """B: torques act on the joint coordinates only, [I; 0]."""
+        return np.vstack([np.eye(self.n_u),
+                          np.zeros((self.n_modes, self.n_u))])
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """qdd = M^-1 (B tau - h - G - [0; K delta] - damping)."""
+        rhs = (self.input_matrix() @ np.asarray(tau) - self.bias(q, v)
+               - self.gravity(q) - self.elastic_forces(q)
+               - self.damping_forces(v))
+        return solve_spd(self.mass_matrix(q), rhs)
+
+    # --- energy -----------------------------------------------------------
+    def kinetic_energy(self, q, v):
+        """1/2 qd^T M(q) qd."""
+        v = np.asarray(v)
+        return 0.5 * v @ self.mass_matrix(q) @ v
+
+    def potential_energy(self, q):
+        """Elastic 1/2 delta^T K delta plus gravity (zero at the base)."""
+        _, delta = self.split(q)
+        return 0.5 * delta @ self.K @ delta + self.gravity_potential(q)
+
+    # --- outputs ----------------------------------------------------------
+    def psi(self, alpha=None) -> np.ndarray:
+        """psi (n_u x m) of y = q_joints + psi delta; the last link is the
+        flexible one: its row is alpha Phi(1)^T / L."""
+        alpha = self.alpha if alpha is None else np.broadcast_to(
+            np.asarray(alpha, float), (self.n_u,))
+        psi = np.zeros((self.n_u, self.n_modes))
+        psi[-1] = alpha[-1] * self.link.phi_tip / self.link.length
+        return psi
+
+    def controlled_output(self, x, alpha=None) -> np.ndarray:
+        """[y, ydot] with y = q_joints + psi delta (thesis 4.22)."""
+        x = np.asarray(x)
+        q, v = x[: self.n_q], x[self.n_q:]
+        psi = self.psi(alpha)
+        qj, delta = self.split(q)
+        vj, deltad = self.split(v)
+        return np.concatenate([qj + psi @ delta, vj + psi @ deltad])
+
+    def tip_angle(self, q) -> np.ndarray:
+        """The actual tip angle of each link (alpha = 1)."""
+        qj, delta = self.split(q)
+        return qj + self.psi(np.ones(self.n_u)) @ delta
+
+    def controlled_acceleration(self, x, tau) -> np.ndarray:
+        """ydd = qdd_joints + psi deltadd."""
+        x = np.asarray(x)
+        qdd = self.forward_dynamics(x[: self.n_q], x[self.n_q:], tau)
+        qdd_j, deltadd = self.split(qdd)
+        return qdd_j + self.psi() @ deltadd
+
+    def output_gain(self, q) -> np.ndarray:
+        """B(alpha, q, delta) = H11 + psi H21 of (4.24), H = M^-1 (float)."""
+        H = np.linalg.inv(np.asarray(self.mass_matrix(q), float))
+        n = self.n_u
+        return H[:n, :n] + self.psi() @ H[n:, :n]
+
+    def deflection(self, q, xi) -> np.ndarray:
+        """w(xi) = Phi(xi)^T delta of the flexible link [m] (float)."""
+        _, delta = self.split(q)
+        return self.link.shapes.phi(xi).T @ np.asarray(delta, float)
+
+    def state_names(self) -> list[str]:
+        """Names of the state entries, x = [q, delta, qdot, deltadot]."""
+        joints = [f"q{i + 1}" for i in range(self.n_u)] if self.n_u > 1 \
+            else ["theta"]
+        modes = [f"delta{j + 1}" for j in range(self.n_modes)]
+        pos = joints + modes
+        return pos + [f"{p}dot" for p in pos]
