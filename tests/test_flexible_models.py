@@ -1,0 +1,319 @@
+"""The flexible models against the design's independent symbolic
+derivation (3.3, 3.4), the beam's frequency equation, Lagrange's equations
+and energy balance."""
+
+import math
+
+import numpy as np
+from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    Simulator,
+    SimulatorConfig,
+)
+from pydrake.systems.primitives import Linearize
+import pytest
+
+from drake_flex.analysis import (
+    alpha_star,
+    natural_frequencies,
+    zero_dynamics_eigenvalues,
+)
+from drake_flex.beam import frequency_roots, gauss_legendre, modal_link
+from drake_flex.models.flex1 import FlexibleLinkModel
+from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
+from drake_flex.models.rigid2 import RigidTwoLinkModel
+from drake_flex.params import (
+    BeamParams,
+    FlexibleLinkParams,
+    RigidFlexibleParams,
+    RigidTwoLinkParams,
+)
+from drake_flex.plants import FlexibleLinkPlant, RigidFlexibleTwoLinkPlant
+
+RNG = np.random.default_rng(4)
+
+
+def undamped(params):
+    params.beam.damping_ratios = [0.0]
+    return params
+
+
+def test_cantilever_roots_and_tip_value():
+    np.testing.assert_allclose(frequency_roots(3),
+                               [1.875104, 4.694091, 7.854757], atol=1e-6)
+    link = modal_link(1.0, 1.0, 1.0, 3)
+    np.testing.assert_allclose(link.phi_tip, 2.0, rtol=1e-9)
+
+
+def assert_printed(actual, printed: list[str]) -> None:
+    """Agreement to the digits the design prints: |a - p| <= half a unit in
+    the last printed place, and 1e-5 relative where that is looser."""
+    for a, text in zip(np.atleast_1d(actual), printed, strict=True):
+        decimals = len(text.split(".")[1]) if "." in text else 0
+        p = float(text)
+        tol = max(0.5 * 10.0**-decimals, 1e-5 * abs(p))
+        assert abs(a - p) <= tol * (1 + 1e-9), (a, text)
+
+
+def test_flex2_modal_constants_design_3_4():
+    link = RigidFlexibleTwoLinkModel().link
+    assert_printed(link.shapes.beta, ["1.209469", "4.012428"])
+    assert_printed(link.omega, ["5.2049", "57.284"])
+    assert_printed(link.phi_tip, ["2.049701", "0.273339"])
+    assert_printed(link.v, ["0.681309", "-0.111573"])
+    assert_printed(link.w, ["0.382030", "-0.016589"])
+    assert_printed(np.diag(link.M_dd), ["1.270288", "0.235565"])
+    assert_printed(np.diag(link.K), ["34.4131", "773.005"])
+
+
+def test_flex1_modal_constants_design_3_3():
+    link = FlexibleLinkModel().link
+    assert_printed([link.mass, link.EI], ["1.356", "168.61"])
+    assert_printed(link.omega, ["29.83", "186.9"])
+    assert_printed(np.diag(link.K), ["1206.23", "47373.4"])
+    assert_printed(link.w, ["0.925593", "-0.147696"])
+
+
+def test_flex2_test_vector_design_3_4():
+    model = RigidFlexibleTwoLinkModel(RigidFlexibleParams(gravity=9.81))
+    q = np.array([0.3, 0.7, 0.01, -0.002])
+    v = np.array([0.5, -1.0, 0.2, 0.3])
+    # the design's vector, to 1e-5
+    tol = dict(rtol=0, atol=1e-5)
+    np.testing.assert_allclose(
+        model.bias(q, v), [0.010846, 0.004804, 0.018770, -0.003475], **tol)
+    np.testing.assert_allclose(
+        model.gravity(q) + model.elastic_forces(q),
+        [4.052715, 1.082800, 3.955316, -2.137387], **tol)
+    np.testing.assert_allclose(model.forward_kinematics(q),
+                               [0.498461, 0.574766], **tol)
+    np.testing.assert_allclose(model.mass_matrix(np.zeros(4))[0],
+                               [0.264282, 0.159389, 0.518292, -0.038904],
+                               **tol)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_modes_with_payload_are_orthogonal(n):
+    """With the tip mass and inertia the clamped-mass modes are orthogonal
+    in the generalized mass and in the stiffness, and K_ii = w_i^2 M_ii:
+    this holds only if the roots and shapes solve the boundary problem."""
+    link = modal_link(0.6, 0.2155, 0.589275, n, 0.251, 0.11e-4)
+    off = ~np.eye(n, dtype=bool)
+    assert np.max(np.abs(link.M_dd[off])) < 1e-8 * np.max(link.M_dd)
+    assert np.max(np.abs(link.K[off])) < 1e-6 * np.max(link.K)
+    np.testing.assert_allclose(np.diag(link.K),
+                               link.omega**2 * np.diag(link.M_dd), rtol=1e-7)
+    # int Phi^2 = 1
+    x, w = gauss_legendre()
+    np.testing.assert_allclose((link.shapes.phi(x) ** 2) @ w, 1.0,
+                               rtol=1e-12)
+
+
+MODELS = [
+    lambda n, g: FlexibleLinkModel(FlexibleLinkParams(gravity=g), n),
+    lambda n, g: RigidFlexibleTwoLinkModel(RigidFlexibleParams(gravity=g),
+                                           n),
+]
+
+
+def christoffel_C(model, q, v):
+    """C(q, v) from the Christoffel symbols of M (AutoDiff of M)."""
+    nq = model.n_q
+    q_ad = InitializeAutoDiff(q).ravel()
+    dM = ExtractGradient(model.mass_matrix(q_ad).reshape(-1)).reshape(
+        nq, nq, nq)  # dM[k, j, i] = dM_kj / dq_i
+    C = np.zeros((nq, nq))
+    for k in range(nq):
+        for j in range(nq):
+            C[k, j] = 0.5 * sum(
+                (dM[k, j, i] + dM[k, i, j] - dM[i, j, k]) * v[i]
+                for i in range(nq))
+    return C, np.einsum("kji,i->kj", dM, v)
+
+
+@pytest.mark.parametrize("make", MODELS)
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_mass_matrix_spd_and_bias_is_lagrangian(make, n):
+    model = make(n, 0.0)
+    for _ in range(10):
+        q = RNG.uniform(-1, 1, model.n_q) * np.r_[
+            [3.0] * model.n_u, [0.05] * n]
+        v = RNG.uniform(-2, 2, model.n_q)
+        M = model.mass_matrix(q)
+        np.testing.assert_allclose(M, M.T, atol=1e-15)
+        assert np.min(np.linalg.eigvalsh(M)) > 0
+        C, Mdot = christoffel_C(model, q, v)
+        np.testing.assert_allclose(model.bias(q, v), C @ v, rtol=1e-9,
+                                   atol=1e-12)
+        S = Mdot - 2 * C
+        np.testing.assert_allclose(S, -S.T, atol=1e-12)
+
+
+@pytest.mark.parametrize("make", MODELS)
+def test_gravity_is_gradient_of_the_potential(make):
+    model = make(2, 9.81)
+    q = RNG.uniform(-1, 1, model.n_q) * 0.5
+    dV = ExtractGradient(np.array([model.potential_energy(
+        InitializeAutoDiff(q).ravel())]))[0]
+    np.testing.assert_allclose(model.gravity(q) + model.elastic_forces(q),
+                               dV, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("gravity", [0.0, 9.81])
+@pytest.mark.parametrize("Plant,Params", [
+    (FlexibleLinkPlant, FlexibleLinkParams),
+    (RigidFlexibleTwoLinkPlant, RigidFlexibleParams),
+])
+def test_unforced_undamped_motion_conserves_energy(Plant, Params, gravity):
+    plant = Plant(undamped(Params(gravity=gravity)), n_modes=2)
+    model = plant.model
+    simulator = Simulator(plant)
+    ctx = simulator.get_mutable_context()
+    nq = model.n_q
+    x0 = np.concatenate([np.full(model.n_u, 0.3), [0.01] * 2,
+                         np.full(model.n_u, -0.5), [0.05, -0.1]])
+    ctx.SetContinuousState(x0)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
+                                         accuracy=1e-9), simulator)
+
+    def energy(x):
+        return model.kinetic_energy(x[:nq], x[nq:]) + \
+            model.potential_energy(x[:nq])
+
+    E0 = energy(x0)
+    simulator.AdvanceTo(5.0)
+    x = ctx.get_continuous_state_vector().CopyToVector()
+    assert abs(energy(x) - E0) <= 1e-6 * abs(E0)
+    assert np.max(np.abs(x - x0)) > 1e-3
+
+
+@pytest.mark.parametrize("Plant,Params", [
+    (FlexibleLinkPlant, FlexibleLinkParams),
+    (RigidFlexibleTwoLinkPlant, RigidFlexibleParams),
+])
+def test_linearize_at_rest_gives_the_natural_frequencies(Plant, Params):
+    plant = Plant(undamped(Params()), n_modes=3)
+    ctx = plant.CreateDefaultContext()
+    plant.get_input_port(0).FixValue(ctx, np.zeros(plant.model.n_u))
+    lin = Linearize(plant, ctx, plant.get_input_port(0).get_index(),
+                    plant.GetOutputPort("state").get_index())
+    w = np.sort(np.abs(np.linalg.eigvals(lin.A()).imag))[::2]
+    np.testing.assert_allclose(w, natural_frequencies(plant.model),
+                               rtol=1e-6, atol=1e-6)
+
+
+def test_clamped_hub_gives_the_frequency_equation_frequencies():
+    """With a huge hub inertia the hub stays still and the link is a
+    cantilever: its frequencies are beta_i^2 sqrt(EI / (rho A L^4)) of the
+    frequency equation, independent of the assumed-modes matrices."""
+    beam = BeamParams()
+    model = FlexibleLinkModel(FlexibleLinkParams(beam=beam,
+                                                 hub_inertia=1e9), 3)
+    w = natural_frequencies(model)[1:]
+    beta = frequency_roots(3)
+    expected = beta**2 * math.sqrt(beam.EI / (beam.mass / beam.length
+                                              * beam.length**4))
+    np.testing.assert_allclose(w, expected, rtol=1e-6)
+
+
+def test_first_frequency_converges_with_modes():
+    for make in MODELS:
+        w3 = natural_frequencies(make(3, 0.0))
+        w5 = natural_frequencies(make(5, 0.0))
+        first3, first5 = w3[w3 > 1e-6][0], w5[w5 > 1e-6][0]
+        assert abs(first3 - first5) < 1e-3 * first5
+
+
+def rigid_equivalent(p: RigidFlexibleParams) -> RigidTwoLinkParams:
+    """rigid2 with flex2's masses: link 1 = bar + elbow mass + hub inertia,
+    link 2 = beam + payload + elbow and payload inertias."""
+    b = p.beam
+    m1 = p.m1 + p.elbow_mass
+    lc1 = (p.m1 * p.l1 / 2 + p.elbow_mass * p.l1) / m1
+    I1 = p.hub_inertia + p.m1 * p.l1**2 / 3 + p.elbow_mass * p.l1**2 \
+        - m1 * lc1**2
+    m2 = b.mass + b.payload_mass
+    lc2 = (b.mass * b.length / 2 + b.payload_mass * b.length) / m2
+    I2 = (b.mass * b.length**2 / 3 + b.payload_mass * b.length**2
+          + b.payload_inertia + p.elbow_inertia - m2 * lc2**2)
+    return RigidTwoLinkParams(m1=m1, m2=m2, l1=p.l1, l2=b.length, lc1=lc1,
+                              lc2=lc2, I1=I1, I2=I2)
+
+
+def _joint_response(plant, tau, t_end=0.5):
+    simulator = Simulator(plant)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
+                                         accuracy=1e-9), simulator)
+    ctx = simulator.get_mutable_context()
+    plant.get_input_port(0).FixValue(ctx, tau)
+    simulator.AdvanceTo(t_end)
+    x = ctx.get_continuous_state_vector().CopyToVector()
+    return x[: plant.model.n_u]
+
+
+def test_stiff_flex2_tends_to_rigid2_with_the_same_masses():
+    from drake_flex.plants import RigidTwoLinkPlant
+
+    tau = np.array([0.05, -0.02])
+    rigid = _joint_response(RigidTwoLinkPlant(rigid_equivalent(
+        RigidFlexibleParams())), tau)
+    errors = []
+    for scale in (1e1, 1e3):
+        p = RigidFlexibleParams()
+        p.beam.youngs_modulus *= scale
+        errors.append(np.max(np.abs(_joint_response(
+            RigidFlexibleTwoLinkPlant(p, 2), tau) - rigid)))
+    assert errors[1] < 0.05 * errors[0]  # converges as EI grows
+    assert errors[1] < 1e-4 * np.max(np.abs(rigid))
+
+
+def test_stiff_flex1_tends_to_a_rigid_link():
+    tau = np.array([0.2])
+    p = FlexibleLinkParams()
+    J = p.hub_inertia + FlexibleLinkModel(p).link.I0
+    rigid = tau[0] * 0.5**2 / (2 * J)  # theta = tau t^2 / (2 J)
+    errors = []
+    for scale in (1e1, 1e3):
+        p = FlexibleLinkParams()
+        p.beam.youngs_modulus *= scale
+        theta = _joint_response(FlexibleLinkPlant(p, 2), tau)[0]
+        errors.append(abs(theta - rigid))
+    assert errors[1] < 0.05 * errors[0]
+    assert errors[1] < 1e-4 * rigid
+
+
+def test_alpha_star_design_3_5():
+    flex2 = RigidFlexibleTwoLinkModel(n_modes=2)
+    flex1 = FlexibleLinkModel(n_modes=2)
+    assert alpha_star(flex2, damped=False) == pytest.approx(0.935, abs=5e-3)
+    assert alpha_star(flex1, damped=False) == pytest.approx(0.758, abs=5e-3)
+    assert alpha_star(flex2, damped=True) == pytest.approx(0.9342, abs=5e-4)
+    assert alpha_star(flex1, damped=True) == pytest.approx(0.725, abs=5e-3)
+    for model in (flex1, flex2):
+        a_star = alpha_star(model)
+        below = zero_dynamics_eigenvalues(model, 0.98 * a_star)
+        above = zero_dynamics_eigenvalues(model, 1.02 * a_star)
+        assert np.max(below.real) < 0 <= np.max(above.real)
+
+
+def test_alpha_star_rises_with_payload():
+    light = FlexibleLinkModel(FlexibleLinkParams(), 2)
+    heavy = FlexibleLinkModel(FlexibleLinkParams(
+        beam=BeamParams(payload_mass=0.5)), 2)
+    assert alpha_star(heavy, damped=False) > alpha_star(light, damped=False)
+
+
+def test_n_modes_and_parameters_are_validated():
+    with pytest.raises(ValueError, match="n_modes"):
+        FlexibleLinkModel(n_modes=0)
+    with pytest.raises(ValueError, match="alpha must lie in"):
+        FlexibleLinkParams(alpha=1.5)
+    with pytest.raises(ValueError, match="thickness must be > 0"):
+        BeamParams(thickness=0.0)
+    with pytest.raises(ValueError, match="payload_mass must be >= 0"):
+        BeamParams(payload_mass=-1.0)
+    for n in (1, 5):
+        plant = RigidFlexibleTwoLinkPlant(n_modes=n)
+        assert plant.num_continuous_states() == 2 * (2 + n)
+        assert plant.ToAutoDiffXd() is not None
