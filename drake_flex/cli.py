@@ -94,6 +94,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="gravity along -Y [m/s^2] (default 0)")
     p.add_argument("--gravity-compensation", action="store_true",
                    help="pd: add g(q) to the law (thesis 3.9)")
+    p.add_argument("--n-modes", type=int, help="flex1, flex2: assumed "
+                   "modes of the flexible link (default 2)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
     return p
 
@@ -144,8 +146,9 @@ def scenario_from_args(args) -> Scenario:
                 f"--scenario {args.scenario}: {first_line(err)}"
             ) from None
     else:
-        scenario = Scenario()
-    if args.plant:
+        scenario = Scenario.for_plant(args.plant or "rigid2",
+                                      args.ctrl or "pd")
+    if args.plant and args.plant != scenario.plant:
         scenario.plant = args.plant
     if args.ctrl:
         scenario.controller = args.ctrl
@@ -155,6 +158,9 @@ def scenario_from_args(args) -> Scenario:
             raise BadInput(f"--duration must be > 0 s, got {args.duration}")
         scenario.duration = args.duration
     if args.ic:
+        if scenario.plant != "rigid2":
+            raise BadInput("--ic selects the thesis's rigid2 initial "
+                           "conditions; use --set initial_condition.q=[...]")
         scenario.initial_condition.q = list(INITIAL_CONDITIONS[args.ic])
         scenario.initial_condition.v = [0.0] * n
     if args.reference:
@@ -169,6 +175,8 @@ def scenario_from_args(args) -> Scenario:
                            f"got {args.saturation}")
         scenario.saturation.enabled = True
         scenario.saturation.limit = [args.saturation] * n
+    if args.n_modes is not None:
+        scenario.n_modes = args.n_modes
     if args.gravity is not None:
         scenario.plant_params().gravity = args.gravity
     if args.gravity_compensation:

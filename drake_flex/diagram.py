@@ -19,6 +19,7 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
     LogVectorOutput,
+    MatrixGain,
     Saturation,
     VectorLogSink,
 )
@@ -36,7 +37,11 @@ from drake_flex.controllers import (
     PdController,
 )
 from drake_flex.filters import DifferentiatingFilter
-from drake_flex.plants import RigidTwoLinkPlant
+from drake_flex.plants import (
+    FlexibleLinkPlant,
+    RigidFlexibleTwoLinkPlant,
+    RigidTwoLinkPlant,
+)
 from drake_flex.scenario import Scenario
 
 
@@ -56,6 +61,10 @@ def make_plant(scenario: Scenario):
     """The plant system the scenario selects."""
     if scenario.plant == "rigid2":
         return RigidTwoLinkPlant(scenario.rigid2)
+    if scenario.plant == "flex1":
+        return FlexibleLinkPlant(scenario.flex1, scenario.n_modes)
+    if scenario.plant == "flex2":
+        return RigidFlexibleTwoLinkPlant(scenario.flex2, scenario.n_modes)
     raise ValueError(f"unknown plant {scenario.plant!r}")
 
 
@@ -86,6 +95,22 @@ def make_controller(scenario: Scenario, plant):
             xi=cfg.xi, b1=cfg.b1, b0=cfg.b0,
         )
     raise ValueError(f"unknown controller {scenario.controller!r}")
+
+
+def _joint_state(builder: DiagramBuilder, plant, scenario: Scenario):
+    """The state a joint-space law needs: the full state for rigid arms and
+    model-based laws; [q_joints, qd_joints] (a MatrixGain) for PD on the
+    hub angles of a flexible arm."""
+    model = plant.model
+    if model.n_q == model.n_u or scenario.controller != "pd":
+        return plant.GetOutputPort("state")
+    n, nq = model.n_u, model.n_q
+    P = np.zeros((2 * n, 2 * nq))
+    P[:n, :n] = np.eye(n)
+    P[n:, nq:nq + n] = np.eye(n)
+    proj = builder.AddNamedSystem("joint_state", MatrixGain(P))
+    builder.Connect(plant.GetOutputPort("state"), proj.get_input_port(0))
+    return proj.get_output_port(0)
 
 
 def make_filter(scenario: Scenario, n: int) -> DifferentiatingFilter | None:
@@ -140,7 +165,7 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     diff_filter = make_filter(scenario, n)
     sources = {
         "reference": reference,
-        "estimated_state": plant.GetOutputPort("state"),
+        "estimated_state": _joint_state(builder, plant, scenario),
         "controlled_output": plant.GetOutputPort("controlled_output"),
         "yddot": plant.GetOutputPort("controlled_acceleration"),
     }

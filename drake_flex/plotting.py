@@ -91,16 +91,34 @@ def plot_tip(result):
     nq = model.n_q
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
     ax.plot(p[0], p[1], label="tip path")
-    for idx, style, label in ((0, "o-", "start"), (-1, "s-", "end")):
+    for idx, color, label in ((0, "0.6", "start"), (-1, "0.2", "end")):
         pts = model.link_points(x[:nq, idx])
-        ax.plot(pts[:, 0], pts[:, 1], style, color="0.4", alpha=0.7,
-                label=f"arm at {label}")
+        ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=2.5,
+                alpha=0.8, label=f"arm at {label}")
+        ax.plot(pts[[0, -1], 0], pts[[0, -1], 1], "o", color=color)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True)
     ax.legend(loc="best", fontsize="small")
     ax.set_title(_title(result, "tip position"))
+    fig.tight_layout()
+    return fig
+
+
+def plot_deflection(result):
+    """Tip deflection w_e = Phi(1)^T delta of the flexible link [m]."""
+    model = result.built.plant.model
+    t, x = result.signals["state"]
+    n, nq = model.n_u, model.n_q
+    w_e = model.link.phi_tip @ x[n:nq]
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(t, 1e3 * w_e, label="w_e (tip deflection)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("deflection [mm]")
+    ax.grid(True)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(_title(result, "tip deflection"))
     fig.tight_layout()
     return fig
 
@@ -116,7 +134,10 @@ FIGURES = {
 def save_figures(result, folder) -> list[str]:
     """Write one PNG per figure into ``folder``; return the file names."""
     names = []
-    for name, make in FIGURES.items():
+    figures = dict(FIGURES)
+    if hasattr(result.built.plant.model, "link"):
+        figures["deflection"] = plot_deflection
+    for name, make in figures.items():
         fig = make(result)
         filename = f"{name}.png"
         fig.savefig(f"{folder}/{filename}", dpi=110)

@@ -14,9 +14,17 @@ import math
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_flex.params import RigidTwoLinkParams
+from drake_flex.params import (
+    FlexibleLinkParams,
+    RigidFlexibleParams,
+    RigidTwoLinkParams,
+)
 
-PLANTS = ("rigid2",)
+PLANTS = ("rigid2", "flex1", "flex2")
+NUM_JOINTS = {"rigid2": 2, "flex1": 1, "flex2": 2}
+# laws implemented per plant (the flexible-arm laws are still to come)
+AVAILABLE = {"rigid2": ("pd", "ct", "loc", "dynamic"), "flex1": ("pd",),
+             "flex2": ("pd",)}
 CONTROLLERS = ("pd", "ct", "loc", "dynamic")
 
 # Thesis chapter 3 initial conditions (design section 4); set I is default.
@@ -179,6 +187,13 @@ class Scenario:
     rigid2: RigidTwoLinkParams = dataclasses.field(
         default_factory=RigidTwoLinkParams
     )
+    flex1: FlexibleLinkParams = dataclasses.field(
+        default_factory=FlexibleLinkParams
+    )
+    flex2: RigidFlexibleParams = dataclasses.field(
+        default_factory=RigidFlexibleParams
+    )
+    n_modes: int = 2
     pd: PdConfig = dataclasses.field(default_factory=PdConfig)
     ct: ComputedTorqueConfig = dataclasses.field(
         default_factory=ComputedTorqueConfig
@@ -222,6 +237,19 @@ class Scenario:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be > 0 s, got {value!r}")
+        if self.controller not in AVAILABLE[self.plant]:
+            raise ValueError(
+                f"controller {self.controller!r} is not available for plant "
+                f"{self.plant!r} yet; available: "
+                f"{', '.join(AVAILABLE[self.plant])}"
+            )
+        if isinstance(self.n_modes, bool) or not isinstance(
+                self.n_modes, int) or self.n_modes < 1:
+            raise ValueError(f"n_modes must be an integer >= 1, got "
+                             f"{self.n_modes!r}")
+        if self.plant != "rigid2" and self.pd.gravity_compensation:
+            raise ValueError("pd.gravity_compensation is available for "
+                             "rigid2 only")
         self.plant_params().validate()
         n = self.num_joints()
         ref = self.reference
@@ -310,7 +338,33 @@ class Scenario:
 
     def num_joints(self) -> int:
         """Number of actuated joints of the selected plant."""
-        return {"rigid2": 2}[self.plant]
+        return NUM_JOINTS[self.plant]
+
+    @classmethod
+    def for_plant(cls, plant: str = "rigid2",
+                  controller: str = "pd") -> "Scenario":
+        """The defaults for a plant: the thesis's chapter 3 set-up for
+        rigid2; for the flexible arms y from 0 to 1 rad (chapter 4) and a
+        hub PD tuned to about 2.7 rad/s, damping ratio near 0.5-0.7."""
+        s = cls(plant=plant, controller=controller)
+        if plant not in NUM_JOINTS or plant == "rigid2":
+            return s
+        n = NUM_JOINTS[plant]
+        s.reference.target = [1.0] * n
+        s.reference.amplitude = [1.0] * n
+        s.reference.frequency = [0.1] * n  # chapter 4 tracks sin(0.1 t)
+        s.initial_condition.q = [0.0] * n
+        s.initial_condition.v = [0.0] * n
+        s.disturbance.torque = [0.0] * n
+        s.saturation.limit = [50.0] * n
+        gains = {"flex1": ([5.0], [2.0]), "flex2": ([2.0, 2.0], [1.0, 1.0])}
+        s.pd.kp, s.pd.kd = (list(g) for g in gains[plant])
+        for cfg in (s.ct, s.loc, s.dynamic):
+            for name in ("kp", "kd", "K", "K1", "D0"):
+                if hasattr(cfg, name):
+                    value = getattr(cfg, name)
+                    setattr(cfg, name, [value[0]] * n)
+        return s
 
 
 def _check_positive(name: str, value) -> None:
@@ -347,8 +401,13 @@ def load_scenario(
     Unknown keys raise (Drake's yaml_load_typed); values are validated.
     """
     kwargs = {"filename": filename} if filename else {"data": data or "{}"}
-    scenario = yaml_load_typed(
+    # read plant and controller first, then load onto that plant's defaults
+    first = yaml_load_typed(
         schema=Scenario, retain_map_defaults=True, **kwargs
+    )
+    scenario = yaml_load_typed(
+        schema=Scenario, retain_map_defaults=True,
+        defaults=Scenario.for_plant(first.plant, first.controller), **kwargs
     )
     scenario.validate()
     return scenario

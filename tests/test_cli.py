@@ -107,3 +107,29 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(cli, tmp_path):
         assert needle in lines[0], (args, lines[0])
         assert not out.exists(), args
         assert res.stdout == ""
+
+
+@pytest.mark.parametrize("plant", ["flex1", "flex2"])
+def test_flexible_plant_with_hub_pd_runs_end_to_end(cli, tmp_path, plant):
+    out = tmp_path / plant
+    res = cli("--plant", plant, "--ctrl", "pd", "--duration", "6",
+              "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    names = {p.name for p in out.iterdir()}
+    assert EXPECTED | {"deflection.png"} <= names
+    m = json.loads((out / "metrics.json").read_text())
+    n = 1 if plant == "flex1" else 2
+    assert m["stable"] and len(m["final_error"]) == n
+    assert max(abs(e) for e in m["tip_error"]) < 1e-2
+    header = (out / "log.csv").read_text().splitlines()[0].split(",")
+    assert "delta1dot" in header and "tip_x" in header
+
+
+def test_flexible_plant_refuses_laws_not_yet_available(cli, tmp_path):
+    res = cli("--plant", "flex2", "--ctrl", "dynamic", "--out",
+              str(tmp_path / "x"))
+    assert res.returncode == 2
+    assert "not available for plant 'flex2'" in res.stderr
+    res = cli("--plant", "flex1", "--n-modes", "0", "--out",
+              str(tmp_path / "x"))
+    assert res.returncode == 2 and "n_modes" in res.stderr

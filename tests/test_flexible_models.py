@@ -22,7 +22,6 @@ from drake_flex.analysis import (
 from drake_flex.beam import frequency_roots, gauss_legendre, modal_link
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
-from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.params import (
     BeamParams,
     FlexibleLinkParams,

@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Cost of one plant derivative evaluation (the inner loop of every run).
+
+    python benchmarks/bench_derivatives.py [--calls 20000] [--repeats 5]
+
+Prints the median time per EvalTimeDerivatives call for each plant (float
+and AutoDiffXd), side by side in one run, and the ratio to rigid2.
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+
+from drake_flex.plants import (
+    FlexibleLinkPlant,
+    RigidFlexibleTwoLinkPlant,
+    RigidTwoLinkPlant,
+)
+
+
+def per_call(plant, calls: int, repeats: int, autodiff: bool) -> float:
+    system = plant.ToAutoDiffXd() if autodiff else plant
+    ctx = system.CreateDefaultContext()
+    nx = ctx.get_continuous_state_vector().size()
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-0.5, 0.5, nx)
+    u = rng.uniform(-1, 1, plant.model.n_u)
+    if autodiff:
+        x = np.array([AutoDiffXd(v, np.eye(nx)[i]) for i, v in enumerate(x)])
+        u = np.array([AutoDiffXd(v) for v in u])
+    system.get_input_port(0).FixValue(ctx, u)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(calls):
+            ctx.SetContinuousState(x)  # invalidates the cache each call
+            system.EvalTimeDerivatives(ctx)
+        times.append((time.perf_counter() - start) / calls)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--calls", type=int, default=20000)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    plants = {
+        "rigid2": RigidTwoLinkPlant(),
+        "flex1 (2 modes)": FlexibleLinkPlant(n_modes=2),
+        "flex2 (2 modes)": RigidFlexibleTwoLinkPlant(n_modes=2),
+        "flex2 (5 modes)": RigidFlexibleTwoLinkPlant(n_modes=5),
+    }
+    print(f"{'plant':18} {'float [us]':>11} {'ratio':>6} "
+          f"{'AutoDiffXd [us]':>16}")
+    base = None
+    for name, plant in plants.items():
+        t = per_call(plant, args.calls, args.repeats, False)
+        t_ad = per_call(plant, max(args.calls // 10, 100), args.repeats,
+                        True)
+        base = base or t
+        print(f"{name:18} {1e6 * t:11.1f} {t / base:6.2f} "
+              f"{1e6 * t_ad:16.1f}")
+
+
+if __name__ == "__main__":
+    main()
