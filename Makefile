@@ -31,7 +31,7 @@ test: $(STAMP) system-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 
 lint: $(STAMP)
-	$(BIN)/ruff check drake_flex scripts tests
+	$(BIN)/ruff check drake_flex scripts tests benchmarks
 
 clean:
 	rm -rf $(VENV) results .pytest_cache
