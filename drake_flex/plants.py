@@ -124,64 +124,46 @@ def RigidTwoLinkPlant_(T):
 RigidTwoLinkPlant = RigidTwoLinkPlant_[None]
 
 
-@TemplateSystem.define("FlexibleLinkPlant_")
-def FlexibleLinkPlant_(T):
-    """Single flexible link (design 3.3), x = [theta, delta, thd, deltad].
+def _define_flexible_plant(name: str, Model, Params, doc: str):
+    """A TemplateSystem plant around a flexible model class.
 
     ``model`` may be passed instead of params to share a model object
-    (computed once) between a plant and its scalar conversions.
+    (its beam modes are computed once) with scalar conversions.
     """
 
-    class Impl(_ModelPlant, LeafSystem_[T]):
-        def _construct(
-            self,
-            params: FlexibleLinkParams | None = None,
-            n_modes: int = 2,
-            model: FlexibleLinkModel | None = None,
-            converter=None,
-        ):
-            LeafSystem_[T].__init__(self, converter=converter)
-            if model is None:
-                model = FlexibleLinkModel(
-                    copy.deepcopy(params or FlexibleLinkParams()), n_modes)
-            self.model, self.params = model, model.params
-            self.n_modes = model.n_modes
-            _declare_plant_ports(self, T, self.model)
+    def instantiate(T):
+        class Impl(_ModelPlant, LeafSystem_[T]):
+            def _construct(self, params=None, n_modes: int = 2, model=None,
+                           converter=None):
+                LeafSystem_[T].__init__(self, converter=converter)
+                if model is None:
+                    model = Model(copy.deepcopy(params or Params()),
+                                  n_modes)
+                self.model, self.params = model, model.params
+                self.n_modes = model.n_modes
+                _declare_plant_ports(self, T, self.model)
 
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, model=other.model, converter=converter)
+            def _construct_copy(self, other, converter=None):
+                Impl._construct(self, model=other.model,
+                                converter=converter)
 
-    return Impl
+        Impl.__doc__ = doc
+        return Impl
+
+    instantiate.__name__ = name
+    return TemplateSystem.define(name)(instantiate)
 
 
+FlexibleLinkPlant_ = _define_flexible_plant(
+    "FlexibleLinkPlant_", FlexibleLinkModel, FlexibleLinkParams,
+    "Single flexible link (design 3.3), x = [theta, delta, thd, deltad].",
+)
 FlexibleLinkPlant = FlexibleLinkPlant_[None]
 
-
-@TemplateSystem.define("RigidFlexibleTwoLinkPlant_")
-def RigidFlexibleTwoLinkPlant_(T):
-    """Rigid link 1 + flexible link 2 (design 3.4),
-    x = [q1, q2, delta, q1d, q2d, deltad]."""
-
-    class Impl(_ModelPlant, LeafSystem_[T]):
-        def _construct(
-            self,
-            params: RigidFlexibleParams | None = None,
-            n_modes: int = 2,
-            model: RigidFlexibleTwoLinkModel | None = None,
-            converter=None,
-        ):
-            LeafSystem_[T].__init__(self, converter=converter)
-            if model is None:
-                model = RigidFlexibleTwoLinkModel(
-                    copy.deepcopy(params or RigidFlexibleParams()), n_modes)
-            self.model, self.params = model, model.params
-            self.n_modes = model.n_modes
-            _declare_plant_ports(self, T, self.model)
-
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, model=other.model, converter=converter)
-
-    return Impl
-
-
+RigidFlexibleTwoLinkPlant_ = _define_flexible_plant(
+    "RigidFlexibleTwoLinkPlant_", RigidFlexibleTwoLinkModel,
+    RigidFlexibleParams,
+    "Rigid link 1 + flexible link 2 (design 3.4), "
+    "x = [q1, q2, delta, q1d, q2d, deltad].",
+)
 RigidFlexibleTwoLinkPlant = RigidFlexibleTwoLinkPlant_[None]

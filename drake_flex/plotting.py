@@ -49,38 +49,37 @@ def plot_outputs(result):
     return fig
 
 
+def _time_plot(result, t, rows, labels, ylabel: str, what: str):
+    """One axes of signals against time, titled and labelled."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for row, label in zip(rows, labels, strict=True):
+        ax.plot(t, row, label=label)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(True)
+    ax.legend(loc="best", fontsize="small")
+    ax.set_title(_title(result, what))
+    fig.tight_layout()
+    return fig
+
+
 def plot_errors(result):
     """Errors r_i - y_i."""
     n = result.built.plant.model.n_u
     t, y = result.signals["controlled_output"]
     _, r = _reference(result)
     k = min(t.size, r.shape[1])
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    for i in range(n):
-        label = f"e{i + 1} = r{i + 1} - y{i + 1}"
-        ax.plot(t[:k], r[i, :k] - y[i, :k], label=label)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("error [rad]")
-    ax.grid(True)
-    ax.legend(loc="best", fontsize="small")
-    ax.set_title(_title(result, "errors"))
-    fig.tight_layout()
-    return fig
+    return _time_plot(result, t[:k], r[:, :k] - y[:n, :k],
+                      [f"e{i + 1} = r{i + 1} - y{i + 1}" for i in range(n)],
+                      "error [rad]", "errors")
 
 
 def plot_torques(result):
     """Actuator torques (after saturation)."""
     t, tau = result.signals["torque"]
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    for i in range(tau.shape[0]):
-        ax.plot(t, tau[i], label=f"tau{i + 1}")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("torque [N m]")
-    ax.grid(True)
-    ax.legend(loc="best", fontsize="small")
-    ax.set_title(_title(result, "joint torques"))
-    fig.tight_layout()
-    return fig
+    return _time_plot(result, t, tau,
+                      [f"tau{i + 1}" for i in range(tau.shape[0])],
+                      "torque [N m]", "joint torques")
 
 
 def plot_tip(result):
@@ -110,17 +109,9 @@ def plot_deflection(result):
     """Tip deflection w_e = Phi(1)^T delta of the flexible link [m]."""
     model = result.built.plant.model
     t, x = result.signals["state"]
-    n, nq = model.n_u, model.n_q
-    w_e = model.link.phi_tip @ x[n:nq]
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(t, 1e3 * w_e, label="w_e (tip deflection)")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("deflection [mm]")
-    ax.grid(True)
-    ax.legend(loc="best", fontsize="small")
-    ax.set_title(_title(result, "tip deflection"))
-    fig.tight_layout()
-    return fig
+    w_e = model.link.phi_tip @ x[model.n_u:model.n_q]
+    return _time_plot(result, t, [1e3 * w_e], ["w_e (tip deflection)"],
+                      "deflection [mm]", "tip deflection")
 
 
 FIGURES = {
