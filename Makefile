@@ -25,7 +25,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP) system-deps
-	MPLBACKEND=Agg $(BIN)/python scripts/run_diagram.py --plant rigid2 --ctrl ct --out results/main
+	MPLBACKEND=Agg $(BIN)/python scripts/run_diagram.py --plant flex2 --ctrl dynamic
 
 test: $(STAMP) system-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto

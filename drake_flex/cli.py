@@ -276,7 +276,11 @@ def main(argv: list[str] | None = None) -> int:
     from drake_flex.outputs import write_outputs
     from drake_flex.run import run
 
-    result = run(scenario)
+    try:
+        result = run(scenario)
+    except ValueError as err:  # a law refusing its model (e.g. alpha*)
+        print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     write_outputs(result, out, plots=not args.no_plots)
     print(format_summary(result.metrics, out))
     return EXIT_DIVERGED if result.diverged else EXIT_OK

@@ -46,3 +46,22 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         for k in range(i + 1, n):
             x[i] = x[i] - L[k, i] * x[k]
     return x
+
+
+def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A x = b for a general (not symmetric) 1 x 1 or 2 x 2 A, any
+    scalar type; float arrays of any size go to np.linalg.solve."""
+    A = np.asarray(A)
+    b = np.asarray(b)
+    if A.shape == (1, 1):
+        return np.array([b[0] / A[0, 0]])
+    if A.shape == (2, 2):
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        return np.array([
+            (A[1, 1] * b[0] - A[0, 1] * b[1]) / det,
+            (A[0, 0] * b[1] - A[1, 0] * b[0]) / det,
+        ])
+    if A.dtype != object and b.dtype != object:
+        return np.linalg.solve(A, b)
+    raise ValueError(f"solve_small handles 1 x 1 and 2 x 2 systems of "
+                     f"non-float scalars, got {A.shape}")

@@ -23,8 +23,9 @@ from drake_flex.params import (
 PLANTS = ("rigid2", "flex1", "flex2")
 NUM_JOINTS = {"rigid2": 2, "flex1": 1, "flex2": 2}
 # laws implemented per plant (the flexible-arm laws are still to come)
-AVAILABLE = {"rigid2": ("pd", "ct", "loc", "dynamic"), "flex1": ("pd",),
-             "flex2": ("pd",)}
+AVAILABLE = {"rigid2": ("pd", "ct", "loc", "dynamic"),
+             "flex1": ("pd", "ct", "dynamic"),
+             "flex2": ("pd", "ct", "dynamic")}
 CONTROLLERS = ("pd", "ct", "loc", "dynamic")
 
 # Thesis chapter 3 initial conditions (design section 4); set I is default.
@@ -359,11 +360,11 @@ class Scenario:
         s.saturation.limit = [50.0] * n
         gains = {"flex1": ([5.0], [2.0]), "flex2": ([2.0, 2.0], [1.0, 1.0])}
         s.pd.kp, s.pd.kd = (list(g) for g in gains[plant])
-        for cfg in (s.ct, s.loc, s.dynamic):
-            for name in ("kp", "kd", "K", "K1", "D0"):
-                if hasattr(cfg, name):
-                    value = getattr(cfg, name)
-                    setattr(cfg, name, [value[0]] * n)
+        # chapter 4: computed torque (Kp, Kd) = (100, 100), dynamic K1 = 100
+        s.ct.kp, s.ct.kd = [100.0] * n, [100.0] * n
+        s.dynamic.K1 = [100.0] * n
+        s.dynamic.D0 = [0.0] * n
+        s.loc.K = [s.loc.K[0]] * n
         return s
 
 

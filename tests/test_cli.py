@@ -126,7 +126,7 @@ def test_flexible_plant_with_hub_pd_runs_end_to_end(cli, tmp_path, plant):
 
 
 def test_flexible_plant_refuses_laws_not_yet_available(cli, tmp_path):
-    res = cli("--plant", "flex2", "--ctrl", "dynamic", "--out",
+    res = cli("--plant", "flex2", "--ctrl", "loc", "--out",
               str(tmp_path / "x"))
     assert res.returncode == 2
     assert "not available for plant 'flex2'" in res.stderr

@@ -1,13 +1,17 @@
-"""Computed torque (inverse dynamics) control, thesis eq. (3.10)-(3.12).
+"""Computed torque (input-output linearization), thesis eq. (3.10)-(3.12)
+on the joints of a rigid arm and (4.9)-(4.11) on the redefined output
+y = q + psi(alpha) delta of a flexible arm.
 
-    tau = D(q) u + C(q, qdot) qdot + g(q),
-    u = rddot + Kd (rdot - qdot) + Kp (r - q)
+With ydd = a(x) + B(x) u (rigid: a = -D^-1 (C qd + g), B = D^-1; flexible:
+(4.23)-(4.25) with the corrected a of design 3.6), the law
 
-so that the joint error obeys e'' + Kd e' + Kp e = 0 (eq. 3.13, 3.16 with
-Kp = lambda^2, Kd = 2 xi lambda).
+    u = B^-1 (v - a),   v = rddot + Kd (rdot - ydot) + Kp (r - y)
+
+makes the output error obey e'' + Kd e' + Kp e = 0 exactly on the model
+(3.13, 3.16 with Kp = lambda^2, Kd = 2 xi lambda). On a flexible arm the
+remaining (zero) dynamics must be stable: the controller refuses an alpha
+at or above its model's alpha*.
 """
-
-from __future__ import annotations
 
 from collections.abc import Sequence
 
@@ -16,11 +20,29 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector
+from drake_flex.linalg import solve_small
+
+
+def check_minimum_phase(model) -> None:
+    """Raise ValueError when a flexible model's alpha is at or above alpha*
+    (its zero dynamics, design 3.5, would not be stable)."""
+    if model.n_q == model.n_u:
+        return
+    from drake_flex.analysis import alpha_star
+
+    a_star = alpha_star(model, damped=True)
+    alpha = float(model.alpha[-1])
+    if not alpha < a_star:
+        raise ValueError(
+            f"ComputedTorqueController: alpha = {alpha:g} is at or above "
+            f"alpha* = {a_star:.4f} of this model: the zero dynamics are "
+            f"unstable; choose alpha in [0, {a_star:.4f})"
+        )
 
 
 @TemplateSystem.define("ComputedTorqueController_")
 def ComputedTorqueController_(T):
-    """Computed torque on the joints of a rigid model.
+    """Computed torque on a model's controlled output.
 
     ``model`` is a plant's ``model`` (or a deliberately different one, for
     robustness studies). Inputs: ``estimated_state`` (the model's full
@@ -37,13 +59,7 @@ def ComputedTorqueController_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            if model.n_q != model.n_u:
-                raise ValueError(
-                    "ComputedTorqueController: the model has "
-                    f"{model.n_q} coordinates but {model.n_u} inputs; the "
-                    "law on the redefined output of a flexible model is "
-                    "not implemented yet"
-                )
+            check_minimum_phase(model)
             n = model.n_u
             self.model = model
             self.num_joints = n
@@ -64,15 +80,15 @@ def ComputedTorqueController_(T):
             n = self.num_joints
             x = self.get_input_port(0).Eval(context)
             ref = self.get_input_port(1).Eval(context)
-            q, qdot = x[:n], x[n:]
-            u = (
+            yo = self.model.controlled_output(x)
+            y, ydot = yo[:n], yo[n:]
+            v = (
                 ref[2 * n:]
-                + self.kd * (ref[n:2 * n] - qdot)
-                + self.kp * (ref[:n] - q)
+                + self.kd * (ref[n:2 * n] - ydot)
+                + self.kp * (ref[:n] - y)
             )
-            output.SetFromVector(
-                np.asarray(self.model.inverse_dynamics(q, qdot, u))
-            )
+            a, B = self.model.output_dynamics(x)
+            output.SetFromVector(np.asarray(solve_small(B, v - a)))
 
     return Impl
 

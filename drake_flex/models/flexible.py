@@ -119,6 +119,21 @@ class FlexibleArmModel:
         qdd_j, deltadd = self.split(qdd)
         return qdd_j + self.psi() @ deltadd
 
+    def output_dynamics(self, x):
+        """(a, B) of ydd = a(alpha, x) + B u, thesis (4.23)-(4.25) with the
+        corrected a of design 3.6: with S = [I, psi] and H = M^-1,
+        B = S H [I; 0] = H11 + psi H21 and
+        a = -S H (h + G + [0; K delta] + damping)."""
+        x = np.asarray(x)
+        q, v = x[: self.n_q], x[self.n_q:]
+        rest = (self.bias(q, v) + self.gravity(q) + self.elastic_forces(q)
+                + self.damping_forces(v))
+        rhs = np.column_stack([self.input_matrix(), rest])
+        sol = solve_spd(self.mass_matrix(q), rhs)
+        S = np.hstack([np.eye(self.n_u), self.psi()])
+        SH = S @ sol
+        return -SH[:, -1], SH[:, :-1]
+
     def output_gain(self, q) -> np.ndarray:
         """B(alpha, q, delta) = H11 + psi H21 of (4.24), H = M^-1 (float)."""
         H = np.linalg.inv(np.asarray(self.mass_matrix(q), float))

@@ -141,6 +141,15 @@ class RigidTwoLinkModel:
         """B: joint torques act directly on q."""
         return np.eye(2)
 
+    def output_dynamics(self, x):
+        """(a, B) of qdd = a + B tau: a = -D^-1 (C qd + g), B = D^-1."""
+        x = np.asarray(x)
+        q, v = x[:2], x[2:]
+        rhs = np.column_stack([np.eye(2), -(self.bias(q, v)
+                                            + self.gravity(q))])
+        sol = solve_spd(self.mass_matrix(q), rhs)
+        return sol[:, -1], sol[:, :2]
+
     def output_gain(self, q) -> np.ndarray:
         """B(q) = D(q)^-1 of ydd = f + B u with y = q, eq. (3.26)."""
         return solve_spd(self.mass_matrix(q), np.eye(2))
