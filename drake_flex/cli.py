@@ -192,6 +192,8 @@ def scenario_from_args(args) -> Scenario:
             setattr(gains, flag[2:], _gains(value, n, flag))
     if args.K is not None:
         scenario.loc.K = _gains(args.K, n, "--K")
+    if args.K1 is not None and scenario.controller == "loc":
+        raise BadInput("--K1 is for --ctrl dynamic or rigid-dynamic")
     if args.K1 is not None:
         scenario.dynamic.K1 = _gains(args.K1, n, "--K1")
     if args.mu is not None:

@@ -10,6 +10,7 @@ Every signal the metrics and plots need is kept by a ``VectorLogSink``
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -58,18 +59,39 @@ class BuiltDiagram:
 
 
 def make_plant(scenario: Scenario):
-    """The plant system the scenario selects."""
+    """The plant system the scenario selects.
+
+    For ``rigid-dynamic`` (thesis 4.4) the controlled output is the joint
+    angle, y = q: the plant's alpha is set to 0.
+    """
+    params = copy.deepcopy(scenario.plant_params())
+    if scenario.controller == "rigid-dynamic":
+        params.alpha = 0.0 if scenario.plant == "flex1" else [0.0, 0.0]
     if scenario.plant == "rigid2":
-        return RigidTwoLinkPlant(scenario.rigid2)
+        return RigidTwoLinkPlant(params)
     if scenario.plant == "flex1":
-        return FlexibleLinkPlant(scenario.flex1, scenario.n_modes)
+        return FlexibleLinkPlant(params, scenario.n_modes)
     if scenario.plant == "flex2":
-        return RigidFlexibleTwoLinkPlant(scenario.flex2, scenario.n_modes)
+        return RigidFlexibleTwoLinkPlant(params, scenario.n_modes)
     raise ValueError(f"unknown plant {scenario.plant!r}")
 
 
+def controller_model(scenario: Scenario, plant):
+    """The model a model-based law uses: the plant's own object, or a copy
+    with the scenario's deliberate payload error."""
+    err = scenario.model_error
+    if (err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0) \
+            or not hasattr(plant.model, "link"):
+        return plant.model
+    params = copy.deepcopy(plant.model.params)
+    params.beam.payload_mass *= err.payload_mass_scale
+    params.beam.payload_inertia *= err.payload_inertia_scale
+    return type(plant.model)(params, plant.model.n_modes)
+
+
 def make_controller(scenario: Scenario, plant):
-    """The controller system the scenario selects, using the plant's model."""
+    """The controller system the scenario selects, using the plant's model
+    (or the deliberately wrong one of ``scenario.model_error``)."""
     if scenario.controller == "pd":
         cfg = scenario.pd
         gravity_model = plant.model if cfg.gravity_compensation else None
@@ -79,7 +101,8 @@ def make_controller(scenario: Scenario, plant):
         )
     if scenario.controller == "ct":
         return ComputedTorqueController(
-            plant.model, kp=scenario.ct.kp, kd=scenario.ct.kd
+            controller_model(scenario, plant), kp=scenario.ct.kp,
+            kd=scenario.ct.kd,
         )
     if scenario.controller == "loc":
         cfg = scenario.loc
@@ -87,12 +110,22 @@ def make_controller(scenario: Scenario, plant):
             plant.model, K=cfg.K, Td=cfg.Td, xi=cfg.xi,
             accordance=cfg.accordance,
         )
-    if scenario.controller == "dynamic":
+    if scenario.controller in ("dynamic", "rigid-dynamic"):
         cfg = scenario.dynamic
+        K0 = cfg.K0
+        if scenario.controller == "rigid-dynamic":
+            # designed on the rigid model: deflections frozen (delta = 0),
+            # K0 = B_rigid^-1 = the joint block of M at the zero
+            # configuration (for flex2 this is rigid2 with the same masses)
+            n = plant.model.n_u
+            K0 = np.asarray(plant.model.mass_matrix(
+                np.zeros(plant.model.n_q)), float)[:n, :n]
         return DynamicController(
-            K1=cfg.K1, mu=cfg.mu, D1=cfg.D1, D0=cfg.D0, K0=cfg.K0,
-            model=plant.model, nominal_q=cfg.nominal_q, Td=cfg.Td,
-            xi=cfg.xi, b1=cfg.b1, b0=cfg.b0,
+            K1=cfg.K1, mu=cfg.mu, D1=cfg.D1, D0=cfg.D0, K0=K0,
+            model=controller_model(scenario, plant),
+            nominal_q=cfg.nominal_q, Td=cfg.Td,
+            xi=cfg.xi, b1=cfg.b1, b0=cfg.b0, check_fast=scenario.controller
+            == "dynamic",
         )
     raise ValueError(f"unknown controller {scenario.controller!r}")
 
@@ -118,7 +151,7 @@ def make_filter(scenario: Scenario, n: int) -> DifferentiatingFilter | None:
     if scenario.controller == "loc":
         return DifferentiatingFilter(n, scenario.loc.filter_mu,
                                      scenario.loc.filter_d)
-    if (scenario.controller == "dynamic"
+    if (scenario.controller in ("dynamic", "rigid-dynamic")
             and scenario.dynamic.acceleration == "filter"):
         dyn = scenario.dynamic
         return DifferentiatingFilter(n, dyn.resolved_filter_mu(),

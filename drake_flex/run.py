@@ -33,6 +33,16 @@ class RunResult:
         return "diverged_at" in self.metrics
 
 
+def _state_owners(diagram) -> list[str]:
+    """For each entry of the diagram's continuous state, its system's name
+    and index (e.g. "plant[3]")."""
+    names = []
+    for system in diagram.GetSystems():
+        n = system.CreateDefaultContext().num_continuous_states()
+        names += [f"{system.get_name()}[{i}]" for i in range(n)]
+    return names
+
+
 def run(scenario: Scenario) -> RunResult:
     """Build, initialise and simulate ``scenario``; return logs and metrics."""
     scenario.validate()
@@ -62,19 +72,26 @@ def run(scenario: Scenario) -> RunResult:
             y0[: plant.model.n_u],
         )
 
-    limit = scenario.divergence.max_abs_state
     failure: dict = {}
+    names = _state_owners(diagram)
+    plant_name = plant.get_name()
+    limits = np.array([
+        scenario.divergence.max_abs_state if n.startswith(f"{plant_name}[")
+        else scenario.divergence.max_abs_internal_state for n in names
+    ])
 
     def monitor(root_context):
-        x = plant.GetMyContextFromRoot(root_context)
-        x = x.get_continuous_state_vector().CopyToVector()
+        # every continuous state of the diagram: a controller or filter
+        # state can blow up before the plant's does
+        x = root_context.get_continuous_state_vector().CopyToVector()
         if not np.all(np.isfinite(x)):
-            failure["reason"] = "the plant state is not finite"
-        elif np.max(np.abs(x)) > limit:
-            i = int(np.argmax(np.abs(x)))
+            i = int(np.flatnonzero(~np.isfinite(x))[0])
+            failure["reason"] = f"the state of {names[i]} is not finite"
+        elif np.any(np.abs(x) > limits):
+            i = int(np.argmax(np.abs(x) / limits))
             failure["reason"] = (
-                f"|x[{i}]| = {abs(x[i]):.3g} exceeds "
-                f"divergence.max_abs_state = {limit:g}"
+                f"|x| = {abs(x[i]):.3g} in {names[i]} exceeds "
+                f"its divergence limit {limits[i]:g}"
             )
         else:
             return EventStatus.Succeeded()

@@ -24,9 +24,9 @@ PLANTS = ("rigid2", "flex1", "flex2")
 NUM_JOINTS = {"rigid2": 2, "flex1": 1, "flex2": 2}
 # laws implemented per plant (the flexible-arm laws are still to come)
 AVAILABLE = {"rigid2": ("pd", "ct", "loc", "dynamic"),
-             "flex1": ("pd", "ct", "dynamic"),
-             "flex2": ("pd", "ct", "dynamic")}
-CONTROLLERS = ("pd", "ct", "loc", "dynamic")
+             "flex1": ("pd", "ct", "dynamic", "rigid-dynamic"),
+             "flex2": ("pd", "ct", "dynamic", "rigid-dynamic")}
+CONTROLLERS = ("pd", "ct", "loc", "dynamic", "rigid-dynamic")
 
 # Thesis chapter 3 initial conditions (design section 4); set I is default.
 INITIAL_CONDITIONS = {
@@ -163,10 +163,24 @@ class SaturationConfig:
 
 
 @dataclasses.dataclass
+class ModelErrorConfig:
+    """A deliberately wrong model in the model-based controllers (ct,
+    dynamic): the flexible link's payload mass and inertia as the
+    controller believes them, as factors of the plant's (1 = exact)."""
+
+    payload_mass_scale: float = 1.0
+    payload_inertia_scale: float = 1.0
+
+
+@dataclasses.dataclass
 class DivergenceConfig:
-    """A run stops as diverged when |x_i| exceeds ``max_abs_state``."""
+    """A run stops as diverged when a plant state exceeds
+    ``max_abs_state`` or any other continuous state (controllers, filters;
+    their fast transients are legitimately large) exceeds
+    ``max_abs_internal_state``, or a state is not finite."""
 
     max_abs_state: float = 1.0e4
+    max_abs_internal_state: float = 1.0e8
 
 
 def _default_simulator_config() -> SimulatorConfig:
@@ -214,6 +228,9 @@ class Scenario:
     )
     saturation: SaturationConfig = dataclasses.field(
         default_factory=SaturationConfig
+    )
+    model_error: ModelErrorConfig = dataclasses.field(
+        default_factory=ModelErrorConfig
     )
     divergence: DivergenceConfig = dataclasses.field(
         default_factory=DivergenceConfig
@@ -283,11 +300,17 @@ class Scenario:
             _check_vector(f"{name}.kd", gains.kd, n, nonnegative=True)
         self._validate_loc(n)
         self._validate_dynamic(n)
-        if not self.divergence.max_abs_state > 0.0:
-            raise ValueError(
-                "divergence.max_abs_state must be > 0, "
-                f"got {self.divergence.max_abs_state!r}"
-            )
+        for name in ("payload_mass_scale", "payload_inertia_scale"):
+            value = getattr(self.model_error, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"model_error.{name} must be >= 0, got "
+                                 f"{value!r}")
+        for name in ("max_abs_state", "max_abs_internal_state"):
+            if not getattr(self.divergence, name) > 0.0:
+                raise ValueError(
+                    f"divergence.{name} must be > 0, "
+                    f"got {getattr(self.divergence, name)!r}"
+                )
         sc = self.simulator_config
         if not (math.isfinite(sc.accuracy) and sc.accuracy > 0.0):
             raise ValueError(

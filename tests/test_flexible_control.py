@@ -1,6 +1,7 @@
 """Computed torque and dynamic control of the flexible arms on the
 redefined output (thesis 4.9-4.11, 4.35-4.37)."""
 
+import json
 import math
 
 import numpy as np
@@ -72,9 +73,53 @@ def test_cli_refuses_alpha_above_alpha_star(cli, tmp_path):
     assert "alpha*" in res.stderr and len(res.stderr.splitlines()) == 1
 
 
-def test_flex2_dynamic_regulation_k1_100():
-    """The main command's run: y from 0 to 1 rad on both joints, K1 = 100."""
+def test_flex2_dynamic_regulation_k1_100_and_the_gain_trend():
+    """The main command's run: y from 0 to 1 rad on both joints, K1 = 100;
+    raising K1 from 50 shrinks the errors (table 4-4). K1 = 400 (46 s here)
+    is left to reproduce_thesis.py."""
     m = run(Scenario.for_plant("flex2", "dynamic")).metrics
     assert m["stable"]
     assert max(abs(e) for e in m["final_error"]) < 5e-3
     assert max(abs(e) for e in m["tip_error"]) < 5e-3
+    s = Scenario.for_plant("flex2", "dynamic")
+    s.dynamic.K1 = [50.0, 50.0]
+    m50 = run(s).metrics
+    assert m50["stable"]
+    for key in ("final_error", "tip_error"):
+        assert max(map(abs, m[key])) < max(map(abs, m50[key]))
+
+
+def _flex1_dynamic(**changes):
+    s = Scenario.for_plant("flex1", "dynamic")
+    s.flex1.beam.payload_mass, s.flex1.beam.payload_inertia = 0.2, 0.002
+    for key, value in changes.items():
+        section, field = key.split("__")
+        setattr(getattr(s, section), field, value)
+    return run(s)
+
+
+def test_dynamic_output_is_insensitive_to_a_20_percent_payload_error():
+    exact = _flex1_dynamic()
+    wrong = _flex1_dynamic(model_error__payload_mass_scale=1.2,
+                           model_error__payload_inertia_scale=1.2)
+    assert exact.metrics["stable"] and wrong.metrics["stable"]
+    y0 = exact.signals["controlled_output"][1][0]
+    y1 = wrong.signals["controlled_output"][1][0]
+    k = min(y0.size, y1.size)
+    assert np.max(np.abs(y1[:k] - y0[:k])) < 1e-4  # measured 1.6e-5
+
+
+def test_rigid_design_is_unstable_on_flex1_flexible_design_is_not(cli,
+                                                                  tmp_path):
+    out = tmp_path / "rigid"
+    res = cli("--plant", "flex1", "--ctrl", "rigid-dynamic", "--out",
+              str(out), "--no-plots")
+    assert res.returncode == 3, res.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["stable"] is False and m["diverged_at"] < 1.0
+    assert (out / "log.npz").exists()
+    res = cli("--plant", "flex1", "--ctrl", "dynamic", "--duration", "3",
+              "--out", str(tmp_path / "flex"), "--no-plots")
+    assert res.returncode == 0, res.stderr
+    m = json.loads((tmp_path / "flex" / "metrics.json").read_text())
+    assert m["stable"]

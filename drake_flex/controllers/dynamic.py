@@ -54,7 +54,8 @@ def DynamicController_(T):
 
     ``K0`` defaults to B(q_nominal)^-1 from ``model.output_gain`` (the B of
     (3.26) or (4.24)); ``nominal_q`` defaults to the model's zero
-    configuration.
+    configuration. ``check_fast=False`` skips the construction check (to
+    study a deliberately mismatched design such as thesis section 4.4).
     """
 
     class Impl(LeafSystem_[T]):
@@ -72,6 +73,7 @@ def DynamicController_(T):
             b1: float = 2.0,
             b0: float = 1.0,
             num_joints: int | None = None,
+            check_fast: bool = True,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -116,7 +118,8 @@ def DynamicController_(T):
             if self.K0.shape != (n, n):
                 raise ValueError(f"DynamicController.K0 must be {n} x {n}, "
                                  f"got {self.K0.shape}")
-            if self.B_nominal is not None:
+            self.check_fast = check_fast
+            if self.B_nominal is not None and check_fast:
                 self.check_fast_subsystem(self.B_nominal)
             self.DeclareVectorInputPort("controlled_output", 2 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
@@ -131,7 +134,7 @@ def DynamicController_(T):
             Impl._construct(
                 self, other.K1, other.mu, other.D1, other.D0, other.K0,
                 other.model, other.nominal_q, other.Td, other.xi, other.b1,
-                other.b0, other.n, converter=converter,
+                other.b0, other.n, other.check_fast, converter=converter,
             )
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
