@@ -180,7 +180,7 @@ class DivergenceConfig:
     ``max_abs_internal_state``, or a state is not finite."""
 
     max_abs_state: float = 1.0e4
-    max_abs_internal_state: float = 1.0e8
+    max_abs_internal_state: float = 1.0e6
 
 
 def _default_simulator_config() -> SimulatorConfig:
