@@ -20,11 +20,12 @@ import numpy as np
 from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.progress import Progress
 from drake_flex.scenario import INITIAL_CONDITIONS, RIGID_TARGET, Scenario
-from drake_flex.thesis_tables import CHAPTER3
+from drake_flex.thesis_tables import CHAPTER3, CHAPTER4, CHAPTER5
 
 CT_XI = 0.7
 # relative cost of a 10 s run, to start the slow ones first
 COST = {"dynamic": 6.0, "loc": 2.0, "ct": 1.2, "pd": 1.0}
+PLANT_COST = {"rigid2": 1.0, "flex1": 3.0, "flex2": 4.0}
 
 
 @dataclasses.dataclass
@@ -38,6 +39,7 @@ class Row:
     tau_d: float
     reference: str = "step"
     thesis: dict | None = None
+    plant: str = "rigid2"
 
 
 def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
@@ -52,6 +54,15 @@ def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
                     "t_s": ts, "er": [er1, er2], "max_abs_torque": [tau1,
                                                                     tau2],
                 }))
+    for table, (plant, ctrl, entries) in CHAPTER4.items():
+        wanted = {table} | {t for t, rows_ in CHAPTER5.items()
+                            if any(src == table for src, _ in rows_)}
+        if tables and not (wanted & tables):
+            continue
+        for gains, er1, er2, ts, tau in entries:
+            rows.append(Row(table, ctrl, "-", gains, 0.0, "step", {
+                "t_s": ts, "er_tip": er1, "er_y": er2, "max_abs_torque": tau,
+            }, plant))
     if tracking and (not tables or "tracking" in tables):
         defaults = {"pd": (100, 20), "ct": 0.5, "loc": (100, 200),
                     "dynamic": 40}
@@ -65,7 +76,21 @@ def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
 
 
 def scenario_for(row: Row) -> Scenario:
-    """The Scenario of one row (thesis section 3 settings, design 4)."""
+    """The Scenario of one row (thesis sections 3 and 4, design 4)."""
+    if row.plant != "rigid2":
+        s = Scenario.for_plant(row.plant, row.ctrl)
+        n = s.num_joints()
+        if row.ctrl == "ct":
+            # the thesis's t_s = 5 s fits the prefilter with T = 1, d = 0.9
+            # (a raw step also throws flex2's zero dynamics out of their
+            # region of stability)
+            s.ct.kp, s.ct.kd = [float(row.gains[0])] * n, [
+                float(row.gains[1])] * n
+            s.reference.prefilter.enabled = True
+            s.reference.prefilter.T = 1.0
+        else:
+            s.dynamic.K1 = [float(row.gains)] * n
+        return s
     s = Scenario(controller=row.ctrl)
     s.initial_condition.q = list(INITIAL_CONDITIONS[row.ic])
     s.disturbance.torque = [float(row.tau_d), 0.0]
@@ -88,7 +113,7 @@ def scenario_for(row: Row) -> Scenario:
 
 def predictions(row: Row, q_final: np.ndarray) -> dict:
     """First-principles final errors r - y and t = 0 peak torques."""
-    if row.reference != "step":
+    if row.reference != "step" or row.plant != "rigid2":
         return {}
     model = RigidTwoLinkModel()
     r = np.asarray(RIGID_TARGET)
@@ -125,6 +150,7 @@ def run_row(row: Row) -> dict:
     q_final = result.signals["state"][1][:2, -1]
     return {
         "table": row.table, "ctrl": row.ctrl, "ic": row.ic,
+        "plant": row.plant,
         "gains": row.gains, "tau_d": row.tau_d, "reference": row.reference,
         "thesis": row.thesis, "ours": result.metrics,
         "predicted": predictions(row, q_final),
@@ -135,7 +161,8 @@ def run_row(row: Row) -> dict:
 def run_rows(rows: list[Row], workers: int | None = None) -> list[dict]:
     """Run rows on all cores (spawned workers), with a progress line."""
     workers = workers or os.cpu_count() or 1
-    order = sorted(range(len(rows)), key=lambda i: -COST[rows[i].ctrl])
+    order = sorted(range(len(rows)), key=lambda i: -COST[rows[i].ctrl]
+                   * PLANT_COST[rows[i].plant])
     records: list = [None] * len(rows)
     progress = Progress(len(rows), "reproduce")
     if workers == 1:
@@ -217,7 +244,8 @@ def _max_rel(pairs) -> float:
 def findings(records: list[dict]) -> list[str]:
     """The account of agreement and differences, computed from records."""
     out = []
-    steps = [r for r in records if r["reference"] == "step"]
+    steps = [r for r in records
+             if r["reference"] == "step" and r["plant"] == "rigid2"]
     by = {c: [r for r in steps if r["ctrl"] == c] for c in TITLES}
 
     def disturbed(rs):
@@ -333,6 +361,8 @@ def findings(records: list[dict]) -> list[str]:
             "peak torques, which the fast transient sets, are not "
             "reproducible: its set II values (600-2000 N m) are two orders "
             "of magnitude above its own sets I and III and above ours.")
+    if not steps:
+        return out
     out.append(
         "- **Settling time.** Ours follows the design's definition: the "
         "last time |r - y| leaves a band of 2% of the step. A steady "
@@ -346,11 +376,71 @@ def findings(records: list[dict]) -> list[str]:
     return out
 
 
+def _ch4_line(rec: dict, label: str = "") -> str:
+    th, m = rec["thesis"], rec["ours"]
+    if rec["ctrl"] == "ct":
+        g = f"kp={rec['gains'][0]}, kd={rec['gains'][1]}"
+    else:
+        g = f"K1={rec['gains']}"
+    tip, y = m["tip_error"][-1], m["final_error"][-1]
+    tau = max(m["max_abs_torque"])
+    ts = max(v for v in m["settling_time"] if v is not None)
+    status = "" if m["stable"] else " (diverged)"
+    return (f"| {label}{g}{status} | {_fmt(th['er_tip'])} | {_fmt(tip)} | "
+            f"{_fmt(th['er_y'])} | {_fmt(y)} | {_fmt(th['t_s'])} | "
+            f"{_fmt(ts)} | {_fmt(th['max_abs_torque'])} | {_fmt(tau)} | "
+            f"{_ratio(tau, th['max_abs_torque'], 1e-9)} |")
+
+
+CH4_HEAD = ("| gains | er_1 (tip) thesis | ours | er_2 (y) thesis | ours | "
+            "t_s thesis | ours | tau max thesis | ours | ratio |")
+
+
+def chapter4_sections(records: list[dict]) -> list[str]:
+    """Tables 4-1 to 4-4 and 5-1, 5-2 (flexible arms, y from 0 to 1)."""
+    ch4 = [r for r in records if r["plant"] != "rigid2" and r["thesis"]]
+    if not ch4:
+        return []
+    lines = [
+        "## Chapter 4: flexible arms, y from 0 to 1 rad",
+        "",
+        "Ours use alpha = 0.7 (flex1) and 0.45 (flex2): the thesis's 0.84 "
+        "for flex1 lies above alpha* (0.725 with its damping, 0.758 "
+        "undamped; design 3.5), where computed torque is refused. "
+        "Computed torque steps through the prefilter with T = 1, d = 0.9 "
+        "(the thesis's t_s = 5 s fits it; it gives no prefilter for "
+        "chapter 4). er is the last link's value at 10 s; tau max over "
+        "both joints. The dynamic controller's mu, D1, K0 and filter are "
+        "ours (the thesis gives none), so its transients, hence peak "
+        "torques, differ. With the prefilter the computed-torque output "
+        "follows it exactly (the linearization is exact on the model), so "
+        "our errors (the prefilter's residual at 10 s) and torques do not "
+        "depend on the gains; the thesis's torques growing with kp (4, 8, "
+        "30 N m) suggest it stepped the law directly.",
+        "",
+    ]
+    for table, (plant, ctrl, _) in CHAPTER4.items():
+        recs = [r for r in ch4 if r["table"] == table]
+        if recs:
+            lines += [f"## Table {table}: {plant} + {TITLES[ctrl]}", "",
+                      CH4_HEAD, "|" + " --- |" * 10,
+                      *[_ch4_line(r) for r in recs], ""]
+    for table, picks in CHAPTER5.items():
+        recs = [r for src, gains in picks for r in ch4
+                if r["table"] == src and r["gains"] == gains]
+        if len(recs) == len(picks):
+            lines += [f"## Table {table}: computed torque against dynamic "
+                      f"control ({recs[0]['plant']})", "", CH4_HEAD,
+                      "|" + " --- |" * 10,
+                      *[_ch4_line(r, f"{r['ctrl']}: ") for r in recs], ""]
+    return lines
+
+
 def write_report(records: list[dict], out: Path, wall: float) -> None:
     """report.md and report.json under ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     lines = [
-        "# Thesis chapter 3 reproduced (rigid two-link arm)",
+        "# Thesis tables reproduced (chapters 3, 4 and 5)",
         "",
         f"Generated by `python scripts/reproduce_thesis.py` in {wall:.0f} s "
         f"({len(records)} runs). Each table lists the thesis's numbers "
@@ -362,7 +452,8 @@ def write_report(records: list[dict], out: Path, wall: float) -> None:
         *findings(records),
         "",
     ]
-    tables = sorted({r["table"] for r in records if r["thesis"]},
+    tables = sorted({r["table"] for r in records
+                     if r["thesis"] and r["plant"] == "rigid2"},
                     key=lambda t: int(t.split("-")[1]))
     for table in tables:
         recs = [r for r in records if r["table"] == table]
@@ -370,6 +461,7 @@ def write_report(records: list[dict], out: Path, wall: float) -> None:
         ic = recs[0]["ic"]
         lines += [f"## Table {table}: {TITLES[ctrl]}, initial condition "
                   f"{ic}", "", *markdown_table(recs), ""]
+    lines += chapter4_sections(records)
     tracking = [r for r in records if r["reference"] == "sine"]
     if tracking:
         lines += ["## Tracking r = sin t (thesis figures only, no table)",

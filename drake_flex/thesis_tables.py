@@ -1,4 +1,4 @@
-"""Tables 3-1 to 3-12 of the thesis, transcribed as printed.
+"""Tables 3-1 to 3-12, 4-1 to 4-4 and 5-1, 5-2 of the thesis, as printed.
 
 Each row: (gains, tau_d1 [N m], t_s [s], er_1, er_2, |tau_1|max,
 |tau_2|max [N m]). Gains are (kp, kd) for PD, the prefilter T for computed
@@ -125,3 +125,35 @@ DYNAMIC_ROWS = {
 
 CHAPTER3 = {"pd": PD_ROWS, "ct": CT_ROWS, "loc": LOC_ROWS,
             "dynamic": DYNAMIC_ROWS}
+
+# Chapter 4: y from 0 to 1 rad. Row: (gains, er_1 = r - tip angle,
+# er_2 = r - redefined output, t_s [s], |tau|max [N m]); gains (kp, kd) for
+# computed torque, K1 for dynamic control. The thesis uses alpha = 0.84
+# (flex1) and 0.45 (flex2).
+CHAPTER4 = {
+    "4-1": ("flex1", "ct", [
+        ((50, 50), 0.0037, 7e-8, 5, 4),
+        ((100, 100), 0.0038, 4e-7, 5, 8),
+        ((400, 400), 0.0038, 2e-7, 5, 30),
+    ]),
+    "4-2": ("flex2", "ct", [
+        ((50, 50), 0.0011, 0.0006, 5, 2.5),
+        ((100, 100), 0.0011, 0.0004, 5, 2.5),
+        ((400, 400), 0.0010, 0.0006, 5, 2.5),
+    ]),
+    "4-3": ("flex1", "dynamic", [
+        (50, 0.0018, 0.0016, 5, 1.25),
+        (100, 0.0017, 0.0014, 5, 1.25),
+        (400, 0.0012, 0.0010, 5, 1.25),
+    ]),
+    "4-4": ("flex2", "dynamic", [
+        (50, 0.0058, 0.0053, 5, 3.9),
+        (100, 0.0025, 0.002, 5, 4.2),
+        (400, 0.0004, 0.0004, 5, 4.9),
+    ]),
+}
+# Chapter 5 compares rows of chapter 4: (table, gains) pairs.
+CHAPTER5 = {
+    "5-1": [("4-1", (100, 100)), ("4-3", 100)],
+    "5-2": [("4-2", (400, 400)), ("4-4", 400)],
+}

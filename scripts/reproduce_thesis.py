@@ -17,7 +17,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="results/thesis", help="output folder")
     p.add_argument("--tables", help="comma-separated subset, e.g. "
-                   "3-1,3-10,tracking (default: all)")
+                   "3-1,4-4,5-2,tracking (default: all)")
     p.add_argument("--workers", type=int, help="processes (default: all "
                    "cores)")
     args = p.parse_args(argv)

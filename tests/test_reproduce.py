@@ -10,18 +10,18 @@ import sys
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_reproduce_table_3_1_and_3_7(tmp_path):
+def test_reproduce_tables_3_1_3_7_and_4_1(tmp_path):
     out = tmp_path / "thesis"
     res = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "reproduce_thesis.py"),
-         "--out", str(out), "--tables", "3-1,3-7", "--workers", "2"],
+         "--out", str(out), "--tables", "3-1,3-7,4-1", "--workers", "2"],
         capture_output=True, text=True, cwd=tmp_path, timeout=600,
         env=dict(os.environ, MPLBACKEND="Agg"),
     )
     assert res.returncode == 0, res.stderr
-    assert "14/14" in res.stderr  # progress counted every run
+    assert "17/17" in res.stderr  # progress counted every run
     records = json.loads((out / "report.json").read_text())
-    assert len(records) == 14
+    assert len(records) == 17
     for rec in records:
         assert rec["thesis"] and rec["ours"]["stable"]
     pd = [r for r in records if r["ctrl"] == "pd" and r["tau_d"]]
@@ -30,6 +30,9 @@ def test_reproduce_table_3_1_and_3_7(tmp_path):
             <= 0.1 * abs(r["thesis"]["er"][0])
     text = (out / "report.md").read_text()
     assert "## Table 3-1" in text and "## Table 3-7" in text
+    assert "## Table 4-1" in text
+    flex = [r for r in records if r["plant"] == "flex1"]
+    assert len(flex) == 3 and all(r["ours"]["stable"] for r in flex)
     assert "Where and why ours differ" in text
 
 
