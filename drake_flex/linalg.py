@@ -20,11 +20,7 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     if M.shape == (2, 2) and b.ndim == 1:
         # Cramer's rule: exact for any scalar type and ~10x cheaper than
         # np.linalg.solve's per-call overhead on a 2 x 2 system.
-        det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-        return np.array([
-            (M[1, 1] * b[0] - M[0, 1] * b[1]) / det,
-            (M[0, 0] * b[1] - M[1, 0] * b[0]) / det,
-        ])
+        return solve_small(M, b)
     if M.dtype != object and b.dtype != object:
         return np.linalg.solve(M, b)
     n = M.shape[0]

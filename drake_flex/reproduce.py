@@ -24,7 +24,8 @@ from drake_flex.thesis_tables import CHAPTER3, CHAPTER4, CHAPTER5
 
 CT_XI = 0.7
 # relative cost of a 10 s run, to start the slow ones first
-COST = {"dynamic": 6.0, "loc": 2.0, "ct": 1.2, "pd": 1.0}
+COST = {"dynamic": 6.0, "rigid-dynamic": 6.0, "loc": 2.0, "ct": 1.2,
+        "pd": 1.0}
 PLANT_COST = {"rigid2": 1.0, "flex1": 3.0, "flex2": 4.0}
 
 
@@ -63,6 +64,16 @@ def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
             rows.append(Row(table, ctrl, "-", gains, 0.0, "step", {
                 "t_s": ts, "er_tip": er1, "er_y": er2, "max_abs_torque": tau,
             }, plant))
+    if not tables or "4.4" in tables:
+        # section 4.4: the rigid design on flex1 (thesis: unstable)
+        rows.append(Row("4.4", "rigid-dynamic", "-", 100, 0.0, "step",
+                        {"stable": False}, "flex1"))
+    if not tables or "tracking" in tables:
+        # chapter 4 tracking r = sin(0.1 t) on flex2 (thesis: errors about
+        # 0.17 for both laws, independent of the gain)
+        for ctrl, gains in (("ct", (100, 100)), ("dynamic", 100)):
+            rows.append(Row("tracking-4", ctrl, "-", gains, 0.0, "sine",
+                            {"er": 0.17}, "flex2"))
     if tracking and (not tables or "tracking" in tables):
         defaults = {"pd": (100, 20), "ct": 0.5, "loc": (100, 200),
                     "dynamic": 40}
@@ -86,10 +97,11 @@ def scenario_for(row: Row) -> Scenario:
             # region of stability)
             s.ct.kp, s.ct.kd = [float(row.gains[0])] * n, [
                 float(row.gains[1])] * n
-            s.reference.prefilter.enabled = True
+            s.reference.prefilter.enabled = row.reference == "step"
             s.reference.prefilter.T = 1.0
         else:
             s.dynamic.K1 = [float(row.gains)] * n
+        s.reference.kind = row.reference
         return s
     s = Scenario(controller=row.ctrl)
     s.initial_condition.q = list(INITIAL_CONDITIONS[row.ic])
@@ -398,9 +410,11 @@ CH4_HEAD = ("| gains | er_1 (tip) thesis | ours | er_2 (y) thesis | ours | "
 
 def chapter4_sections(records: list[dict]) -> list[str]:
     """Tables 4-1 to 4-4 and 5-1, 5-2 (flexible arms, y from 0 to 1)."""
-    ch4 = [r for r in records if r["plant"] != "rigid2" and r["thesis"]]
+    ch4 = [r for r in records if r["plant"] != "rigid2" and r["thesis"]
+           and r["table"] in CHAPTER4]
+    extra = _section_4_4_and_tracking(records)
     if not ch4:
-        return []
+        return extra
     lines = [
         "## Chapter 4: flexible arms, y from 0 to 1 rad",
         "",
@@ -433,6 +447,32 @@ def chapter4_sections(records: list[dict]) -> list[str]:
                       f"control ({recs[0]['plant']})", "", CH4_HEAD,
                       "|" + " --- |" * 10,
                       *[_ch4_line(r, f"{r['ctrl']}: ") for r in recs], ""]
+    return lines + extra
+
+
+def _section_4_4_and_tracking(records: list[dict]) -> list[str]:
+    lines = []
+    demo = [r for r in records if r["table"] == "4.4"]
+    for r in demo:
+        m = r["ours"]
+        state = ("diverged at t = " + _fmt(m["diverged_at"]) + " s: "
+                 + m["reason"]) if not m["stable"] else "stable"
+        lines += ["## Section 4.4: the rigid design on flex1", "",
+                  "The dynamic controller designed on the rigid model "
+                  "(y = q, K0 from the rigid inertia), K1 = "
+                  f"{r['gains']}: thesis unstable; ours {state}.", ""]
+    track = [r for r in records if r["table"] == "tracking-4"]
+    if track:
+        lines += ["## Chapter 4 tracking: flex2, r = sin(0.1 t)", "",
+                  "| law | error bound after 5 s, thesis | ours (per "
+                  "joint) | tau max |", "| --- | --- | --- | --- |"]
+        for r in track:
+            m = r["ours"]
+            lines.append(
+                f"| {r['ctrl']} | {_fmt(r['thesis']['er'])} | "
+                + ", ".join(_fmt(v) for v in m["tracking_error_bound"])
+                + f" | {_fmt(max(m['max_abs_torque']))} |")
+        lines.append("")
     return lines
 
 
