@@ -479,6 +479,8 @@ def _section_4_4_and_tracking(records: list[dict]) -> list[str]:
 def write_report(records: list[dict], out: Path, wall: float) -> None:
     """report.md and report.json under ``out``."""
     out.mkdir(parents=True, exist_ok=True)
+    # the records first: a report that fails to format loses no run
+    (out / "report.json").write_text(json.dumps(records, indent=1) + "\n")
     lines = [
         "# Thesis tables reproduced (chapters 3, 4 and 5)",
         "",
@@ -502,9 +504,10 @@ def write_report(records: list[dict], out: Path, wall: float) -> None:
         lines += [f"## Table {table}: {TITLES[ctrl]}, initial condition "
                   f"{ic}", "", *markdown_table(recs), ""]
     lines += chapter4_sections(records)
-    tracking = [r for r in records if r["reference"] == "sine"]
+    tracking = [r for r in records
+                if r["reference"] == "sine" and r["plant"] == "rigid2"]
     if tracking:
-        lines += ["## Tracking r = sin t (thesis figures only, no table)",
+        lines += ["## Tracking r = sin t on rigid2 (thesis figures only)",
                   "", "| controller | tau_d | error bound after 5 s | "
                   "tau1 max | tau2 max |", "| --- | --- | --- | --- | --- |"]
         for r in tracking:
@@ -516,4 +519,3 @@ def write_report(records: list[dict], out: Path, wall: float) -> None:
                 f"{_fmt(m['max_abs_torque'][1])} |")
         lines.append("")
     (out / "report.md").write_text("\n".join(lines))
-    (out / "report.json").write_text(json.dumps(records, indent=1) + "\n")
