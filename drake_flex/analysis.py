@@ -84,3 +84,24 @@ def natural_frequencies(model) -> np.ndarray:
     Kfull[n:, n:] = model.K
     lam = np.linalg.eigvals(np.linalg.solve(M, Kfull)).real
     return np.sort(np.sqrt(np.clip(lam, 0.0, None)))
+
+
+def dynamic_channel_poles(mu: float, D1: float, K1: float, filter_mu: float,
+                          filter_d: float, b: float = 1.0, Td: float = 1.0,
+                          xi: float = 1.0) -> np.ndarray:
+    """Closed-loop poles of one linearised channel of the dynamic controller
+    with ydd taken from a differentiating filter.
+
+    Channel: ydd = b u (b is an eigenvalue of B K0), the law
+    mu^2 v'' + mu D1 v' = K1 (F - yddhat) with F = -(2 xi/Td) yd - y/Td^2
+    (+ reference terms), yddhat = s^2 y / (mu_f^2 s^2 + 2 mu_f d s + 1).
+    The characteristic polynomial is
+    (mu^2 s^2 + mu D1 s) s^2 f(s) + K1 b [s^2 + (2 xi/Td s + 1/Td^2) f(s)]
+    with f(s) = mu_f^2 s^2 + 2 mu_f d s + 1.
+    """
+    P = np.polynomial.polynomial
+    f = np.array([1.0, 2.0 * filter_mu * filter_d, filter_mu**2])
+    law = np.array([0.0, 0.0, 0.0, mu * D1, mu**2])
+    model = np.array([1.0 / Td**2, 2.0 * xi / Td])
+    rhs = K1 * b * P.polyadd([0.0, 0.0, 1.0], P.polymul(model, f))
+    return P.polyroots(P.polyadd(P.polymul(law, f), rhs))

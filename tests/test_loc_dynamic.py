@@ -120,3 +120,35 @@ def test_dynamic_tracking_runs():
     assert m["stable"]
     # reference model (2s + 1)/(s + 1)^2 at w = 1: |H - 1| = 0.5
     assert 0.3 < max(m["tracking_error_bound"]) < 0.7
+
+
+def test_filter_choice_for_the_dynamic_controller():
+    """The linearised channel (analysis.dynamic_channel_poles): the thesis's
+    filter (mu = 0.2, d = 3) destabilises the dynamic loop; the default
+    mu_f = mu / (2 sqrt(K1)), d = 1 keeps it stable for B K0 between 0.25
+    and 3.5, with the slow poles near the reference model's -1."""
+    from drake_flex.analysis import dynamic_channel_poles
+
+    mu = 0.01
+    for K1 in (40.0, 80.0, 200.0, 400.0):
+        D1 = 2 * math.sqrt(K1)
+        thesis = dynamic_channel_poles(mu, D1, K1, 0.2, 3.0)
+        assert np.max(thesis.real) > 0
+        for b in (0.25, 0.5, 1.0, 2.0, 3.5):
+            poles = dynamic_channel_poles(mu, D1, K1, mu / (2 * math.sqrt(
+                K1)), 1.0, b)
+            assert np.max(poles.real) < -0.7
+
+
+def test_mu_0_1_leaves_ten_times_the_reference_model_deviation():
+    """Why mu = 0.01: the realisation residual e_F ~ 2 mu v'/sqrt(K1)
+    scales with mu; at mu = 0.1, K1 = 40 the joints leave the reference
+    model by about 1e-2 rad (the default stays under 1e-3)."""
+    s = Scenario(controller="dynamic")
+    s.dynamic.mu = 0.1
+    t, x = run(s).signals["state"]
+    model = reference_model_response(t, INITIAL_CONDITIONS["I"],
+                                     RIGID_TARGET)
+    after = t > 0.5
+    deviation = np.max(np.abs(x[:2, after] - model[:, after]))
+    assert 5e-3 < deviation < 2e-2
