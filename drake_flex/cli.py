@@ -20,13 +20,10 @@ from drake_flex.scenario import (
     PLANTS,
     Scenario,
     load_scenario,
+    thesis_ct_gains,
 )
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 2, 3
-
-# Computed torque, thesis section 3.2.1: closed loop ten times faster than
-# the prefilter, lambda = 10 / T, xi = 0.7, Kp = lambda^2, Kd = 2 xi lambda.
-CT_XI = 0.7
 
 
 class BadInput(Exception):
@@ -217,9 +214,8 @@ def _apply_ct_design(scenario: Scenario, args, n: int) -> None:
     if args.design_T is not None:
         if not (math.isfinite(args.design_T) and args.design_T > 0):
             raise BadInput(f"--T must be > 0 s, got {args.design_T}")
-        lam = 10.0 / args.design_T
-        scenario.ct.kp = [lam**2] * n
-        scenario.ct.kd = [2.0 * CT_XI * lam] * n
+        kp, kd = thesis_ct_gains(args.design_T)
+        scenario.ct.kp, scenario.ct.kd = [kp] * n, [kd] * n
         prefilter.T = args.design_T
         prefilter.enabled = True
     elif not args.scenario:

@@ -19,10 +19,14 @@ import numpy as np
 
 from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.progress import Progress
-from drake_flex.scenario import INITIAL_CONDITIONS, RIGID_TARGET, Scenario
+from drake_flex.scenario import (
+    INITIAL_CONDITIONS,
+    RIGID_TARGET,
+    Scenario,
+    thesis_ct_gains,
+)
 from drake_flex.thesis_tables import CHAPTER3, CHAPTER4, CHAPTER5
 
-CT_XI = 0.7
 # relative cost of a 10 s run, to start the slow ones first
 COST = {"dynamic": 6.0, "rigid-dynamic": 6.0, "loc": 2.0, "ct": 1.2,
         "pd": 1.0}
@@ -112,8 +116,8 @@ def scenario_for(row: Row) -> Scenario:
         s.pd.kp, s.pd.kd = [kp, kp], [kd, kd]
     elif row.ctrl == "ct":
         T = row.gains
-        lam = 10.0 / T
-        s.ct.kp, s.ct.kd = [lam**2] * 2, [2 * CT_XI * lam] * 2
+        kp, kd = thesis_ct_gains(T)
+        s.ct.kp, s.ct.kd = [kp] * 2, [kd] * 2
         s.reference.prefilter.enabled = row.reference == "step"
         s.reference.prefilter.T = T
     elif row.ctrl == "loc":
@@ -139,7 +143,7 @@ def predictions(row: Row, q_final: np.ndarray) -> dict:
         out["max_abs_torque"] = (kp * np.abs(r - q0)).tolist()
     elif row.ctrl == "ct":
         T = row.gains
-        out["er"] = (-D_inv_tau / (10.0 / T) ** 2).tolist()
+        out["er"] = (-D_inv_tau / thesis_ct_gains(T)[0]).tolist()
         if not row.tau_d:
             # prefilter at rest at q0: u(0) = qd''(0) = (r - q0) / T^2
             out["max_abs_torque"] = np.abs(
@@ -216,7 +220,8 @@ def gains_text(rec: dict) -> str:
     g = rec["gains"]
     return {
         "pd": lambda: f"kp={g[0]}, kd={g[1]}",
-        "ct": lambda: f"T={g} (Kp={(10 / g) ** 2:g}, Kd={1.4 * 10 / g:g})",
+        "ct": lambda: "T={} (Kp={:g}, Kd={:g})".format(
+            g, *thesis_ct_gains(g)),
         "loc": lambda: f"K=({g[0]}, {g[1]})",
         "dynamic": lambda: f"K1={g}",
     }[rec["ctrl"]]()

@@ -37,6 +37,14 @@ INITIAL_CONDITIONS = {
 RIGID_TARGET = [-math.pi, math.pi / 2]
 
 
+def thesis_ct_gains(T: float) -> tuple[float, float]:
+    """Computed-torque gains of thesis section 3.2.1 for a prefilter time
+    constant T: the loop ten times faster, lambda = 10/T, xi = 0.7,
+    (Kp, Kd) = (lambda^2, 2 xi lambda)."""
+    lam = 10.0 / T
+    return lam**2, 2.0 * 0.7 * lam
+
+
 def _list(*values: float):
     return dataclasses.field(default_factory=lambda: list(values))
 
