@@ -156,11 +156,19 @@ class ModalLink:
 
 def modal_link(length: float, mass: float, EI: float, n_modes: int,
                payload_mass: float = 0.0,
-               payload_inertia: float = 0.0) -> ModalLink:
-    """Compute the modal quantities of a clamped-mass link once."""
+               payload_inertia: float = 0.0,
+               shapes: ModeShapes | None = None) -> ModalLink:
+    """Compute the modal quantities of a clamped-mass link once.
+
+    ``shapes`` reuses a given basis (e.g. the nominal payload's) instead of
+    the clamped-mass shapes of this payload, so that delta keeps its meaning
+    when the payload changes: the payload then enters through its tip terms
+    only (a Ritz model in a fixed basis).
+    """
     L, m_b, Mp, Jp = length, mass, payload_mass, payload_inertia
     rhoA = m_b / L
-    shapes = mode_shapes(n_modes, Mp / m_b, Jp / (rhoA * L**3))
+    if shapes is None:
+        shapes = mode_shapes(n_modes, Mp / m_b, Jp / (rhoA * L**3))
     x, wq = gauss_legendre()
     phi, ddphi = shapes.phi(x), shapes.ddphi(x)
     phi1 = shapes.phi(1.0)[:, 0]

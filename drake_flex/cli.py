@@ -51,7 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plant", choices=PLANTS, help="plant (default rigid2)")
     p.add_argument("--ctrl", choices=CONTROLLERS, help="controller "
                    "(default pd)")
-    p.add_argument("--scenario", metavar="FILE", help="YAML scenario file")
+    p.add_argument("--scenario", metavar="FILE", help="YAML scenario file, "
+                   "or the name of a shipped one (see --list)")
+    p.add_argument("--list", action="store_true", help="list the shipped "
+                   "scenarios, one line each, and exit")
     p.add_argument("--set", metavar="KEY=VALUE", action="append",
                    default=[], help="override a scenario field, e.g. "
                    "pd.kp=[400,400] (repeatable)")
@@ -94,6 +97,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-modes", type=int, help="flex1, flex2: assumed "
                    "modes of the flexible link (default 2)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    p.add_argument("--meshcat", action="store_true", help="animate the arm "
+                   "live in Meshcat (real time; the URL is printed)")
+    p.add_argument("--html", metavar="FILE", help="save a self-contained "
+                   "Meshcat recording of the run (StaticHtml) to FILE")
     return p
 
 
@@ -131,9 +138,12 @@ def apply_override(scenario: Scenario, item: str) -> Scenario:
 def scenario_from_args(args) -> Scenario:
     """The scenario a command line asks for (file, then flags, then --set)."""
     if args.scenario:
-        path = Path(args.scenario)
-        if not path.is_file():
-            raise BadInput(f"--scenario {args.scenario}: no such file")
+        from drake_flex.catalog import resolve
+
+        try:
+            path = resolve(args.scenario)
+        except FileNotFoundError as err:
+            raise BadInput(f"--scenario {err}") from None
         try:
             scenario = load_scenario(filename=str(path))
         except ValueError as err:
@@ -257,11 +267,23 @@ def main(argv: list[str] | None = None) -> int:
     prog = "run_diagram.py"
     try:
         args = build_parser().parse_args(argv)
+        if args.list:
+            from drake_flex.catalog import listing
+
+            print("\n".join(listing()))
+            return EXIT_OK
         scenario = scenario_from_args(args)
         out = Path(args.out or f"results/{scenario.plant}_"
                    f"{scenario.controller}")
         from drake_flex.outputs import check_writable
 
+        if args.html:
+            try:
+                check_writable(Path(args.html).resolve().parent)
+            except OSError as err:
+                raise BadInput(f"--html {args.html}: the folder is not "
+                               f"writable: {err.strerror or err}") from None
+        meshcat = _meshcat(args)
         try:
             check_writable(out)
         except OSError as err:
@@ -275,13 +297,38 @@ def main(argv: list[str] | None = None) -> int:
     from drake_flex.run import run
 
     try:
-        result = run(scenario)
+        result = run(scenario, meshcat=meshcat,
+                     realtime_rate=1.0 if args.meshcat else None)
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     write_outputs(result, out, plots=not args.no_plots)
     print(format_summary(result.metrics, out))
+    if args.html:
+        from drake_flex.outputs import write_text
+
+        write_text(Path(args.html), meshcat.StaticHtml())
+        print(f"Meshcat recording in {args.html}")
+    if args.meshcat:
+        print(f"Meshcat: {meshcat.web_url()} (replay with its Animation "
+              "controls)")
+        if sys.stdin.isatty():
+            input("press Enter to quit ")
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def _meshcat(args):
+    """The Meshcat instance --meshcat or --html need, or None."""
+    if not (args.meshcat or args.html):
+        return None
+    try:
+        from drake_flex.visualization import start_meshcat
+
+        return start_meshcat()
+    except Exception as err:  # e.g. DRAKE_ALLOW_NETWORK forbids it
+        flag = "--meshcat" if args.meshcat else "--html"
+        raise BadInput(f"{flag}: Meshcat cannot start here: "
+                       f"{first_line(err)}") from None
 
 
 if __name__ == "__main__":

@@ -69,10 +69,14 @@ def make_plant(scenario: Scenario):
         params.alpha = 0.0 if scenario.plant == "flex1" else [0.0, 0.0]
     if scenario.plant == "rigid2":
         return RigidTwoLinkPlant(params)
-    if scenario.plant == "flex1":
-        return FlexibleLinkPlant(params, scenario.n_modes)
-    if scenario.plant == "flex2":
-        return RigidFlexibleTwoLinkPlant(params, scenario.n_modes)
+    Plant = {"flex1": FlexibleLinkPlant,
+             "flex2": RigidFlexibleTwoLinkPlant}.get(scenario.plant)
+    if Plant is not None:
+        model = Plant(params, scenario.n_modes).model
+        change = scenario.payload_change
+        after = None if change.time is None else (
+            change.time, model.with_payload(change.mass, change.inertia))
+        return Plant(model=model, payload_change=after)
     raise ValueError(f"unknown plant {scenario.plant!r}")
 
 
@@ -184,8 +188,9 @@ def _add_reference(
     return prefilter.get_output_port(0), prefilter
 
 
-def build_diagram(scenario: Scenario) -> BuiltDiagram:
-    """Wire plant, controller, reference, saturation and disturbance."""
+def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
+    """Wire plant, controller, reference, saturation and disturbance; with
+    a ``meshcat`` instance, also an ``ArmVisualizer`` drawing the arm."""
     period = scenario.log_period
     builder = DiagramBuilder()
     loggers: dict[str, VectorLogSink] = {}
@@ -255,6 +260,13 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         )
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
+    if meshcat is not None:
+        from drake_flex.visualization import ArmVisualizer
+
+        visualizer = builder.AddNamedSystem(
+            "visualizer", ArmVisualizer(meshcat, plant.model))
+        builder.Connect(plant.GetOutputPort("state"),
+                        visualizer.get_input_port(0))
     diagram = builder.Build()
     diagram.set_name(f"{scenario.plant}_{scenario.controller}")
     return BuiltDiagram(diagram, plant, controller, prefilter, loggers,

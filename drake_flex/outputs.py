@@ -108,3 +108,12 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True) -> list:
         return written
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def write_text(filename: Path, text: str) -> None:
+    """Write ``text`` to ``filename`` atomically (temporary file, then
+    moved into place)."""
+    filename = Path(filename)
+    tmp = filename.with_name(f".{filename.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, filename)

@@ -107,6 +107,17 @@ class BeamParams:
         check_positive(self, "length", "density", "youngs_modulus", "width",
                        "thickness")
         check_nonnegative(self, "payload_mass", "payload_inertia")
+        for name, what in (("mass", "density * width * thickness * length"),
+                           ("EI", "youngs_modulus * width * thickness^3 / "
+                            "12")):
+            try:
+                value = getattr(self, name)
+            except OverflowError:
+                value = math.inf
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(
+                    f"{type(self).__name__}.{name} = {what} must be finite "
+                    f"and > 0 in floating point, got {value!r}")
         for z in self.damping_ratios:
             if not (isinstance(z, (int, float)) and math.isfinite(z)
                     and z >= 0.0):

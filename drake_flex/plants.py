@@ -53,9 +53,8 @@ def _declare_plant_ports(system, T, model) -> None:
 
     def _controlled_acceleration(context, output):
         tau = actuation_or_zero(system, context, nu)
-        output.SetFromVector(
-            model.controlled_acceleration(_state(context), tau)
-        )
+        output.SetFromVector(system.model_at(context).controlled_acceleration(
+            _state(context), tau))
 
     n = model.n_links
     system.DeclareVectorOutputPort(
@@ -86,15 +85,41 @@ def actuation_or_zero(system, context, n: int) -> np.ndarray:
     return np.zeros(n)
 
 
+def _time_value(context) -> float:
+    """The context's time as a float (a symbolic time counts as 0: both
+    models have the same structure)."""
+    t = context.get_time()
+    if isinstance(t, float):
+        return t
+    if hasattr(t, "value"):  # AutoDiffXd
+        return t.value()
+    return float(t.Evaluate()) if not t.GetVariables().size() else 0.0
+
+
 class _ModelPlant:
-    """Derivatives shared by every plant: x' = [v, forward_dynamics]."""
+    """Derivatives shared by every plant: x' = [v, forward_dynamics].
+
+    ``payload_change = (time, model)`` switches the dynamics to ``model``
+    (the same arm with another payload, same mode basis) from ``time`` on;
+    the state is continuous across the switch.
+    """
+
+    payload_change = None
+
+    def model_at(self, context):
+        """The model integrated at the context's time."""
+        change = self.payload_change
+        if change is not None and _time_value(context) >= change[0]:
+            return change[1]
+        return self.model
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        nq = self.model.n_q
+        model = self.model_at(context)
+        nq = model.n_q
         q, v = x[:nq], x[nq:]
-        tau = actuation_or_zero(self, context, self.model.n_u)
-        qdd = self.model.forward_dynamics(q, v, tau)
+        tau = actuation_or_zero(self, context, model.n_u)
+        qdd = model.forward_dynamics(q, v, tau)
         derivatives.get_mutable_vector().SetFromVector(
             np.concatenate([v, qdd])
         )
@@ -128,23 +153,27 @@ def _define_flexible_plant(name: str, Model, Params, doc: str):
     """A TemplateSystem plant around a flexible model class.
 
     ``model`` may be passed instead of params to share a model object
-    (its beam modes are computed once) with scalar conversions.
+    (its beam modes are computed once) with scalar conversions;
+    ``payload_change = (time, model.with_payload(mass, inertia))`` makes the
+    payload change mid-run.
     """
 
     def instantiate(T):
         class Impl(_ModelPlant, LeafSystem_[T]):
             def _construct(self, params=None, n_modes: int = 2, model=None,
-                           converter=None):
+                           payload_change=None, converter=None):
                 LeafSystem_[T].__init__(self, converter=converter)
                 if model is None:
                     model = Model(copy.deepcopy(params or Params()),
                                   n_modes)
                 self.model, self.params = model, model.params
+                self.payload_change = payload_change
                 self.n_modes = model.n_modes
                 _declare_plant_ports(self, T, self.model)
 
             def _construct_copy(self, other, converter=None):
                 Impl._construct(self, model=other.model,
+                                payload_change=other.payload_change,
                                 converter=converter)
 
         Impl.__doc__ = doc

@@ -114,11 +114,50 @@ def plot_deflection(result):
                       "deflection [mm]", "tip deflection")
 
 
+def plot_summary(result):
+    """The four figures in one: outputs against the reference, errors,
+    torques and the tip's path in the plane."""
+    n = result.built.plant.model.n_u
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    t, y = result.signals["controlled_output"]
+    tr, r = _reference(result)
+    ax = axes[0, 0]
+    for i in range(n):
+        line, = ax.plot(t, y[i], label=f"y{i + 1}")
+        ax.plot(tr, r[i], "--", color=line.get_color(), label=f"r{i + 1}")
+    ax.set(title="outputs and reference", xlabel="time [s]",
+           ylabel="angle [rad]")
+    ax = axes[0, 1]
+    k = min(t.size, r.shape[1])
+    for i in range(n):
+        ax.plot(t[:k], r[i, :k] - y[i, :k], label=f"e{i + 1} = r{i + 1} - "
+                f"y{i + 1}")
+    ax.set(title="errors", xlabel="time [s]", ylabel="error [rad]")
+    ax = axes[1, 0]
+    tt, tau = result.signals["torque"]
+    for i in range(tau.shape[0]):
+        ax.plot(tt, tau[i], label=f"tau{i + 1}")
+    ax.set(title="joint torques", xlabel="time [s]", ylabel="torque [N m]")
+    ax = axes[1, 1]
+    _, p = result.signals["tip_position"]
+    ax.plot(p[0], p[1], label="tip path")
+    ax.plot(p[0, [0, -1]], p[1, [0, -1]], "o", color="0.3")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set(title="tip position", xlabel="x [m]", ylabel="y [m]")
+    for ax in axes.flat:
+        ax.grid(True)
+        ax.legend(loc="best", fontsize="small")
+    fig.suptitle(_title(result, "summary"))
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {
     "outputs": plot_outputs,
     "errors": plot_errors,
     "torques": plot_torques,
     "tip_position": plot_tip,
+    "summary": plot_summary,
 }
 
 

@@ -17,12 +17,14 @@ import time
 
 import numpy as np
 
+from drake_flex.catalog import resolve
 from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.progress import Progress
 from drake_flex.scenario import (
     INITIAL_CONDITIONS,
     RIGID_TARGET,
     Scenario,
+    load_scenario,
     thesis_ct_gains,
 )
 from drake_flex.thesis_tables import CHAPTER3, CHAPTER4, CHAPTER5
@@ -90,40 +92,37 @@ def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
     return rows
 
 
+def base_scenario_name(row: Row) -> str:
+    """The shipped scenario file (``diagrams/``) a row starts from."""
+    if row.table == "4.4":
+        return "section4-4_rigid_design"
+    if row.table == "tracking":
+        return f"tracking3_{row.ctrl}"
+    if row.table == "tracking-4":
+        return f"tracking4_{row.ctrl}"
+    return f"table{row.table}"
+
+
 def scenario_for(row: Row) -> Scenario:
-    """The Scenario of one row (thesis sections 3 and 4, design 4)."""
-    if row.plant != "rigid2":
-        s = Scenario.for_plant(row.plant, row.ctrl)
-        n = s.num_joints()
-        if row.ctrl == "ct":
-            # the thesis's t_s = 5 s fits the prefilter with T = 1, d = 0.9
-            # (a raw step also throws flex2's zero dynamics out of their
-            # region of stability)
-            s.ct.kp, s.ct.kd = [float(row.gains[0])] * n, [
-                float(row.gains[1])] * n
-            s.reference.prefilter.enabled = row.reference == "step"
-            s.reference.prefilter.T = 1.0
-        else:
-            s.dynamic.K1 = [float(row.gains)] * n
-        s.reference.kind = row.reference
-        return s
-    s = Scenario(controller=row.ctrl)
-    s.initial_condition.q = list(INITIAL_CONDITIONS[row.ic])
-    s.disturbance.torque = [float(row.tau_d), 0.0]
-    s.reference.kind = row.reference
+    """The Scenario of one row: its table's scenario file with the row's
+    gains and disturbance (thesis sections 3 and 4, design 4)."""
+    s = load_scenario(filename=str(resolve(base_scenario_name(row))))
+    n = s.num_joints()
+    s.disturbance.torque = [float(row.tau_d)] + [0.0] * (n - 1)
     if row.ctrl == "pd":
         kp, kd = row.gains
-        s.pd.kp, s.pd.kd = [kp, kp], [kd, kd]
+        s.pd.kp, s.pd.kd = [float(kp)] * n, [float(kd)] * n
+    elif row.ctrl == "ct" and row.plant == "rigid2":
+        kp, kd = thesis_ct_gains(row.gains)
+        s.ct.kp, s.ct.kd = [kp] * n, [kd] * n
+        s.reference.prefilter.T = row.gains
     elif row.ctrl == "ct":
-        T = row.gains
-        kp, kd = thesis_ct_gains(T)
-        s.ct.kp, s.ct.kd = [kp] * 2, [kd] * 2
-        s.reference.prefilter.enabled = row.reference == "step"
-        s.reference.prefilter.T = T
+        s.ct.kp = [float(row.gains[0])] * n
+        s.ct.kd = [float(row.gains[1])] * n
     elif row.ctrl == "loc":
-        s.loc.K = list(row.gains)
-    elif row.ctrl == "dynamic":
-        s.dynamic.K1 = [row.gains] * 2
+        s.loc.K = [float(k) for k in row.gains]
+    else:
+        s.dynamic.K1 = [float(row.gains)] * n
     return s
 
 

@@ -43,13 +43,23 @@ def _state_owners(diagram) -> list[str]:
     return names
 
 
-def run(scenario: Scenario) -> RunResult:
-    """Build, initialise and simulate ``scenario``; return logs and metrics."""
+def run(scenario: Scenario, meshcat=None,
+        realtime_rate: float | None = None) -> RunResult:
+    """Build, initialise and simulate ``scenario``; return logs and metrics.
+
+    With ``meshcat`` the arm is drawn while it runs and recorded (publish
+    the recording, or save ``meshcat.StaticHtml()``, afterwards);
+    ``realtime_rate`` overrides the scenario's target real-time rate.
+    """
     scenario.validate()
-    built = build_diagram(scenario)
+    built = build_diagram(scenario, meshcat)
     diagram, plant = built.diagram, built.plant
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
+    if realtime_rate is not None:
+        simulator.set_target_realtime_rate(realtime_rate)
+    if meshcat is not None:
+        meshcat.StartRecording(set_visualizations_while_recording=True)
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     ic = scenario.initial_condition
@@ -109,6 +119,9 @@ def run(scenario: Scenario) -> RunResult:
             "reason", f"the integrator failed: {str(err).splitlines()[0]}"
         )
 
+    if meshcat is not None:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
     signals = {}
     for name, logger in built.loggers.items():
         log = logger.FindLog(context)

@@ -181,6 +181,18 @@ class ModelErrorConfig:
 
 
 @dataclasses.dataclass
+class PayloadChangeConfig:
+    """The flexible link's payload becomes ``mass`` (kg) and ``inertia``
+    (kg m^2) at ``time`` (s); null time = no change. The mode basis stays
+    the nominal payload's, the state is continuous (no impact modelled) and
+    the controllers keep the nominal model."""
+
+    time: float | None = None
+    mass: float = 0.0
+    inertia: float = 0.0
+
+
+@dataclasses.dataclass
 class DivergenceConfig:
     """A run stops as diverged when a plant state exceeds
     ``max_abs_state`` or any other continuous state (controllers, filters;
@@ -239,6 +251,9 @@ class Scenario:
     )
     model_error: ModelErrorConfig = dataclasses.field(
         default_factory=ModelErrorConfig
+    )
+    payload_change: PayloadChangeConfig = dataclasses.field(
+        default_factory=PayloadChangeConfig
     )
     divergence: DivergenceConfig = dataclasses.field(
         default_factory=DivergenceConfig
@@ -313,6 +328,19 @@ class Scenario:
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"model_error.{name} must be >= 0, got "
                                  f"{value!r}")
+        change = self.payload_change
+        if change.time is not None:
+            if self.plant == "rigid2":
+                raise ValueError("payload_change is for the flexible plants "
+                                 "(flex1, flex2)")
+            if not (math.isfinite(change.time) and change.time >= 0.0):
+                raise ValueError("payload_change.time must be >= 0 s, got "
+                                 f"{change.time!r}")
+            for name in ("mass", "inertia"):
+                value = getattr(change, name)
+                if not (math.isfinite(value) and value >= 0.0):
+                    raise ValueError(f"payload_change.{name} must be >= 0, "
+                                     f"got {value!r}")
         for name in ("max_abs_state", "max_abs_internal_state"):
             if not getattr(self.divergence, name) > 0.0:
                 raise ValueError(

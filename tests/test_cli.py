@@ -80,7 +80,22 @@ def _bad_inputs(tmp_path: Path):
     blocker.write_text("not a folder")
     bad_yaml = tmp_path / "bad.yaml"
     bad_yaml.write_text("pd: {kq: 3}\n")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("pd: {kp: [1, 2\n")
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xff\xfe\x00\x81garbage")
     return [
+        (["--set", "flex1.beam.length=0", "--plant", "flex1"], "length"),
+        (["--set", "dynamic.mu=0", "--ctrl", "dynamic"], "mu"),
+        (["--set", "flex2.alpha=[0,1.5]", "--plant", "flex2"], "alpha"),
+        (["--n-modes", "0", "--plant", "flex2"], "n_modes"),
+        (["--set", "flex2.beam.payload_mass=-1", "--plant", "flex2"],
+         "payload_mass"),
+        (["--scenario", str(tmp_path)], "--scenario"),
+        (["--scenario", str(broken)], "--scenario"),
+        (["--scenario", str(binary)], "--scenario"),
+        (["--scenario", "no_such_shipped_scenario"], "--list"),
+        (["--html", str(blocker / "rec.html")], "--html"),
         (["--plant", "nope"], "--plant"),
         (["--ctrl", "nope"], "--ctrl"),
         (["--duration", "-1"], "--duration"),

@@ -22,11 +22,12 @@ class FlexibleLinkModel(FlexibleArmModel):
     n_links = 1
 
     def __init__(self, params: FlexibleLinkParams | None = None,
-                 n_modes: int = 2) -> None:
+                 n_modes: int = 2, shapes=None) -> None:
         self.params = params if params is not None else FlexibleLinkParams()
         self.params.validate()
         p = self.params
-        super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha)
+        super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha,
+                         shapes)
 
     def mass_matrix(self, q) -> np.ndarray:
         """M(q), design 3.3."""

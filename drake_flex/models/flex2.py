@@ -28,11 +28,12 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
     n_links = 2
 
     def __init__(self, params: RigidFlexibleParams | None = None,
-                 n_modes: int = 2) -> None:
+                 n_modes: int = 2, shapes=None) -> None:
         self.params = params if params is not None else RigidFlexibleParams()
         self.params.validate()
         p = self.params
-        super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha)
+        super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha,
+                         shapes)
         L = self.link
         # mass carried at the elbow by link 1: M1 + the whole link 2 + M_l
         self.elbow_load = p.elbow_mass + L.mass + L.payload_mass

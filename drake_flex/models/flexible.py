@@ -9,20 +9,24 @@ computed once, at construction, never in the derivative. Every dynamic
 method accepts float, AutoDiffXd and Expression scalars.
 """
 
+import copy
+
 import numpy as np
 
-from drake_flex.beam import ModalLink, damping_matrix, modal_link
+from drake_flex.beam import ModalLink, ModeShapes, damping_matrix, modal_link
 from drake_flex.linalg import solve_spd
 from drake_flex.params import BeamParams
 
 
-def make_link(beam: BeamParams, n_modes: int) -> ModalLink:
-    """The modal model of a flexible link (validated n_modes >= 1)."""
+def make_link(beam: BeamParams, n_modes: int,
+              shapes: ModeShapes | None = None) -> ModalLink:
+    """The modal model of a flexible link (validated n_modes >= 1), in the
+    clamped-mass basis of its payload or in ``shapes``."""
     if not isinstance(n_modes, int) or isinstance(n_modes, bool) \
             or n_modes < 1:
         raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
     return modal_link(beam.length, beam.mass, beam.EI, n_modes,
-                      beam.payload_mass, beam.payload_inertia)
+                      beam.payload_mass, beam.payload_inertia, shapes)
 
 
 class FlexibleArmModel:
@@ -36,8 +40,9 @@ class FlexibleArmModel:
     n_links: int
 
     def __init__(self, beam: BeamParams, n_modes: int, gravity: float,
-                 hub_damping, alpha) -> None:
-        self.link = make_link(beam, n_modes)
+                 hub_damping, alpha, shapes: ModeShapes | None = None
+                 ) -> None:
+        self.link = make_link(beam, n_modes, shapes)
         self.n_modes = n_modes
         self.n_q = self.n_u + n_modes
         self.g = float(gravity)
@@ -47,6 +52,17 @@ class FlexibleArmModel:
                                   (self.n_u,)).copy()
         self.alpha = np.broadcast_to(np.asarray(alpha, float),
                                      (self.n_u,)).copy()
+
+    def with_payload(self, mass: float, inertia: float):
+        """This arm carrying another payload (kg, kg m^2) in the same mode
+        basis and with the same beam damping E2, so that a plant can switch
+        to it mid-run with its state keeping its meaning."""
+        params = copy.deepcopy(self.params)
+        params.beam.payload_mass = float(mass)
+        params.beam.payload_inertia = float(inertia)
+        other = type(self)(params, self.n_modes, shapes=self.link.shapes)
+        other.E2 = self.E2.copy()
+        return other
 
     # --- pieces of the equations of motion -------------------------------
     def split(self, q):

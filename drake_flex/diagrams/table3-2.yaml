@@ -1,0 +1,9 @@
+# Thesis table 3-2: rigid2 + PD (3.2), set II, step to (-pi, pi/2), 10 s
+# Rows: (kp, kd) in (25, 10), (100, 20), (400, 40), (900, 60), each without and with
+# a 10 N m disturbance on joint 1, e.g.
+#   --set pd.kp=[400,400] --set pd.kd=[40,40] --set disturbance.torque=[10,0]
+# All rows: python scripts/reproduce_thesis.py --tables 3-2
+plant: rigid2
+controller: pd
+initial_condition: {q: [-1.3962634015954636, 0.17453292519943295], v: [0.0, 0.0]}
+pd: {kp: [25.0, 25.0], kd: [10.0, 10.0]}

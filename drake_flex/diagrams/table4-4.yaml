@@ -1,0 +1,6 @@
+# Thesis table 4-4: flex2 + dynamic control (4.35-4.37), y: 0 -> 1 rad
+# Rows: K1 in 50, 100, 400:  --set dynamic.K1=[100.0, 100.0]
+# All rows: python scripts/reproduce_thesis.py --tables 4-4
+plant: flex2
+controller: dynamic
+dynamic: {K1: [50.0, 50.0]}

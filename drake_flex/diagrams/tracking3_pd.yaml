@@ -1,0 +1,8 @@
+# Thesis chapter 3 tracking figures: rigid2 + pd, r = sin t on both joints, from rest at q = 0
+# The thesis gives no initial condition for these figures; with the 10 N m
+# disturbance of its second figure:  --set disturbance.torque=[10,0]
+plant: rigid2
+controller: pd
+initial_condition: {q: [0.0, 0.0], v: [0.0, 0.0]}
+reference: {kind: sine, amplitude: [1.0, 1.0], frequency: [1.0, 1.0]}
+pd: {kp: [100.0, 100.0], kd: [20.0, 20.0]}

@@ -1,0 +1,87 @@
+"""Meshcat animation of the arm: links, joints and the flexible link drawn
+from its mode shapes as rigid segments (design 5: recordings keep
+transforms only, so a bending beam is a chain of segments moved per frame).
+
+The arm's plane (x, y) is drawn as Meshcat's vertical X-Z plane, facing the
+default camera. Meshcat is optional: nothing else in the package imports
+this module.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Box, Meshcat, Rgba, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import LeafSystem
+
+LINK_COLOR = Rgba(0.2, 0.4, 0.8, 1.0)
+JOINT_COLOR = Rgba(0.15, 0.15, 0.15, 1.0)
+TIP_COLOR = Rgba(0.85, 0.3, 0.1, 1.0)
+
+
+def _segments(points: np.ndarray) -> list[tuple[int, int]]:
+    """Index pairs of consecutive points that are not coincident."""
+    return [(i, i + 1) for i in range(len(points) - 1)
+            if np.linalg.norm(points[i + 1] - points[i]) > 1e-9]
+
+
+def _pose(a: np.ndarray, b: np.ndarray) -> RigidTransform:
+    """A box's pose along the segment a -> b of the plane (x, y)."""
+    d = b - a
+    angle = np.arctan2(d[1], d[0])
+    mid = 0.5 * (a + b)
+    # plane (x, y) -> Meshcat (X, Z); the segment's axis is the box's x
+    return RigidTransform(RotationMatrix.MakeYRotation(-angle),
+                          [mid[0], 0.0, mid[1]])
+
+
+class ArmVisualizer(LeafSystem):
+    """Draws ``model.link_points(q)`` in Meshcat at ``fps`` frames per
+    second (input port ``state``). With a recording started on the Meshcat
+    instance, every frame is also recorded at the simulation time."""
+
+    def __init__(self, meshcat: Meshcat, model, fps: float = 30.0,
+                 prefix: str = "drake_flex") -> None:
+        super().__init__()
+        self.meshcat, self.model, self.prefix = meshcat, model, prefix
+        nx = 2 * model.n_q
+        self.DeclareVectorInputPort("state", nx)
+        self.DeclarePeriodicPublishEvent(1.0 / fps, 0.0, self._draw)
+        self.DeclareForcedPublishEvent(self._draw)
+        points = model.link_points(np.zeros(model.n_q))
+        self.pairs = _segments(points)
+        scale = float(np.max(np.linalg.norm(points, axis=1)))
+        width = 0.02 * scale
+        for k, (i, j) in enumerate(self.pairs):
+            length = float(np.linalg.norm(points[j] - points[i]))
+            meshcat.SetObject(f"{prefix}/segment_{k}",
+                              Box(length, width, width), LINK_COLOR)
+        joints = [0] if model.n_u == 1 else [0, 1]
+        self.joints = joints
+        for k in joints:
+            meshcat.SetObject(f"{prefix}/joint_{k}", Sphere(1.5 * width),
+                              JOINT_COLOR)
+        meshcat.SetObject(f"{prefix}/tip", Sphere(1.2 * width), TIP_COLOR)
+
+    def _draw(self, context):
+        x = self.get_input_port(0).Eval(context)
+        points = self.model.link_points(x[: self.model.n_q])
+        t = context.get_time()
+        for k, (i, j) in enumerate(self.pairs):
+            self.meshcat.SetTransform(f"{self.prefix}/segment_{k}",
+                                      _pose(points[i], points[j]), t)
+        corners = [points[0], points[self.pairs[0][1]]] \
+            if self.model.n_u > 1 else [points[0]]
+        for k, p in zip(self.joints, corners, strict=True):
+            self.meshcat.SetTransform(
+                f"{self.prefix}/joint_{k}",
+                RigidTransform([p[0], 0.0, p[1]]), t)
+        tip = points[-1]
+        self.meshcat.SetTransform(f"{self.prefix}/tip",
+                                  RigidTransform([tip[0], 0.0, tip[1]]), t)
+
+
+def start_meshcat() -> Meshcat:
+    """A Meshcat server (ports 7000-7099); raises RuntimeError where the
+    network policy forbids one (``DRAKE_ALLOW_NETWORK``)."""
+    return Meshcat()
