@@ -13,15 +13,25 @@ class Progress:
 
     def __init__(self, total: int, label: str = "", stream=None) -> None:
         self.total, self.label, self.done = total, label, 0
+        self.skipped = 0
         self.stream = stream or sys.stderr
         self.start = time.monotonic()
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def skip(self, count: int) -> None:
+        """Count ``count`` items finished earlier (a resumed sweep)."""
+        if count:
+            self.done += count
+            self.skipped += count
+            self.stream.write(f"{self.label}: {count} of {self.total} "
+                              "already done, kept\n")
+            self.stream.flush()
 
     def step(self, what: str = "") -> None:
         """Count one finished item and print the line."""
         self.done += 1
         elapsed = time.monotonic() - self.start
-        rate = elapsed / self.done
+        rate = elapsed / max(self.done - self.skipped, 1)
         remaining = rate * (self.total - self.done)
         width = 24
         filled = int(width * self.done / max(self.total, 1))

@@ -10,12 +10,10 @@ disturbance, peak torques at t = 0).
 import dataclasses
 import json
 import math
-from multiprocessing import get_context
-import os
 from pathlib import Path
-import time
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_flex.catalog import resolve
 from drake_flex.models.rigid2 import RigidTwoLinkModel
@@ -156,45 +154,42 @@ def predictions(row: Row, q_final: np.ndarray) -> dict:
     return out
 
 
-def run_row(row: Row) -> dict:
-    """Run one row in this process; return its record."""
-    from drake_flex.run import run
-
-    start = time.monotonic()
-    result = run(scenario_for(row))
-    q_final = result.signals["state"][1][:2, -1]
+def record_for(row: Row, result: dict) -> dict:
+    """The report's record of one row from its sweep record."""
+    x_final = result.get("x_final")
+    q_final = np.asarray(x_final[:2]) if x_final else np.full(2, np.nan)
     return {
         "table": row.table, "ctrl": row.ctrl, "ic": row.ic,
         "plant": row.plant,
         "gains": row.gains, "tau_d": row.tau_d, "reference": row.reference,
-        "thesis": row.thesis, "ours": result.metrics,
-        "predicted": predictions(row, q_final),
-        "wall_time": time.monotonic() - start,
+        "thesis": row.thesis, "ours": result["metrics"],
+        "predicted": predictions(row, q_final) if x_final else {},
+        "status": result["status"], "error": result.get("error"),
+        "wall_time": result["wall_time"],
     }
 
 
-def run_rows(rows: list[Row], workers: int | None = None) -> list[dict]:
-    """Run rows on all cores (spawned workers), with a progress line."""
-    workers = workers or os.cpu_count() or 1
+def run_rows(rows: list[Row], workers: int | None = None,
+             executor: str = "processes", out=None) -> list[dict]:
+    """Run rows through the sweep machinery (all cores by default, the
+    costly rows first, a progress bar); with ``out`` each finished run is
+    kept under ``out/runs`` and a rerun resumes."""
+    from drake_flex.sweep import Job, run_sweep
+
     order = sorted(range(len(rows)), key=lambda i: -COST[rows[i].ctrl]
                    * PLANT_COST[rows[i].plant])
+    jobs = [Job(i, {"table": rows[i].table, "ctrl": rows[i].ctrl,
+                    "ic": rows[i].ic, "gains": str(rows[i].gains),
+                    "tau_d": rows[i].tau_d},
+                yaml_dump_typed(scenario_for(rows[i]), schema=Scenario))
+            for i in order]
+    results = run_sweep(jobs, executor, workers, out,
+                        progress=Progress(len(rows), "reproduce"))
     records: list = [None] * len(rows)
-    progress = Progress(len(rows), "reproduce")
-    if workers == 1:
-        for i in order:
-            records[i] = run_row(rows[i])
-            progress.step(f"{rows[i].ctrl} {rows[i].table}")
-        return records
-    with get_context("spawn").Pool(workers) as pool:
-        jobs = {i: pool.apply_async(run_row, (rows[i],)) for i in order}
-        pending = list(order)
-        while pending:
-            for i in list(pending):
-                if jobs[i].ready():
-                    records[i] = jobs[i].get()
-                    pending.remove(i)
-                    progress.step(f"{rows[i].ctrl} {rows[i].table}")
-            time.sleep(0.05)
+    for job, result in zip(jobs, results, strict=True):
+        if result["status"] == "error":
+            raise RuntimeError(f"row {rows[job.index]}: {result['error']}")
+        records[job.index] = record_for(rows[job.index], result)
     return records
 
 

@@ -2,7 +2,10 @@
 """Reproduce the thesis's tables; write report.md and report.json.
 
     python scripts/reproduce_thesis.py [--out results/thesis]
-        [--tables 3-1,3-10,tracking] [--workers N]
+        [--tables 3-1,3-10,tracking] [--workers N] [--dask]
+
+The rows run through drake_flex.sweep: each finished run is kept under
+OUT/runs, so an interrupted reproduction rerun with the same --out resumes.
 """
 
 import argparse
@@ -20,6 +23,8 @@ def main(argv=None) -> int:
                    "3-1,4-4,5-2,tracking (default: all)")
     p.add_argument("--workers", type=int, help="processes (default: all "
                    "cores)")
+    p.add_argument("--dask", action="store_true", help="run on a Dask "
+                   "LocalCluster on 127.0.0.1 instead of processes")
     args = p.parse_args(argv)
     tables = set(args.tables.split(",")) if args.tables else None
     rows = chapter3_rows(tables)
@@ -28,7 +33,8 @@ def main(argv=None) -> int:
               f"{args.tables}", file=sys.stderr)
         return 2
     start = time.monotonic()
-    records = run_rows(rows, args.workers)
+    records = run_rows(rows, args.workers,
+                       "dask" if args.dask else "processes", Path(args.out))
     write_report(records, Path(args.out), time.monotonic() - start)
     print(f"wrote {args.out}/report.md and report.json "
           f"({len(records)} runs, {time.monotonic() - start:.0f} s)")

@@ -21,12 +21,18 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _python312() -> str | None:
-    found = shutil.which("python3.12")
-    if found:
-        return found
+    """A working Python 3.12: pyenv's installs first (its shims fail when
+    3.12 is not the selected version), then PATH."""
     root = os.environ.get("PYENV_ROOT", os.path.expanduser("~/.pyenv"))
-    candidates = sorted(glob.glob(f"{root}/versions/3.12*/bin/python3.12"))
-    return candidates[-1] if candidates else None
+    candidates = sorted(glob.glob(f"{root}/versions/3.12*/bin/python3.12"),
+                        reverse=True)
+    candidates += [p for p in [shutil.which("python3.12")] if p]
+    for candidate in candidates:
+        ok = subprocess.run([candidate, "-c", "import venv"],
+                            capture_output=True, timeout=60)
+        if ok.returncode == 0:
+            return candidate
+    return None
 
 
 def _dockerfile_cmd() -> list[str]:

@@ -1,0 +1,367 @@
+"""Sweeps: one base scenario, many runs, one table of metrics.
+
+A sweep is a base ``Scenario`` plus a grid over scenario keys and/or
+random draws from Drake's ``pydrake.common.schema`` distributions, with a
+seed. Keys are dotted scenario fields (``flex2.beam.payload_mass``); a
+vector field takes an index (``disturbance.torque[0]``) or ``[*]`` for
+every entry (``pd.kp[*]``). The grid is a full product; with ``samples``
+> 0 every grid point gets that many random draws.
+
+Every run is a plain, picklable ``Job`` holding the scenario as YAML text:
+Python systems do not pickle, so each worker builds its own diagram from
+the text (design 5). Draws happen here, in the parent, in job order, so
+serial, process-parallel and Dask runs of the same seeded sweep run the
+same scenarios and give identical metrics.
+
+With an output folder each finished run is written at once
+(``runs/NNNNN.json``, atomically); a rerun into the same folder skips the
+runs already there, so an interrupted sweep completes without redoing or
+losing anything. A run that diverges or raises is recorded as such and the
+sweep goes on.
+"""
+
+import concurrent.futures
+import copy
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import multiprocessing
+import os
+from pathlib import Path
+import re
+import time
+import typing
+
+from pydrake.common import RandomGenerator
+from pydrake.common.schema import (
+    Deterministic,
+    Gaussian,
+    Sample,
+    Uniform,
+    UniformDiscrete,
+)
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_flex.scenario import Scenario
+
+# no ``from __future__ import annotations`` here: yaml_load_typed reads the
+# dataclass annotations at run time
+DistributionVariant = typing.Union[  # noqa: UP007 (yaml_load_typed)
+    float, Deterministic, Gaussian, Uniform, UniformDiscrete]
+EXECUTORS = ("serial", "processes", "dask")
+
+
+@dataclasses.dataclass
+class SweepConfig:
+    """A sweep file: ``base`` is a shipped scenario name or a YAML path
+    (relative to the sweep file), ``set`` fixed overrides, ``grid`` values
+    per key, ``random`` a distribution per key, drawn ``samples`` times
+    with ``seed``."""
+
+    base: str = "main"
+    set: dict[str, float] = dataclasses.field(default_factory=dict)
+    grid: dict[str, list[float]] = dataclasses.field(default_factory=dict)
+    random: dict[str, DistributionVariant] = dataclasses.field(
+        default_factory=dict)
+    samples: int = 0
+    seed: int = 0
+
+
+@dataclasses.dataclass
+class Job:
+    """One run of a sweep (plain data: it crosses process boundaries)."""
+
+    index: int
+    params: dict
+    scenario_yaml: str
+
+    @property
+    def key(self) -> str:
+        """Identity of the run: a hash of its scenario text."""
+        return hashlib.sha1(self.scenario_yaml.encode()).hexdigest()[:16]
+
+
+_KEY = re.compile(r"^([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)(?:\[(\d+|\*)\])?$")
+
+
+def set_key(scenario: Scenario, key: str, value: float) -> None:
+    """Set one dotted scenario key (with an optional [i] or [*]) in place;
+    the value is cast to the field's type. Raises ValueError naming the
+    key when it does not exist."""
+    match = _KEY.match(key)
+    if not match:
+        raise ValueError(f"sweep key {key!r} is not dotted.field, "
+                         "dotted.field[i] or dotted.field[*]")
+    path, index = match.group(1).split("."), match.group(2)
+    obj = scenario
+    for part in path[:-1]:
+        if not hasattr(obj, part):
+            raise ValueError(f"sweep key {key!r}: no field {part!r}")
+        obj = getattr(obj, part)
+    name = path[-1]
+    if not hasattr(obj, name):
+        raise ValueError(f"sweep key {key!r}: no field {name!r}")
+    current = getattr(obj, name)
+    if index is None:
+        if isinstance(current, list):
+            raise ValueError(f"sweep key {key!r} is a vector: use "
+                             f"{key}[i] or {key}[*]")
+        setattr(obj, name, _cast(current, value, key))
+        return
+    if not isinstance(current, list):
+        raise ValueError(f"sweep key {key!r}: {match.group(1)} is not a "
+                         "vector")
+    values = list(current)
+    targets = range(len(values)) if index == "*" else [int(index)]
+    for i in targets:
+        if i >= len(values):
+            raise ValueError(f"sweep key {key!r}: index out of range "
+                             f"(size {len(values)})")
+        values[i] = _cast(values[i], value, key)
+    setattr(obj, name, values)
+
+
+def _cast(current, value: float, key: str):
+    if isinstance(current, bool):
+        return bool(value)
+    if isinstance(current, int):
+        if float(value) != int(value):
+            raise ValueError(f"sweep key {key!r} takes integers, got {value}")
+        return int(value)
+    if current is None or isinstance(current, float):
+        return float(value)
+    raise ValueError(f"sweep key {key!r} is not numeric "
+                     f"({type(current).__name__})")
+
+
+def make_jobs(base: Scenario, grid: dict | None = None,
+              random: dict | None = None, samples: int = 0,
+              seed: int = 0, fixed: dict | None = None) -> list[Job]:
+    """The runs of a sweep, in a fixed order (grid product, then draws)."""
+    grid, random, fixed = grid or {}, random or {}, fixed or {}
+    if random and samples < 1:
+        raise ValueError("a sweep with random keys needs samples >= 1")
+    if samples < 0:
+        raise ValueError(f"samples must be >= 0, got {samples}")
+    for key, values in grid.items():
+        if not values:
+            raise ValueError(f"grid key {key!r} has no values")
+    generator = RandomGenerator(seed)
+    keys = list(grid)
+    jobs = []
+    for point in itertools.product(*(grid[k] for k in keys)):
+        for _ in range(max(samples, 1)):
+            params = dict(zip(keys, point, strict=True))
+            params.update({k: float(Sample(d, generator))
+                           for k, d in random.items()})
+            scenario = copy.deepcopy(base)
+            for key, value in {**fixed, **params}.items():
+                set_key(scenario, key, value)
+            scenario.validate()
+            jobs.append(Job(len(jobs), params,
+                            yaml_dump_typed(scenario, schema=Scenario)))
+    return jobs
+
+
+def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
+    """A sweep file's configuration and its jobs (ValueError on bad
+    input, naming what is wrong)."""
+    from drake_flex.catalog import resolve
+    from drake_flex.scenario import load_scenario
+
+    filename = Path(filename)
+    try:
+        config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
+    except Exception as err:  # Drake raises RuntimeError on schema errors
+        raise ValueError(_first_line(err)) from None
+    base_path = filename.parent / config.base
+    try:
+        path = base_path if base_path.is_file() else resolve(config.base)
+    except FileNotFoundError as err:
+        raise ValueError(f"base: {err}") from None
+    try:
+        base = load_scenario(filename=str(path))
+    except Exception as err:
+        raise ValueError(f"base {config.base}: {_first_line(err)}") from None
+    jobs = make_jobs(base, config.grid, config.random, config.samples,
+                     config.seed, config.set)
+    return config, jobs
+
+
+def _first_line(err: BaseException) -> str:
+    lines = str(err).strip().splitlines()
+    return lines[0] if lines else type(err).__name__
+
+
+def run_job(job: Job) -> dict:
+    """Run one job in this process; never raises: a failure is a record."""
+    import numpy as np
+
+    from drake_flex.run import run
+
+    start = time.perf_counter()
+    record = {"index": job.index, "key": job.key, "params": job.params}
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=job.scenario_yaml)
+        result = run(scenario)
+        state = result.signals["state"][1]
+        record.update(
+            status="diverged" if result.diverged else "ok",
+            metrics=result.metrics,
+            x_final=np.asarray(state[:, -1], float).tolist(),
+        )
+    except Exception as err:  # recorded, and the sweep goes on
+        record.update(status="error", error=_first_line(err), metrics={})
+    record["wall_time"] = time.perf_counter() - start
+    return record
+
+
+class ResultStore:
+    """Finished runs in ``folder/runs``, one JSON file each, written
+    atomically as they end."""
+
+    def __init__(self, folder: str | os.PathLike) -> None:
+        self.folder = Path(folder)
+        self.runs = self.folder / "runs"
+        self.runs.mkdir(parents=True, exist_ok=True)
+
+    def _path(self, index: int) -> Path:
+        return self.runs / f"{index:05d}.json"
+
+    def load(self, job: Job) -> dict | None:
+        """The stored record of ``job``, if it finished before."""
+        path = self._path(job.index)
+        try:
+            record = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None  # missing, or cut short: run it again
+        return record if record.get("key") == job.key else None
+
+    def save(self, record: dict) -> None:
+        path = self._path(record["index"])
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(record))
+        os.replace(tmp, path)
+
+
+def run_sweep(jobs: list[Job], executor: str = "processes",
+              workers: int | None = None, out: str | os.PathLike | None = None,
+              scheduler: str | None = None, progress=None) -> list[dict]:
+    """Run ``jobs`` (skipping those already stored under ``out``) and
+    return their records in job order; with ``out`` also write the table
+    (``table.csv``, ``table.json``). ``executor``: serial, processes (all
+    cores by default) or dask (``scheduler`` address, or a LocalCluster on
+    127.0.0.1 started and stopped here)."""
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor must be one of {', '.join(EXECUTORS)}, "
+                         f"got {executor!r}")
+    store = ResultStore(out) if out is not None else None
+    records: dict[int, dict] = {}
+    todo = []
+    for job in jobs:
+        done = store.load(job) if store else None
+        if done is not None:
+            records[job.index] = done
+        else:
+            todo.append(job)
+    if progress is not None:
+        progress.skip(len(records))
+
+    def finished(record: dict) -> None:
+        records[record["index"]] = record
+        if store:
+            store.save(record)
+        if progress is not None:
+            progress.step(f"run {record['index']} {record['status']}")
+
+    workers = workers or os.cpu_count() or 1
+    if executor == "serial" or (executor == "processes" and workers == 1):
+        for job in todo:
+            finished(run_job(job))
+    elif executor == "processes":
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(
+                workers, mp_context=context) as pool:
+            futures = [pool.submit(run_job, job) for job in todo]
+            for future in concurrent.futures.as_completed(futures):
+                finished(future.result())
+    else:
+        _run_dask(todo, workers, scheduler, finished)
+    ordered = [records[job.index] for job in jobs]
+    if store:
+        write_table(ordered, store.folder)
+    return ordered
+
+
+def _run_dask(todo: list[Job], workers: int, scheduler: str | None,
+              finished) -> None:
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
+                               processes=True, host="127.0.0.1",
+                               dashboard_address=None)
+        scheduler = cluster.scheduler_address
+    try:
+        with Client(scheduler) as client:
+            futures = [client.submit(run_job, job, pure=False)
+                       for job in todo]
+            for future in as_completed(futures):
+                finished(future.result())
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+METRIC_COLUMNS = ("stable", "t_final", "settling_time",
+                  "settling_time_final_value", "tracking_error_bound",
+                  "final_error", "tip_error", "max_abs_torque",
+                  "diverged_at", "reason")
+
+
+def table_row(record: dict) -> dict:
+    """One flat row: index, status, the run's parameters, its metrics
+    (vectors as name[i]), error and wall time."""
+    row = {"index": record["index"], "status": record["status"]}
+    row.update({k: v for k, v in record["params"].items()})
+    metrics = record.get("metrics", {})
+    for name in METRIC_COLUMNS:
+        value = metrics.get(name)
+        if isinstance(value, list):
+            row.update({f"{name}[{i}]": v for i, v in enumerate(value)})
+        elif value is not None:
+            row[name] = value
+    if "error" in record:
+        row["error"] = record["error"]
+    row["wall_time"] = record["wall_time"]
+    return row
+
+
+def write_table(records: list[dict], folder: str | os.PathLike) -> None:
+    """``table.json`` (rows) and ``table.csv`` (the same, one column per
+    field, blank where a run has no value), each written atomically."""
+    import csv
+
+    folder = Path(folder)
+    rows = [table_row(r) for r in records]
+    columns: list[str] = []
+    for row in rows:
+        columns += [c for c in row if c not in columns]
+    tmp = folder / ".table.json.tmp"
+    tmp.write_text(json.dumps(rows, indent=1, default=_json_default))
+    os.replace(tmp, folder / "table.json")
+    tmp = folder / ".table.csv.tmp"
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, folder / "table.csv")
+
+
+def _json_default(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    raise TypeError(type(value).__name__)

@@ -1,0 +1,95 @@
+"""The command line of ``scripts/sweep.py`` (see its docstring)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+
+from drake_flex.cli import BadInput, _Parser, first_line
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="sweep.py", description="Run a sweep file and write "
+                "one table of metrics (CSV and JSON).")
+    p.add_argument("sweep", help="sweep YAML file (see diagrams/sweeps/)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder; rerun with it to resume")
+    p.add_argument("--workers", type=int, help="processes or Dask workers "
+                   "(default: all cores)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--serial", action="store_true",
+                       help="run in this process, one after another")
+    where.add_argument("--dask", action="store_true", help="a Dask "
+                       "LocalCluster on 127.0.0.1, started and stopped here")
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a running "
+                       "Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    return p
+
+
+def _claim(out: Path, jobs) -> None:
+    """Record the sweep's run keys in ``out``; refuse a folder that holds
+    another sweep's runs."""
+    from drake_flex.outputs import check_writable
+
+    try:
+        check_writable(out)
+    except OSError as err:
+        raise BadInput(f"--out {out} is not writable: "
+                       f"{err.strerror or err}") from None
+    manifest = out / "sweep.json"
+    keys = [job.key for job in jobs]
+    if manifest.exists():
+        try:
+            previous = json.loads(manifest.read_text())["keys"]
+        except (OSError, ValueError, KeyError):
+            previous = None
+        if previous != keys:
+            raise BadInput(f"--out {out} holds another sweep's runs; use a "
+                           "new folder")
+        return
+    manifest.write_text(json.dumps({"keys": keys}))
+
+
+def main(argv: list[str] | None = None) -> int:
+    from drake_flex.progress import Progress
+    from drake_flex.sweep import load_sweep, run_sweep
+
+    try:
+        args = build_parser().parse_args(argv)
+        if args.workers is not None and args.workers < 1:
+            raise BadInput(f"--workers must be >= 1, got {args.workers}")
+        path = Path(args.sweep)
+        if not path.is_file():
+            raise BadInput(f"{args.sweep}: no such file")
+        try:
+            _, jobs = load_sweep(path)
+        except ValueError as err:
+            raise BadInput(f"{args.sweep}: {err}") from None
+        executor = "serial" if args.serial else (
+            "dask" if args.dask or args.scheduler else "processes")
+        if executor == "dask":
+            try:
+                import dask.distributed  # noqa: F401
+            except ImportError:
+                raise BadInput("--dask/--scheduler need dask.distributed: "
+                               "pip install 'dask[distributed]'") from None
+        out = Path(args.out)
+        _claim(out, jobs)
+    except BadInput as err:
+        print(f"sweep.py: error: {err}", file=sys.stderr)
+        return 2
+    progress = Progress(len(jobs), "sweep")
+    try:
+        records = run_sweep(jobs, executor, args.workers, out,
+                            args.scheduler, progress)
+    except OSError as err:  # e.g. the scheduler cannot be reached
+        print(f"sweep.py: error: {first_line(err)}", file=sys.stderr)
+        return 2
+    counts = {s: sum(r["status"] == s for r in records)
+              for s in ("ok", "diverged", "error")}
+    print(f"{len(records)} runs ({counts['ok']} ok, {counts['diverged']} "
+          f"diverged, {counts['error']} failed): {out}/table.csv, "
+          f"{out}/table.json")
+    return 0
