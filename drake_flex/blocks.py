@@ -9,15 +9,21 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.symbolic import Expression, if_then_else
+from pydrake.systems.framework import (
+    BasicVector_,
+    Context,
+    Diagram,
+    DiagramBuilder,
+    LeafSystem_,
+)
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LinearSystem,
     Multiplexer,
     Sine,
-    TrajectorySource,
 )
-from pydrake.trajectories import PiecewisePolynomial
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 
 def StepReference(target: Sequence[float]) -> ConstantVectorSource:
@@ -94,23 +100,42 @@ class SecondOrderPrefilter(Diagram):
         )
 
 
-def StepDisturbance(
-    torque: Sequence[float], start_time: float = 0.0
-) -> TrajectorySource:
-    """A constant torque switched on at ``start_time`` (zero before).
+@TemplateSystem.define("StepDisturbance_")
+def StepDisturbance_(T):
+    """A constant torque switched on at ``start_time`` (zero before), output
+    port ``disturbance``; sum it into the plant's input with Drake's
+    ``Adder``. Scalar-generic (a symbolic time gives an if-then-else), so a
+    disturbed loop compiles into the fast path."""
 
-    A Drake ``TrajectorySource`` of a zero-order-hold trajectory; sum it into
-    the plant's input with Drake's ``Adder``.
-    """
-    tau = np.asarray(torque, dtype=float).reshape(-1, 1)
-    if start_time > 0.0:
-        breaks = [0.0, float(start_time), float(start_time) + 1.0]
-        values = np.hstack([0.0 * tau, tau, tau])
-    else:
-        breaks = [0.0, 1.0]
-        values = np.hstack([tau, tau])
-    source = TrajectorySource(
-        PiecewisePolynomial.ZeroOrderHold(breaks, values)
-    )
+    class Impl(LeafSystem_[T]):
+        def _construct(self, torque: Sequence[float] = (0.0,),
+                       start_time: float = 0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self.torque = np.asarray(torque, dtype=float).copy()
+            self.start_time = float(start_time)
+            self.DeclareVectorOutputPort(
+                "disturbance", BasicVector_[T](self.torque.size), self._calc,
+                prerequisites_of_calc={self.time_ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.torque, other.start_time,
+                            converter=converter)
+
+        def _calc(self, context, output):
+            t = context.get_time()
+            if isinstance(t, Expression):
+                on = t >= self.start_time
+                value = [if_then_else(on, Expression(v), Expression(0.0))
+                         for v in self.torque]
+            else:
+                value = self.torque * (1.0 if t >= self.start_time else 0.0)
+            output.SetFromVector(value)
+
+    return Impl
+
+
+def StepDisturbance(torque: Sequence[float], start_time: float = 0.0):
+    """The float ``StepDisturbance_``, named ``disturbance``."""
+    source = StepDisturbance_[None](torque, start_time)
     source.set_name("disturbance")
     return source

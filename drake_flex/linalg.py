@@ -9,6 +9,21 @@ from __future__ import annotations
 
 import numpy as np
 
+# Set by drake_flex.fastpath while it traces a diagram symbolically: called
+# with an array of Expressions that will be used more than once; it may
+# return fresh variables standing for them (evaluated once per step).
+_share = None
+
+
+def shared(values: np.ndarray) -> np.ndarray:
+    """Mark ``values`` as a common subexpression (a no-op outside the fast
+    path's tracing; Drake's Expression trees have no sharing of their own,
+    so a value used twice is otherwise evaluated twice)."""
+    if _share is None or np.asarray(values).dtype != object:
+        return values
+    out = _share(np.asarray(values))
+    return values if out is None else out
+
 
 def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve M x = b for a symmetric positive definite M, any scalar type.

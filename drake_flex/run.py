@@ -27,6 +27,8 @@ class RunResult:
     built: BuiltDiagram
     signals: dict[str, tuple[np.ndarray, np.ndarray]]
     metrics: dict
+    fast_path: bool = False
+    derivative_evaluations: int = 0
 
     @property
     def diverged(self) -> bool:
@@ -53,7 +55,20 @@ def run(scenario: Scenario, meshcat=None,
     """
     scenario.validate()
     built = build_diagram(scenario, meshcat)
-    diagram, plant = built.diagram, built.plant
+    plant = built.plant
+    initial = built.diagram.CreateDefaultContext()
+    _initialize(built, scenario, initial)
+    fast = None
+    if use_fast_path(scenario, meshcat):
+        from drake_flex.fastpath import compile_diagram
+
+        try:
+            fast = compile_diagram(built.diagram, built.loggers,
+                                   scenario.log_period)
+        except RuntimeError:  # a system without a symbolic form
+            fast = None
+    diagram = fast.diagram if fast else built.diagram
+    loggers = fast.loggers if fast else built.loggers
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     if realtime_rate is not None:
@@ -61,29 +76,14 @@ def run(scenario: Scenario, meshcat=None,
     if meshcat is not None:
         meshcat.StartRecording(set_visualizations_while_recording=True)
     context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    ic = scenario.initial_condition
-    nq = plant.model.n_q
-    q0 = np.zeros(nq)
-    v0 = np.zeros(nq)
-    q0[: len(ic.q)] = ic.q
-    v0[: len(ic.v)] = ic.v
-    plant_context.SetContinuousState(np.concatenate([q0, v0]))
-    if built.prefilter is not None:
-        built.prefilter.set_initial_output(
-            built.prefilter.GetMyMutableContextFromRoot(context),
-            q0[: plant.model.n_u],
-        )
-
-    if built.filter is not None:
-        y0 = plant.GetOutputPort("controlled_output").Eval(plant_context)
-        built.filter.set_initial_output(
-            built.filter.GetMyMutableContextFromRoot(context),
-            y0[: plant.model.n_u],
-        )
+    if fast:
+        fast.system.GetMyMutableContextFromRoot(context).SetContinuousState(
+            initial.get_continuous_state_vector().CopyToVector())
+    else:
+        context.SetTimeStateAndParametersFrom(initial)
 
     failure: dict = {}
-    names = _state_owners(diagram)
+    names = _state_owners(built.diagram)
     plant_name = plant.get_name()
     limits = np.array([
         scenario.divergence.max_abs_state if n.startswith(f"{plant_name}[")
@@ -93,7 +93,8 @@ def run(scenario: Scenario, meshcat=None,
     def monitor(root_context):
         # every continuous state of the diagram: a controller or filter
         # state can blow up before the plant's does
-        x = root_context.get_continuous_state_vector().CopyToVector()
+        x = root_context.get_continuous_state_vector().CopyToVector()[
+            : len(names)]
         if not np.all(np.isfinite(x)):
             i = int(np.flatnonzero(~np.isfinite(x))[0])
             failure["reason"] = f"the state of {names[i]} is not finite"
@@ -123,7 +124,7 @@ def run(scenario: Scenario, meshcat=None,
         meshcat.StopRecording()
         meshcat.PublishRecording()
     signals = {}
-    for name, logger in built.loggers.items():
+    for name, logger in loggers.items():
         log = logger.FindLog(context)
         signals[name] = (log.sample_times().copy(), log.data().copy())
     metrics = compute_metrics(
@@ -135,4 +136,41 @@ def run(scenario: Scenario, meshcat=None,
         diverged_at=failure.get("time"),
         reason=failure.get("reason"),
     )
-    return RunResult(scenario, built, signals, metrics)
+    metrics["fast_path"] = fast is not None
+    return RunResult(scenario, built, signals, metrics,
+                     fast_path=fast is not None,
+                     derivative_evaluations=simulator.get_integrator()
+                     .get_num_derivative_evaluations())
+
+
+def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
+    """Whether a run compiles its diagram (drake_flex.fastpath): asked for
+    by ``scenario.fast_path`` and possible (no Meshcat drawing, which is
+    Python, and no payload change, which switches models in time)."""
+    return bool(scenario.fast_path) and meshcat is None and \
+        scenario.payload_change.time is None
+
+
+def _initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
+    """Initial state: the scenario's q, v; prefilter and filter at rest at
+    the initial output."""
+    plant = built.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    ic = scenario.initial_condition
+    nq = plant.model.n_q
+    q0 = np.zeros(nq)
+    v0 = np.zeros(nq)
+    q0[: len(ic.q)] = ic.q
+    v0[: len(ic.v)] = ic.v
+    plant_context.SetContinuousState(np.concatenate([q0, v0]))
+    if built.prefilter is not None:
+        built.prefilter.set_initial_output(
+            built.prefilter.GetMyMutableContextFromRoot(context),
+            q0[: plant.model.n_u],
+        )
+    if built.filter is not None:
+        y0 = plant.GetOutputPort("controlled_output").Eval(plant_context)
+        built.filter.set_initial_output(
+            built.filter.GetMyMutableContextFromRoot(context),
+            y0[: plant.model.n_u],
+        )

@@ -261,6 +261,10 @@ class Scenario:
     simulator_config: SimulatorConfig = dataclasses.field(
         default_factory=_default_simulator_config
     )
+    # compile the closed loop into C++ symbolic systems (drake_flex.fastpath;
+    # same trajectories to the integrator's accuracy, 3-9x faster); runs
+    # with Meshcat drawing or a payload change use the Python systems
+    fast_path: bool = True
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""

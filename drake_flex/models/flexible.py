@@ -14,7 +14,7 @@ import copy
 import numpy as np
 
 from drake_flex.beam import ModalLink, ModeShapes, damping_matrix, modal_link
-from drake_flex.linalg import solve_spd
+from drake_flex.linalg import shared, solve_small
 from drake_flex.params import BeamParams
 
 
@@ -43,6 +43,7 @@ class FlexibleArmModel:
                  hub_damping, alpha, shapes: ModeShapes | None = None
                  ) -> None:
         self.link = make_link(beam, n_modes, shapes)
+        self._Mdd_inv = np.linalg.inv(self.link.M_dd)
         self.n_modes = n_modes
         self.n_q = self.n_u + n_modes
         self.g = float(gravity)
@@ -86,12 +87,39 @@ class FlexibleArmModel:
         return np.vstack([np.eye(self.n_u),
                           np.zeros((self.n_modes, self.n_u))])
 
+    def solve_mass(self, q, b) -> np.ndarray:
+        """M(q)^-1 b (b a vector or a matrix of columns).
+
+        Floats: ``np.linalg.solve``. Other scalars: the Schur complement on
+        the modal block M_dd, which is constant, so M_dd^-1 is a float
+        matrix computed once; only an n_u x n_u system (n_u <= 2) is solved
+        symbolically. An LDL^T solve of the whole M would grow Expression
+        trees a hundredfold (the fast path evaluates them in C++).
+        """
+        M = self.mass_matrix(q)
+        b = np.asarray(b)
+        if M.dtype != object and b.dtype != object:
+            return np.linalg.solve(M, b)
+        n = self.n_u
+        Mjj, Mjd = M[:n, :n], M[:n, n:]
+        W = Mjd @ self._Mdd_inv  # n_u x m
+        S = shared(Mjj - W @ Mjd.T)  # each entry is used more than once
+        columns = b.reshape(b.shape[0], -1)
+        out = []
+        for k in range(columns.shape[1]):
+            c = columns[:, k]
+            xj = solve_small(S, shared(c[:n] - W @ c[n:]))
+            xd = self._Mdd_inv @ (c[n:] - Mjd.T @ xj)
+            out.append(np.concatenate([xj, xd]))
+        x = np.column_stack(out)
+        return x[:, 0] if b.ndim == 1 else x
+
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = M^-1 (B tau - h - G - [0; K delta] - damping)."""
         rhs = (self.input_matrix() @ np.asarray(tau) - self.bias(q, v)
                - self.gravity(q) - self.elastic_forces(q)
                - self.damping_forces(v))
-        return solve_spd(self.mass_matrix(q), rhs)
+        return self.solve_mass(q, rhs)
 
     # --- energy -----------------------------------------------------------
     def kinetic_energy(self, q, v):
@@ -145,9 +173,9 @@ class FlexibleArmModel:
         rest = (self.bias(q, v) + self.gravity(q) + self.elastic_forces(q)
                 + self.damping_forces(v))
         rhs = np.column_stack([self.input_matrix(), rest])
-        sol = solve_spd(self.mass_matrix(q), rhs)
+        sol = self.solve_mass(q, rhs)
         S = np.hstack([np.eye(self.n_u), self.psi()])
-        SH = S @ sol
+        SH = shared(S @ sol)  # a and B are read more than once
         return -SH[:, -1], SH[:, :-1]
 
     def output_gain(self, q) -> np.ndarray:

@@ -1,0 +1,375 @@
+#!/usr/bin/env python3
+"""The same closed loops, at the same accuracy, side by side in one run.
+
+    python benchmarks/bench.py [--repeats 3] [--out results/bench]
+        [--loops rigid2_pd,flex2_dynamic] [--skip-control]
+
+Loops: rigid2 + PD with a 10 N m disturbance and saturation at 50 N m;
+rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
+(K1 = 100, the main command); flex2 + computed torque (table 4-2's
+prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
+
+- ours, the Python systems (``fast_path: false``) and the fast path (the
+  default: the loop compiled into C++ symbolic systems), Drake's RK3;
+- ours on the fast path with Drake's bogacki_shampine3 and radau3;
+- scipy's ``solve_ivp`` (RK45, LSODA; rtol = 1e-6, atol = 1e-8) on the same
+  right-hand side: the compiled diagram's derivatives, and for LSODA also
+  the Python systems' (our model functions);
+- python-control: each of our systems as a ``NonlinearIOSystem`` block
+  (its update and output call the same model code), ``interconnect``,
+  ``input_output_response`` (RK45, same tolerances);
+- for rigid2, the same loop on Drake's ``MultibodyPlant`` (RK3).
+
+Prints, per loop and peer: median wall time over the repeats, derivative
+evaluations, time per evaluation, the peer's time divided by our fast
+path's, and the largest difference of the final state from ours. Also the
+CLI's start-up time (``--help``) and the peak memory of one main-command
+run. Writes bench.json and bench.md under --out.
+"""
+
+import argparse
+import copy
+import json
+import os
+from pathlib import Path
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_flex.catalog import resolve
+from drake_flex.diagram import build_diagram
+from drake_flex.fastpath import compile_diagram
+from drake_flex.run import _initialize, run
+from drake_flex.scenario import Scenario, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+RTOL, ATOL = 1e-6, 1e-8
+
+
+def loops() -> dict[str, Scenario]:
+    pd = Scenario.for_plant("rigid2", "pd")
+    pd.disturbance.torque = [10.0, 0.0]
+    pd.saturation.enabled = True
+    ct = Scenario.for_plant("rigid2", "ct")
+    ct.reference.kind = "sine"
+    ct.initial_condition.q = [0.0, 0.0]
+    dyn = Scenario.for_plant("flex2", "dynamic")
+    fct = load_scenario(filename=str(resolve("table4-2")))
+    fct.ct.kp, fct.ct.kd = [100.0, 100.0], [100.0, 100.0]
+    return {"rigid2_pd": pd, "rigid2_ct_sine": ct, "flex2_dynamic": dyn,
+            "flex2_ct": fct}
+
+
+def timed(fn, repeats: int):
+    """Median wall time of ``fn()`` and its last result."""
+    times, out = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), out
+
+
+def ours(scenario: Scenario, fast: bool, scheme: str = "runge_kutta3"):
+    s = copy.copy(scenario)
+    s.fast_path = fast
+    config = scenario.simulator_config
+    s.simulator_config = SimulatorConfig(
+        integration_scheme=scheme, accuracy=config.accuracy,
+        max_step_size=config.max_step_size)
+    r = run(s)
+    return r.derivative_evaluations, r.signals["state"][1][:, -1]
+
+
+class Rhs:
+    """x' = f(t, x) of a diagram, counting evaluations."""
+
+    def __init__(self, scenario: Scenario, fast: bool) -> None:
+        built = build_diagram(scenario)
+        initial = built.diagram.CreateDefaultContext()
+        _initialize(built, scenario, initial)
+        self.x0 = initial.get_continuous_state_vector().CopyToVector()
+        self.n_plant = 2 * built.plant.model.n_q
+        self.plant_offset = _plant_offset(built)
+        if fast:
+            fd = compile_diagram(built.diagram, built.loggers, 1.0)
+            self.system = fd.diagram
+            self.context = fd.diagram.CreateDefaultContext()
+            self.sub = fd.system.GetMyMutableContextFromRoot(self.context)
+            self.extra = self.context.num_continuous_states() - self.x0.size
+        else:
+            self.system, self.context = built.diagram, initial
+            self.sub, self.extra = initial, 0
+        self.evals = 0
+
+    def __call__(self, t, x):
+        self.evals += 1
+        self.context.SetTime(t)
+        self.sub.SetContinuousState(x)
+        d = self.system.EvalTimeDerivatives(self.context).CopyToVector()
+        return d[: x.size]
+
+
+def _plant_offset(built) -> int:
+    """Where the plant's state starts in the diagram's state vector."""
+    offset = 0
+    for system in built.diagram.GetSystems():
+        if system is built.plant:
+            return offset
+        offset += system.CreateDefaultContext().num_continuous_states()
+    raise RuntimeError("plant not found")
+
+
+def scipy_peer(scenario: Scenario, method: str, fast: bool):
+    from scipy.integrate import solve_ivp
+
+    rhs = Rhs(scenario, fast)
+    sol = solve_ivp(rhs, (0.0, scenario.duration), rhs.x0, method=method,
+                    rtol=RTOL, atol=ATOL)
+    x = sol.y[:, -1]
+    o = rhs.plant_offset
+    return rhs.evals, x[o:o + rhs.n_plant]
+
+
+def control_peer(scenario: Scenario):
+    """Our systems as python-control blocks, wired by signal names."""
+    import control
+
+    built = build_diagram(scenario)
+    initial = built.diagram.CreateDefaultContext()
+    _initialize(built, scenario, initial)
+    counter = {"evals": 0}
+    blocks, x0 = [], []
+    names = {}
+    for system in built.diagram.GetSystems():
+        if system.get_name().startswith("log_"):
+            continue
+        blocks.append(_block(control, system, counter))
+        names[system.get_name()] = system
+        x0.append(system.GetMyContextFromRoot(initial)
+                  .get_continuous_state_vector().CopyToVector())
+    connections = []
+    for (sys_in, port_in), (sys_out, port_out) in \
+            built.diagram.connection_map().items():
+        if sys_in.get_name().startswith("log_"):
+            continue
+        n = sys_in.get_input_port(port_in).size()
+        connections += [[f"{sys_in.get_name()}.u{port_in}_{i}",
+                         f"{sys_out.get_name()}.y{port_out}_{i}"]
+                        for i in range(n)]
+    plant = built.plant
+    nx = 2 * plant.model.n_q
+    loop = control.interconnect(
+        blocks, connections=connections, inplist=[],
+        outlist=[f"plant.y0_{i}" for i in range(nx)])
+    T = np.array([0.0, scenario.duration])
+    res = control.input_output_response(
+        loop, T, 0.0, X0=np.concatenate(x0), solve_ivp_method="RK45",
+        solve_ivp_kwargs={"rtol": RTOL, "atol": ATOL})
+    return counter["evals"], np.asarray(res.outputs)[:, -1]
+
+
+def _block(control, system, counter):
+    """A NonlinearIOSystem whose update and output are the Drake system's
+    (the same model code as our diagram)."""
+    context = system.CreateDefaultContext()
+    nx = context.num_continuous_states()
+    inputs = [system.get_input_port(i) for i in range(system.num_input_ports())]
+    outputs = [system.get_output_port(i)
+               for i in range(system.num_output_ports())]
+    sizes_in = [p.size() for p in inputs]
+    splits = np.cumsum(sizes_in)[:-1]
+
+    def load(t, x, u):
+        context.SetTime(t)
+        if nx:
+            context.SetContinuousState(x)
+        for port, value in zip(inputs, np.split(np.asarray(u), splits),
+                               strict=True):
+            port.FixValue(context, value)
+
+    def update(t, x, u, params=None):
+        counter["evals"] += 1
+        load(t, x, u)
+        return system.EvalTimeDerivatives(context).CopyToVector()
+
+    def output(t, x, u, params=None):
+        load(t, x, u)
+        return np.concatenate([p.Eval(context) for p in outputs]) \
+            if outputs else np.zeros(0)
+
+    in_names = [f"u{i}_{k}" for i, n in enumerate(sizes_in) for k in range(n)]
+    out_names = [f"y{i}_{k}" for i, p in enumerate(outputs)
+                 for k in range(p.size())]
+    return control.nlsys(update if nx else None, output,
+                         inputs=in_names, outputs=out_names,
+                         states=nx, name=system.get_name())
+
+
+def mbp_peer(scenario: Scenario):
+    """The same rigid2 loop on Drake's MultibodyPlant (our controller,
+    reference, saturation and disturbance blocks)."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import Adder, Saturation
+
+    from drake_flex.blocks import StepDisturbance
+    from drake_flex.diagram import _add_reference, make_controller, make_plant
+    from drake_flex.models.multibody import make_multibody_rigid2
+
+    builder = DiagramBuilder()
+    mbp = builder.AddNamedSystem("mbp", make_multibody_rigid2(
+        scenario.rigid2))
+    controller = builder.AddNamedSystem(
+        "controller", make_controller(scenario, make_plant(scenario)))
+    reference, _ = _add_reference(builder, scenario, {}, 1.0)
+    torque = controller.GetOutputPort("actuation")
+    if scenario.saturation.enabled:
+        limit = np.asarray(scenario.saturation.limit, float)
+        sat = builder.AddSystem(Saturation(-limit, limit))
+        builder.Connect(torque, sat.get_input_port(0))
+        torque = sat.get_output_port(0)
+    if any(scenario.disturbance.torque):
+        dist = builder.AddSystem(StepDisturbance(scenario.disturbance.torque))
+        adder = builder.AddSystem(Adder(2, 2))
+        builder.Connect(torque, adder.get_input_port(0))
+        builder.Connect(dist.get_output_port(0), adder.get_input_port(1))
+        torque = adder.get_output_port(0)
+    builder.Connect(torque, mbp.get_actuation_input_port())
+    builder.Connect(mbp.get_state_output_port(),
+                    controller.GetInputPort("estimated_state"))
+    builder.Connect(reference, controller.GetInputPort("reference"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    ctx = mbp.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    mbp.SetPositionsAndVelocities(ctx, np.concatenate([
+        scenario.initial_condition.q, scenario.initial_condition.v]))
+    simulator.AdvanceTo(scenario.duration)
+    return (simulator.get_integrator().get_num_derivative_evaluations(),
+            mbp.GetPositionsAndVelocities(ctx))
+
+
+def startup_and_memory() -> dict:
+    script = str(ROOT / "scripts" / "run_diagram.py")
+    times = []
+    for _ in range(5):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, script, "--help"], check=True,
+                       capture_output=True)
+        times.append(time.perf_counter() - start)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    start = time.perf_counter()
+    subprocess.run([sys.executable, script, "--plant", "flex2", "--ctrl",
+                    "dynamic", "--out", "results/bench_main", "--no-plots"],
+                   check=True, capture_output=True,
+                   env=dict(os.environ, MPLBACKEND="Agg"))
+    wall = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return {"help_median_s": statistics.median(times),
+            "main_command_wall_s": wall,
+            "main_command_peak_rss_mb": max(peak, before) / 1024.0}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--loops", help="comma-separated subset")
+    ap.add_argument("--skip-control", action="store_true",
+                    help="leave out python-control (the slowest peer)")
+    args = ap.parse_args()
+    chosen = loops()
+    if args.loops:
+        chosen = {k: v for k, v in chosen.items()
+                  if k in args.loops.split(",")}
+    results = {}
+    for name, scenario in chosen.items():
+        peers = {
+            "ours (Python systems)": lambda s=scenario: ours(s, False),
+            "ours (fast path, default)": lambda s=scenario: ours(s, True),
+            "ours (fast path, bogacki_shampine3)":
+                lambda s=scenario: ours(s, True, "bogacki_shampine3"),
+            "scipy RK45 (compiled rhs)":
+                lambda s=scenario: scipy_peer(s, "RK45", True),
+            "scipy LSODA (compiled rhs)":
+                lambda s=scenario: scipy_peer(s, "LSODA", True),
+            "scipy LSODA (Python rhs)":
+                lambda s=scenario: scipy_peer(s, "LSODA", False),
+        }
+        if name.startswith("flex2"):
+            peers["ours (fast path, radau3)"] = \
+                lambda s=scenario: ours(s, True, "radau3")
+        if not args.skip_control:
+            peers["python-control interconnect"] = \
+                lambda s=scenario: control_peer(s)
+        if name.startswith("rigid2"):
+            peers["MultibodyPlant (RK3)"] = lambda s=scenario: mbp_peer(s)
+        rows = {}
+        for peer, fn in peers.items():
+            repeats = 1 if "control" in peer or "radau3" in peer \
+                or "Python rhs" in peer else args.repeats
+            try:
+                wall, (evals, x) = timed(fn, repeats)
+            except Exception as err:  # a peer that fails is reported
+                rows[peer] = {"error": str(err).splitlines()[0][:120]}
+                print(f"{name:15} {peer:38} failed: {rows[peer]['error']}",
+                      flush=True)
+                continue
+            rows[peer] = {"wall_s": wall, "evals": int(evals),
+                          "us_per_eval": 1e6 * wall / max(evals, 1),
+                          "x_final": np.asarray(x, float).tolist()}
+            ref = rows["ours (fast path, default)"] if \
+                "ours (fast path, default)" in rows else rows[peer]
+            rows[peer]["max_abs_dx_final"] = float(np.max(np.abs(
+                np.asarray(x) - np.asarray(ref["x_final"]))))
+            print(f"{name:15} {peer:38} {wall:8.3f} s {evals:8d} evals "
+                  f"{rows[peer]['us_per_eval']:7.1f} us/eval  "
+                  f"dx {rows[peer]['max_abs_dx_final']:.1e}", flush=True)
+        base = rows["ours (fast path, default)"]["wall_s"]
+        for row in rows.values():
+            if "wall_s" in row:
+                row["ratio_to_fast_path"] = row["wall_s"] / base
+        results[name] = rows
+    results["startup"] = startup_and_memory()
+    print(json.dumps(results["startup"]))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "bench.json").write_text(json.dumps(results, indent=1))
+    (out / "bench.md").write_text("\n".join(markdown(results)) + "\n")
+    print(f"wrote {out}/bench.json and {out}/bench.md")
+
+
+def markdown(results: dict) -> list[str]:
+    lines = ["| loop | peer | wall [s] | evaluations | us/eval | "
+             "ratio to our fast path | max abs final-state difference |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, rows in results.items():
+        if name == "startup":
+            continue
+        for peer, row in rows.items():
+            if "error" in row:
+                lines.append(f"| {name} | {peer} | failed: {row['error']} "
+                             "| | | | |")
+                continue
+            lines.append(
+                f"| {name} | {peer} | {row['wall_s']:.3f} | {row['evals']} "
+                f"| {row['us_per_eval']:.1f} | "
+                f"{row['ratio_to_fast_path']:.2f} | "
+                f"{row['max_abs_dx_final']:.1e} |")
+    s = results["startup"]
+    lines += ["", f"CLI start-up (`run_diagram.py --help`, median of 5): "
+              f"{s['help_median_s']:.2f} s. Main command "
+              f"(`--plant flex2 --ctrl dynamic --no-plots`): "
+              f"{s['main_command_wall_s']:.2f} s wall, peak RSS "
+              f"{s['main_command_peak_rss_mb']:.0f} MB."]
+    return lines
+
+
+if __name__ == "__main__":
+    main()
