@@ -10,8 +10,12 @@ rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
 
 - ours, the Python systems (``fast_path: false``) and the fast path (the
-  default: the loop compiled into C++ symbolic systems), Drake's RK3;
-- ours on the fast path with Drake's bogacki_shampine3 and radau3;
+  default: the loop compiled into C++ symbolic systems), each with the
+  plant's default integrator (runge_kutta3 for rigid2, bogacki_shampine3
+  for the flexible arms);
+- ours on the fast path with runge_kutta3 and bogacki_shampine3 (radau3 and
+  radau1, with finite-difference Jacobians, did not finish the flex2 +
+  dynamic loop in 60 s and are left out);
 - scipy's ``solve_ivp`` (RK45, LSODA; rtol = 1e-6, atol = 1e-8) on the same
   right-hand side: the compiled diagram's derivatives, and for LSODA also
   the Python systems' (our model functions);
@@ -75,13 +79,15 @@ def timed(fn, repeats: int):
     return statistics.median(times), out
 
 
-def ours(scenario: Scenario, fast: bool, scheme: str = "runge_kutta3"):
+def ours(scenario: Scenario, fast: bool, scheme: str | None = None):
+    """Our run; ``scheme`` None keeps the scenario's (the plant's default:
+    runge_kutta3 for rigid2, bogacki_shampine3 for flex1 and flex2)."""
     s = copy.copy(scenario)
     s.fast_path = fast
     config = scenario.simulator_config
     s.simulator_config = SimulatorConfig(
-        integration_scheme=scheme, accuracy=config.accuracy,
-        max_step_size=config.max_step_size)
+        integration_scheme=scheme or config.integration_scheme,
+        accuracy=config.accuracy, max_step_size=config.max_step_size)
     r = run(s)
     return r.derivative_evaluations, r.signals["state"][1][:, -1]
 
@@ -97,7 +103,7 @@ class Rhs:
         self.n_plant = 2 * built.plant.model.n_q
         self.plant_offset = _plant_offset(built)
         if fast:
-            fd = compile_diagram(built.diagram, built.loggers, 1.0)
+            fd = compile_diagram(built.diagram, built.loggers)
             self.system = fd.diagram
             self.context = fd.diagram.CreateDefaultContext()
             self.sub = fd.system.GetMyMutableContextFromRoot(self.context)
@@ -159,8 +165,8 @@ def control_peer(scenario: Scenario):
         if sys_in.get_name().startswith("log_"):
             continue
         n = sys_in.get_input_port(port_in).size()
-        connections += [[f"{sys_in.get_name()}.u{port_in}_{i}",
-                         f"{sys_out.get_name()}.y{port_out}_{i}"]
+        connections += [[f"{sys_in.get_name()}.u{int(port_in)}_{i}",
+                         f"{sys_out.get_name()}.y{int(port_out)}_{i}"]
                         for i in range(n)]
     plant = built.plant
     nx = 2 * plant.model.n_q
@@ -189,9 +195,10 @@ def _block(control, system, counter):
         context.SetTime(t)
         if nx:
             context.SetContinuousState(x)
-        for port, value in zip(inputs, np.split(np.asarray(u), splits),
-                               strict=True):
-            port.FixValue(context, value)
+        if inputs:
+            for port, value in zip(inputs, np.split(np.asarray(u), splits),
+                                   strict=True):
+                port.FixValue(context, value)
 
     def update(t, x, u, params=None):
         counter["evals"] += 1
@@ -206,9 +213,12 @@ def _block(control, system, counter):
     in_names = [f"u{i}_{k}" for i, n in enumerate(sizes_in) for k in range(n)]
     out_names = [f"y{i}_{k}" for i, p in enumerate(outputs)
                  for k in range(p.size())]
-    return control.nlsys(update if nx else None, output,
-                         inputs=in_names, outputs=out_names,
-                         states=nx, name=system.get_name())
+    if nx:
+        return control.nlsys(update, output, inputs=in_names,
+                             outputs=out_names, states=nx,
+                             name=system.get_name())
+    return control.nlsys(None, output, inputs=in_names, outputs=out_names,
+                         name=system.get_name())
 
 
 def mbp_peer(scenario: Scenario):
@@ -293,6 +303,8 @@ def main() -> None:
         peers = {
             "ours (Python systems)": lambda s=scenario: ours(s, False),
             "ours (fast path, default)": lambda s=scenario: ours(s, True),
+            "ours (fast path, runge_kutta3)":
+                lambda s=scenario: ours(s, True, "runge_kutta3"),
             "ours (fast path, bogacki_shampine3)":
                 lambda s=scenario: ours(s, True, "bogacki_shampine3"),
             "scipy RK45 (compiled rhs)":
@@ -302,9 +314,6 @@ def main() -> None:
             "scipy LSODA (Python rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", False),
         }
-        if name.startswith("flex2"):
-            peers["ours (fast path, radau3)"] = \
-                lambda s=scenario: ours(s, True, "radau3")
         if not args.skip_control:
             peers["python-control interconnect"] = \
                 lambda s=scenario: control_peer(s)
@@ -312,8 +321,8 @@ def main() -> None:
             peers["MultibodyPlant (RK3)"] = lambda s=scenario: mbp_peer(s)
         rows = {}
         for peer, fn in peers.items():
-            repeats = 1 if "control" in peer or "radau3" in peer \
-                or "Python rhs" in peer else args.repeats
+            repeats = 1 if "control" in peer or "Python rhs" in peer \
+                else args.repeats
             try:
                 wall, (evals, x) = timed(fn, repeats)
             except Exception as err:  # a peer that fails is reported

@@ -12,10 +12,13 @@ own; a stage may read the state and earlier stages' values::
     x --> [stage 1: w1(t, x)] --> [stage 2: w2(t, x, w1)] --> ...
     ^                                                          |
     +--- [compiled: x' = f(t, x, w), output x] <-------- all w -+
-    [signal_map: signals(t, x, w)] --> Demultiplexer --> loggers
+    [signal_map: signals(t, x, w)]       (read by ``sample_signals``)
 
 ``compiled`` outputs its state only, so the loop through the stages is no
-algebraic loop; the signals are evaluated only when a logger publishes.
+algebraic loop. There are no loggers in the compiled diagram (a periodic
+logger bounds the integrator's step): a run keeps the integrator's dense
+output and ``sample_signals`` evaluates the signals on the log period's
+grid afterwards.
 The compiled system's state vector and its order are the original
 diagram's, so initial conditions, the divergence monitor and the logs
 carry over unchanged.
@@ -34,8 +37,6 @@ import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    Demultiplexer,
-    LogVectorOutput,
     Multiplexer,
     SymbolicVectorSystem,
     VectorLogSink,
@@ -78,12 +79,32 @@ class _Shared:
 
 @dataclasses.dataclass
 class FastDiagram:
-    """The compiled diagram, its stateful system and loggers by name."""
+    """The compiled diagram, its stateful system, the system computing
+    the logged signals and their names and sizes."""
 
     diagram: Diagram
     system: SymbolicVectorSystem
-    loggers: dict[str, VectorLogSink]
+    signal_map: SymbolicVectorSystem
+    signal_sizes: dict[str, int]
     num_shared: int
+
+    def sample_signals(self, trajectory, times: np.ndarray) -> dict:
+        """Signals name -> (times, values) at ``times`` from the dense
+        output ``trajectory`` of the diagram's continuous state."""
+        context = self.diagram.CreateDefaultContext()
+        probe = self.signal_map.GetMyContextFromRoot(context)
+        port = self.signal_map.get_output_port()
+        states = trajectory.vector_values(times)
+        values = np.empty((port.size(), times.size))
+        for k, t in enumerate(times):
+            context.SetTime(t)
+            context.SetContinuousState(states[:, k])
+            values[:, k] = port.Eval(probe)
+        out, row = {}, 0
+        for name, size in self.signal_sizes.items():
+            out[name] = (times.copy(), values[row:row + size])
+            row += size
+        return out
 
 
 def _expressions(values) -> list[Expression]:
@@ -98,12 +119,12 @@ def _stage(name: str, t: Variable, inputs, outputs) -> SymbolicVectorSystem:
                                 output=_expressions(outputs))
 
 
-def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
-                    log_period: float) -> FastDiagram:
+def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink]
+                    ) -> FastDiagram:
     """Trace the closed ``diagram`` (no free inputs) symbolically and build
-    its C++ equivalent, with a logger per entry of ``loggers`` (same
-    names, same period). Raises RuntimeError when a system of the diagram
-    has no symbolic form."""
+    its C++ equivalent, computing the signals of ``loggers`` (by name).
+    Raises RuntimeError when a system of the diagram has no symbolic
+    form."""
     sym = diagram.ToSymbolic()
     context = sym.CreateDefaultContext()
     n = context.num_continuous_states()
@@ -148,17 +169,11 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
         "signal_map", _stage("signals", t, x + w_all, signals))
     _connect_stacked(builder, sources, probe.get_input_port(),
                      "signal_inputs")
-    split = builder.AddNamedSystem(
-        "signals", Demultiplexer([len(v) for v in logged.values()]))
-    builder.Connect(probe.get_output_port(), split.get_input_port(0))
-    fast_loggers = {}
-    for i, name in enumerate(logged):
-        fast_loggers[name] = LogVectorOutput(split.get_output_port(i),
-                                             builder, log_period)
-        fast_loggers[name].set_name(f"log_{name}")
     fast = builder.Build()
     fast.set_name(f"{diagram.get_name()}_compiled")
-    return FastDiagram(fast, system, fast_loggers, len(w_all))
+    return FastDiagram(fast, system, probe,
+                       {name: len(v) for name, v in logged.items()},
+                       len(w_all))
 
 
 def _connect_stacked(builder: DiagramBuilder, ports, to, name: str) -> None:

@@ -63,12 +63,10 @@ def run(scenario: Scenario, meshcat=None,
         from drake_flex.fastpath import compile_diagram
 
         try:
-            fast = compile_diagram(built.diagram, built.loggers,
-                                   scenario.log_period)
+            fast = compile_diagram(built.diagram, built.loggers)
         except RuntimeError:  # a system without a symbolic form
             fast = None
     diagram = fast.diagram if fast else built.diagram
-    loggers = fast.loggers if fast else built.loggers
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     if realtime_rate is not None:
@@ -111,8 +109,11 @@ def run(scenario: Scenario, meshcat=None,
         return EventStatus.ReachedTermination(diagram, failure["reason"])
 
     simulator.set_monitor(monitor)
+    integrator = simulator.get_integrator()
     try:
         simulator.Initialize()
+        if fast:
+            integrator.StartDenseIntegration()
         simulator.AdvanceTo(scenario.duration)
     except RuntimeError as err:
         failure.setdefault("time", context.get_time())
@@ -123,10 +124,18 @@ def run(scenario: Scenario, meshcat=None,
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
-    signals = {}
-    for name, logger in loggers.items():
-        log = logger.FindLog(context)
-        signals[name] = (log.sample_times().copy(), log.data().copy())
+    if fast:
+        trajectory = integrator.StopDenseIntegration()
+        t_end = context.get_time()
+        period = scenario.log_period
+        times = np.arange(0.0, t_end + 0.5 * period, period)
+        times = np.unique(np.append(times[times <= t_end], t_end))
+        signals = fast.sample_signals(trajectory, times)
+    else:
+        signals = {}
+        for name, logger in built.loggers.items():
+            log = logger.FindLog(context)
+            signals[name] = (log.sample_times().copy(), log.data().copy())
     metrics = compute_metrics(
         scenario.plant,
         scenario.controller,

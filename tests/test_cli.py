@@ -148,3 +148,17 @@ def test_flexible_plant_refuses_laws_not_yet_available(cli, tmp_path):
     res = cli("--plant", "flex1", "--n-modes", "0", "--out",
               str(tmp_path / "x"))
     assert res.returncode == 2 and "n_modes" in res.stderr
+
+
+def test_help_imports_neither_matplotlib_nor_meshcat():
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom drake_flex.cli import main\n"
+            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('matplotlib', 'drake_flex.visualization',"
+            " 'drake_flex.plotting') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip().splitlines()[-1] == "[]"

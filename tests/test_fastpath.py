@@ -1,0 +1,80 @@
+"""The fast path (drake_flex.fastpath): the compiled C++ loop gives the
+Python systems' trajectories, for every plant and law, with disturbance
+and saturation; it falls back where it cannot apply."""
+
+import numpy as np
+import pytest
+
+from drake_flex.run import run, use_fast_path
+from drake_flex.scenario import AVAILABLE, Scenario
+
+CASES = [(p, c) for p, laws in AVAILABLE.items() for c in laws
+         if c != "rigid-dynamic"]
+
+
+def _pair(scenario: Scenario):
+    results = []
+    for fast in (False, True):
+        scenario.fast_path = fast
+        results.append(run(scenario))
+    return results
+
+
+@pytest.mark.parametrize(("plant", "ctrl"), CASES)
+def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
+    s = Scenario.for_plant(plant, ctrl)
+    s.duration = 0.6
+    s.disturbance.torque[0] = 10.0 if plant == "rigid2" else 0.3
+    s.disturbance.start_time = 0.2
+    s.saturation.enabled = True
+    # tight enough that the two paths' integration errors (their step
+    # sequences differ; the difference falls 100x per 100x accuracy,
+    # 8e-5 at 1e-6 for flex1 + ct) do not hide a compilation error
+    s.simulator_config.accuracy = 1e-8
+    slow, fast = _pair(s)
+    assert fast.fast_path and not slow.fast_path
+    assert fast.metrics["fast_path"] and not slow.metrics["fast_path"]
+    t0, x0 = slow.signals["state"]
+    t1, x1 = fast.signals["state"]
+    np.testing.assert_allclose(t1, t0, atol=1e-12)
+    scale = max(1.0, np.max(np.abs(x0)))
+    assert np.max(np.abs(x1 - x0)) < 1e-5 * scale
+    for name in ("torque", "controlled_output", "tip_position", "reference"):
+        a, b = slow.signals[name][1], fast.signals[name][1]
+        assert a.shape == b.shape, name
+        assert np.max(np.abs(a - b)) < 1e-4 * max(1.0, np.max(np.abs(a))), \
+            name
+    for key in ("final_error", "max_abs_torque"):
+        np.testing.assert_allclose(fast.metrics[key], slow.metrics[key],
+                                   rtol=1e-4, atol=1e-6)
+
+
+def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
+    s = Scenario.for_plant("rigid2", "pd")
+    s.duration = 3.0
+    slow, fast = _pair(s)
+    # a periodic logger bounds the step at 1 ms; dense output does not
+    assert fast.derivative_evaluations < 0.5 * slow.derivative_evaluations
+
+
+def test_fast_path_stops_a_diverging_run_and_keeps_its_logs():
+    s = Scenario.for_plant("flex1", "rigid-dynamic")
+    s.duration = 0.1
+    result = run(s)
+    assert result.fast_path and result.diverged
+    assert 0.005 < result.metrics["diverged_at"] < 0.05
+    t, x = result.signals["state"]
+    assert t[-1] == pytest.approx(result.metrics["diverged_at"])
+    assert np.all(np.isfinite(x))
+
+
+def test_payload_change_and_meshcat_use_the_python_systems():
+    s = Scenario.for_plant("flex2", "dynamic")
+    assert use_fast_path(s)
+    assert not use_fast_path(s, meshcat=object())
+    s.payload_change.time = 1.0
+    assert not use_fast_path(s)
+    s = Scenario.for_plant("flex2", "pd")
+    s.payload_change.time, s.payload_change.mass = 0.1, 0.5
+    s.duration = 0.2
+    assert not run(s).fast_path
