@@ -10,10 +10,9 @@ rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
 
 - ours, the Python systems (``fast_path: false``) and the fast path (the
-  default: the loop compiled into C++ symbolic systems), each with the
-  plant's default integrator (runge_kutta3 for rigid2, bogacki_shampine3
-  for the flexible arms);
-- ours on the fast path with runge_kutta3 and bogacki_shampine3 (radau3 and
+  default: the loop compiled into C++ symbolic systems), with the default
+  integrator runge_kutta3;
+- ours with bogacki_shampine3 on both paths (radau3 and
   radau1, with finite-difference Jacobians, did not finish the flex2 +
   dynamic loop in 60 s and are left out);
 - scipy's ``solve_ivp`` (RK45, LSODA; rtol = 1e-6, atol = 1e-8) on the same
@@ -80,8 +79,7 @@ def timed(fn, repeats: int):
 
 
 def ours(scenario: Scenario, fast: bool, scheme: str | None = None):
-    """Our run; ``scheme`` None keeps the scenario's (the plant's default:
-    runge_kutta3 for rigid2, bogacki_shampine3 for flex1 and flex2)."""
+    """Our run; ``scheme`` None keeps the scenario's (runge_kutta3)."""
     s = copy.copy(scenario)
     s.fast_path = fast
     config = scenario.simulator_config
@@ -303,8 +301,8 @@ def main() -> None:
         peers = {
             "ours (Python systems)": lambda s=scenario: ours(s, False),
             "ours (fast path, default)": lambda s=scenario: ours(s, True),
-            "ours (fast path, runge_kutta3)":
-                lambda s=scenario: ours(s, True, "runge_kutta3"),
+            "ours (Python systems, bogacki_shampine3)":
+                lambda s=scenario: ours(s, False, "bogacki_shampine3"),
             "ours (fast path, bogacki_shampine3)":
                 lambda s=scenario: ours(s, True, "bogacki_shampine3"),
             "scipy RK45 (compiled rhs)":
@@ -321,7 +319,7 @@ def main() -> None:
             peers["MultibodyPlant (RK3)"] = lambda s=scenario: mbp_peer(s)
         rows = {}
         for peer, fn in peers.items():
-            repeats = 1 if "control" in peer or "Python rhs" in peer \
+            repeats = 1 if "control" in peer or "Python" in peer \
                 else args.repeats
             try:
                 wall, (evals, x) = timed(fn, repeats)

@@ -56,3 +56,19 @@ def resolve(name_or_path: str) -> Path:
     raise FileNotFoundError(
         f"no such file, and not a shipped scenario (see --list): "
         f"{name_or_path}")
+
+
+def load_named(name_or_path: str, relative_to: Path | None = None):
+    """The Scenario in a YAML file (a path, tried first relative to
+    ``relative_to``) or a shipped scenario's name. Raises ValueError with a
+    one-line message when it cannot be found, read or validated."""
+    from drake_flex.errors import first_line
+    from drake_flex.scenario import load_scenario
+
+    near = Path(relative_to) / name_or_path if relative_to else None
+    try:
+        path = near if near is not None and near.is_file() \
+            else resolve(name_or_path)
+        return load_scenario(filename=str(path))
+    except Exception as err:  # Drake raises RuntimeError on schema errors
+        raise ValueError(first_line(err)) from None

@@ -14,12 +14,12 @@ import sys
 
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_flex.errors import first_line
 from drake_flex.scenario import (
     CONTROLLERS,
     INITIAL_CONDITIONS,
     PLANTS,
     Scenario,
-    load_scenario,
     thesis_ct_gains,
 )
 
@@ -28,12 +28,6 @@ EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 2, 3
 
 class BadInput(Exception):
     """Invalid user input; the message is one line."""
-
-
-def first_line(err: BaseException) -> str:
-    """The first line of an exception's message (its type if empty)."""
-    lines = str(err).strip().splitlines()
-    return lines[0] if lines else type(err).__name__
 
 
 class _Parser(argparse.ArgumentParser):
@@ -138,20 +132,12 @@ def apply_override(scenario: Scenario, item: str) -> Scenario:
 def scenario_from_args(args) -> Scenario:
     """The scenario a command line asks for (file, then flags, then --set)."""
     if args.scenario:
-        from drake_flex.catalog import resolve
+        from drake_flex.catalog import load_named
 
         try:
-            path = resolve(args.scenario)
-        except FileNotFoundError as err:
-            raise BadInput(f"--scenario {err}") from None
-        try:
-            scenario = load_scenario(filename=str(path))
+            scenario = load_named(args.scenario)
         except ValueError as err:
             raise BadInput(f"--scenario {args.scenario}: {err}") from None
-        except Exception as err:
-            raise BadInput(
-                f"--scenario {args.scenario}: {first_line(err)}"
-            ) from None
     else:
         scenario = Scenario.for_plant(args.plant or "rigid2",
                                       args.ctrl or "pd")

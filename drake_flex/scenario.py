@@ -428,9 +428,6 @@ class Scenario:
         s.dynamic.K1 = [100.0] * n
         s.dynamic.D0 = [0.0] * n
         s.loc.K = [s.loc.K[0]] * n
-        # the stiff flexible loops (fast poles near sqrt(K1)/mu, beam modes)
-        # run fastest on Drake's bogacki_shampine3 (benchmarks/bench.py)
-        s.simulator_config.integration_scheme = "bogacki_shampine3"
         return s
 
 

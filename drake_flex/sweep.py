@@ -21,6 +21,7 @@ sweep goes on.
 """
 
 import concurrent.futures
+import contextlib
 import copy
 import dataclasses
 import hashlib
@@ -44,6 +45,7 @@ from pydrake.common.schema import (
 )
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
+from drake_flex.errors import first_line
 from drake_flex.scenario import Scenario
 
 # no ``from __future__ import annotations`` here: yaml_load_typed reads the
@@ -168,31 +170,20 @@ def make_jobs(base: Scenario, grid: dict | None = None,
 def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
     """A sweep file's configuration and its jobs (ValueError on bad
     input, naming what is wrong)."""
-    from drake_flex.catalog import resolve
-    from drake_flex.scenario import load_scenario
+    from drake_flex.catalog import load_named
 
     filename = Path(filename)
     try:
         config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
     except Exception as err:  # Drake raises RuntimeError on schema errors
-        raise ValueError(_first_line(err)) from None
-    base_path = filename.parent / config.base
+        raise ValueError(first_line(err)) from None
     try:
-        path = base_path if base_path.is_file() else resolve(config.base)
-    except FileNotFoundError as err:
-        raise ValueError(f"base: {err}") from None
-    try:
-        base = load_scenario(filename=str(path))
-    except Exception as err:
-        raise ValueError(f"base {config.base}: {_first_line(err)}") from None
+        base = load_named(config.base, relative_to=filename.parent)
+    except ValueError as err:
+        raise ValueError(f"base {config.base}: {err}") from None
     jobs = make_jobs(base, config.grid, config.random, config.samples,
                      config.seed, config.set)
     return config, jobs
-
-
-def _first_line(err: BaseException) -> str:
-    lines = str(err).strip().splitlines()
-    return lines[0] if lines else type(err).__name__
 
 
 def run_job(job: Job) -> dict:
@@ -213,7 +204,7 @@ def run_job(job: Job) -> dict:
             x_final=np.asarray(state[:, -1], float).tolist(),
         )
     except Exception as err:  # recorded, and the sweep goes on
-        record.update(status="error", error=_first_line(err), metrics={})
+        record.update(status="error", error=first_line(err), metrics={})
     record["wall_time"] = time.perf_counter() - start
     return record
 
@@ -282,8 +273,9 @@ def run_sweep(jobs: list[Job], executor: str = "processes",
             finished(run_job(job))
     elif executor == "processes":
         context = multiprocessing.get_context("spawn")
-        with concurrent.futures.ProcessPoolExecutor(
-                workers, mp_context=context) as pool:
+        with _one_thread_per_worker(), \
+                concurrent.futures.ProcessPoolExecutor(
+                    workers, mp_context=context) as pool:
             futures = [pool.submit(run_job, job) for job in todo]
             for future in concurrent.futures.as_completed(futures):
                 finished(future.result())
@@ -293,6 +285,29 @@ def run_sweep(jobs: list[Job], executor: str = "processes",
     if store:
         write_table(ordered, store.folder)
     return ordered
+
+
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                    "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _one_thread_per_worker():
+    """Spawned workers inherit one thread each for OpenMP and BLAS (as Dask's
+    nanny sets by default): one process per core, not two threads per
+    process fighting for the same cores (measured: 0.67x instead of a
+    speed-up on 2 cores). Variables the user set are kept."""
+    saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
+    for k in THREAD_VARIABLES:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def _run_dask(todo: list[Job], workers: int, scheduler: str | None,

@@ -7,7 +7,8 @@ import json
 from pathlib import Path
 import sys
 
-from drake_flex.cli import BadInput, _Parser, first_line
+from drake_flex.cli import BadInput, _Parser
+from drake_flex.errors import first_line
 
 
 def build_parser() -> argparse.ArgumentParser:
