@@ -35,7 +35,6 @@ import copy
 import json
 import os
 from pathlib import Path
-import resource
 import statistics
 import subprocess
 import sys
@@ -271,24 +270,30 @@ def startup_and_memory() -> dict:
         subprocess.run([sys.executable, script, "--help"], check=True,
                        capture_output=True)
         times.append(time.perf_counter() - start)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    start = time.perf_counter()
-    subprocess.run([sys.executable, script, "--plant", "flex2", "--ctrl",
-                    "dynamic", "--out", "results/bench_main", "--no-plots"],
-                   check=True, capture_output=True,
-                   env=dict(os.environ, MPLBACKEND="Agg"))
-    wall = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    # peak RSS through a small wrapper process: a child forked from this
+    # (large) benchmark process would count our pages until its exec
+    wrapper = ("import resource, subprocess, sys, time\n"
+               "t = time.perf_counter()\n"
+               "subprocess.run(sys.argv[1:], check=True, capture_output=True)\n"
+               "print(time.perf_counter() - t, resource.getrusage("
+               "resource.RUSAGE_CHILDREN).ru_maxrss)")
+    res = subprocess.run(
+        [sys.executable, "-c", wrapper, sys.executable, script, "--plant",
+         "flex2", "--ctrl", "dynamic", "--out", "results/bench_main",
+         "--no-plots"], check=True, capture_output=True, text=True,
+        env=dict(os.environ, MPLBACKEND="Agg"))
+    wall, peak = (float(v) for v in res.stdout.split())
     return {"help_median_s": statistics.median(times),
             "main_command_wall_s": wall,
-            "main_command_peak_rss_mb": max(peak, before) / 1024.0}
+            "main_command_peak_rss_mb": peak / 1024.0}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default="results/bench")
-    ap.add_argument("--loops", help="comma-separated subset")
+    ap.add_argument("--loops", help="comma-separated subset ('none': only "
+                    "the start-up and memory figures)")
     ap.add_argument("--skip-control", action="store_true",
                     help="leave out python-control (the slowest peer)")
     args = ap.parse_args()
