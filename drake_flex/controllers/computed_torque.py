@@ -57,9 +57,11 @@ def ComputedTorqueController_(T):
             kp: float | Sequence[float] = 400.0,
             kd: float | Sequence[float] = 28.0,
             converter=None,
+            _checked: bool = False,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
-            check_minimum_phase(model)
+            if not _checked:  # a scalar-converted copy was checked already
+                check_minimum_phase(model)
             n = model.n_u
             self.model = model
             self.num_joints = n
@@ -73,7 +75,8 @@ def ComputedTorqueController_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
-                self, other.model, other.kp, other.kd, converter=converter
+                self, other.model, other.kp, other.kd, converter=converter,
+                _checked=True,
             )
 
         def _calc_actuation(self, context, output):

@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from drake_flex.linalg import solve_spd
+from drake_flex.linalg import shared, solve_spd
 from drake_flex.params import RigidTwoLinkParams
 
 
@@ -147,7 +147,8 @@ class RigidTwoLinkModel:
         q, v = x[:2], x[2:]
         rhs = np.column_stack([np.eye(2), -(self.bias(q, v)
                                             + self.gravity(q))])
-        sol = solve_spd(self.mass_matrix(q), rhs)
+        # shared: each entry is read more than once (the fast path's stages)
+        sol = shared(solve_spd(shared(self.mass_matrix(q)), rhs))
         return sol[:, -1], sol[:, :2]
 
     def output_gain(self, q) -> np.ndarray:
