@@ -6,27 +6,25 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test lint clean system-deps test-deps
 
-# Graphviz's dot draws the diagram; install it where we may (root + apt).
-system-deps:
-	@command -v dot >/dev/null 2>&1 || { \
+# apt_install COMMAND PACKAGE WHY: install a Debian package where we may
+# (root + apt) when COMMAND is missing; otherwise say what goes without it.
+define apt_install
+	@command -v $(1) >/dev/null 2>&1 || { \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing graphviz (Debian package) for diagram drawing"; \
+	    echo "installing $(2) (Debian package) $(3)"; \
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
-	      apt-get install -y -qq graphviz >/dev/null) || \
-	      echo "graphviz not installed: diagrams stay .dot only"; \
-	  else echo "graphviz (dot) not found: diagrams stay .dot only"; fi; }
+	      apt-get install -y -qq $(2) >/dev/null) || \
+	      echo "$(2) not installed: $(4)"; \
+	  else echo "$(1) not found: $(4)"; fi; }
+endef
 
-# Debian's chromium renders a saved Meshcat recording in one test (skipped
-# without it); installed where we may.
+# Graphviz's dot draws the diagram.
+system-deps:
+	$(call apt_install,dot,graphviz,for diagram drawing,diagrams stay .dot only)
+
+# Debian's chromium renders a saved Meshcat recording in one test.
 test-deps:
-	@command -v chromium >/dev/null 2>&1 || { \
-	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
-	    echo "installing chromium (Debian package) for the Meshcat test"; \
-	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
-	      apt-get install -y -qq chromium >/dev/null) || \
-	      echo "chromium not installed: its test is skipped"; \
-	  else echo "chromium not found: the Meshcat rendering test is skipped"; \
-	  fi; }
+	$(call apt_install,chromium,chromium,for the Meshcat test,the Meshcat rendering test is skipped)
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
