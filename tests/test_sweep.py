@@ -159,3 +159,18 @@ def test_sweep_cli_bad_input_is_one_line_exit_2(tmp_path):
         assert res.returncode == 2, res.stderr
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1 and needle in lines[0], res.stderr
+
+
+def test_every_shipped_sweep_file_loads():
+    from drake_flex.catalog import scenario_dir
+    from drake_flex.sweep import load_sweep
+
+    files = sorted((scenario_dir() / "sweeps").glob("*.yaml"))
+    assert len(files) >= 3
+    counts = {}
+    for path in files:
+        config, jobs = load_sweep(path)
+        counts[path.stem] = len(jobs)
+        assert len({job.key for job in jobs}) == len(jobs), path.name
+    assert counts["flex2_payload"] == 200
+    assert counts["table4-4_gains"] == 4 * 2
