@@ -46,7 +46,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_flex.catalog import resolve
 from drake_flex.diagram import build_diagram
 from drake_flex.fastpath import compile_diagram
-from drake_flex.run import _initialize, run
+from drake_flex.run import _initialize, _state_owners, run
 from drake_flex.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -120,12 +120,7 @@ class Rhs:
 
 def _plant_offset(built) -> int:
     """Where the plant's state starts in the diagram's state vector."""
-    offset = 0
-    for system in built.diagram.GetSystems():
-        if system is built.plant:
-            return offset
-        offset += system.CreateDefaultContext().num_continuous_states()
-    raise RuntimeError("plant not found")
+    return _state_owners(built.diagram).index(f"{built.plant.get_name()}[0]")
 
 
 def scipy_peer(scenario: Scenario, method: str, fast: bool):

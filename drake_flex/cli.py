@@ -30,6 +30,18 @@ class BadInput(Exception):
     """Invalid user input; the message is one line."""
 
 
+def require_writable(folder: Path, what: str) -> None:
+    """Create ``folder`` if needed; BadInput naming ``what`` when files
+    cannot be written there."""
+    from drake_flex.outputs import check_writable
+
+    try:
+        check_writable(folder)
+    except OSError as err:
+        raise BadInput(f"{what} is not writable: "
+                       f"{err.strerror or err}") from None
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, no usage dump
         raise BadInput(message)
@@ -261,20 +273,11 @@ def main(argv: list[str] | None = None) -> int:
         scenario = scenario_from_args(args)
         out = Path(args.out or f"results/{scenario.plant}_"
                    f"{scenario.controller}")
-        from drake_flex.outputs import check_writable
-
         if args.html:
-            try:
-                check_writable(Path(args.html).resolve().parent)
-            except OSError as err:
-                raise BadInput(f"--html {args.html}: the folder is not "
-                               f"writable: {err.strerror or err}") from None
+            require_writable(Path(args.html).resolve().parent,
+                             f"--html {args.html}: the folder")
         meshcat = _meshcat(args)
-        try:
-            check_writable(out)
-        except OSError as err:
-            raise BadInput(f"--out {out} is not writable: "
-                           f"{err.strerror or err}") from None
+        require_writable(out, f"--out {out}")
     except BadInput as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

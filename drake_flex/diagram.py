@@ -72,11 +72,12 @@ def make_plant(scenario: Scenario):
     Plant = {"flex1": FlexibleLinkPlant,
              "flex2": RigidFlexibleTwoLinkPlant}.get(scenario.plant)
     if Plant is not None:
-        model = Plant(params, scenario.n_modes).model
+        plant = Plant(params, scenario.n_modes)
         change = scenario.payload_change
-        after = None if change.time is None else (
-            change.time, model.with_payload(change.mass, change.inertia))
-        return Plant(model=model, payload_change=after)
+        if change.time is not None:  # kept by scalar conversion's copies
+            plant.payload_change = (change.time, plant.model.with_payload(
+                change.mass, change.inertia))
+        return plant
     raise ValueError(f"unknown plant {scenario.plant!r}")
 
 

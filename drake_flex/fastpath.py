@@ -86,7 +86,6 @@ class FastDiagram:
     system: SymbolicVectorSystem
     signal_map: SymbolicVectorSystem
     signal_sizes: dict[str, int]
-    num_shared: int
 
     def sample_signals(self, trajectory, times: np.ndarray) -> dict:
         """Signals name -> (times, values) at ``times`` from the dense
@@ -172,8 +171,7 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink]
     fast = builder.Build()
     fast.set_name(f"{diagram.get_name()}_compiled")
     return FastDiagram(fast, system, probe,
-                       {name: len(v) for name, v in logged.items()},
-                       len(w_all))
+                       {name: len(v) for name, v in logged.items()})
 
 
 def _connect_stacked(builder: DiagramBuilder, ports, to, name: str) -> None:

@@ -27,8 +27,12 @@ class RunResult:
     built: BuiltDiagram
     signals: dict[str, tuple[np.ndarray, np.ndarray]]
     metrics: dict
-    fast_path: bool = False
     derivative_evaluations: int = 0
+
+    @property
+    def fast_path(self) -> bool:
+        """Whether the compiled loop ran (drake_flex.fastpath)."""
+        return bool(self.metrics.get("fast_path"))
 
     @property
     def diverged(self) -> bool:
@@ -147,7 +151,6 @@ def run(scenario: Scenario, meshcat=None,
     )
     metrics["fast_path"] = fast is not None
     return RunResult(scenario, built, signals, metrics,
-                     fast_path=fast is not None,
                      derivative_evaluations=simulator.get_integrator()
                      .get_num_derivative_evaluations())
 

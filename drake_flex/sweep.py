@@ -27,7 +27,6 @@ import dataclasses
 import hashlib
 import itertools
 import json
-import math
 import multiprocessing
 import os
 from pathlib import Path
@@ -46,6 +45,7 @@ from pydrake.common.schema import (
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_flex.errors import first_line
+from drake_flex.outputs import write_text
 from drake_flex.scenario import Scenario
 
 # no ``from __future__ import annotations`` here: yaml_load_typed reads the
@@ -231,10 +231,7 @@ class ResultStore:
         return record if record.get("key") == job.key else None
 
     def save(self, record: dict) -> None:
-        path = self._path(record["index"])
-        tmp = path.with_suffix(".json.tmp")
-        tmp.write_text(json.dumps(record))
-        os.replace(tmp, path)
+        write_text(self._path(record["index"]), json.dumps(record))
 
 
 def run_sweep(jobs: list[Job], executor: str = "processes",
@@ -341,7 +338,7 @@ def table_row(record: dict) -> dict:
     """One flat row: index, status, the run's parameters, its metrics
     (vectors as name[i]), error and wall time."""
     row = {"index": record["index"], "status": record["status"]}
-    row.update({k: v for k, v in record["params"].items()})
+    row.update(record["params"])
     metrics = record.get("metrics", {})
     for name in METRIC_COLUMNS:
         value = metrics.get(name)
@@ -359,24 +356,16 @@ def write_table(records: list[dict], folder: str | os.PathLike) -> None:
     """``table.json`` (rows) and ``table.csv`` (the same, one column per
     field, blank where a run has no value), each written atomically."""
     import csv
+    import io
 
     folder = Path(folder)
     rows = [table_row(r) for r in records]
     columns: list[str] = []
     for row in rows:
         columns += [c for c in row if c not in columns]
-    tmp = folder / ".table.json.tmp"
-    tmp.write_text(json.dumps(rows, indent=1, default=_json_default))
-    os.replace(tmp, folder / "table.json")
-    tmp = folder / ".table.csv.tmp"
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp, folder / "table.csv")
-
-
-def _json_default(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    raise TypeError(type(value).__name__)
+    write_text(folder / "table.json", json.dumps(rows, indent=1))
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=columns)
+    writer.writeheader()
+    writer.writerows(rows)
+    write_text(folder / "table.csv", text.getvalue())

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 import sys
 
-from drake_flex.cli import BadInput, _Parser
+from drake_flex.cli import BadInput, _Parser, require_writable
 from drake_flex.errors import first_line
 
 
@@ -32,13 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
 def _claim(out: Path, jobs) -> None:
     """Record the sweep's run keys in ``out``; refuse a folder that holds
     another sweep's runs."""
-    from drake_flex.outputs import check_writable
+    from drake_flex.outputs import write_text
 
-    try:
-        check_writable(out)
-    except OSError as err:
-        raise BadInput(f"--out {out} is not writable: "
-                       f"{err.strerror or err}") from None
+    require_writable(out, f"--out {out}")
     manifest = out / "sweep.json"
     keys = [job.key for job in jobs]
     if manifest.exists():
@@ -50,7 +46,7 @@ def _claim(out: Path, jobs) -> None:
             raise BadInput(f"--out {out} holds another sweep's runs; use a "
                            "new folder")
         return
-    manifest.write_text(json.dumps({"keys": keys}))
+    write_text(manifest, json.dumps({"keys": keys}))
 
 
 def main(argv: list[str] | None = None) -> int:

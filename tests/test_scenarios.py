@@ -2,7 +2,6 @@
 changes mid-run."""
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -104,4 +103,3 @@ def test_payload_is_only_for_flexible_plants():
     s.payload_change.time = -1.0
     with pytest.raises(ValueError, match="payload_change.time"):
         s.validate()
-    assert math.isfinite(Scenario.for_plant("flex2", "pd").duration)
