@@ -1,32 +1,40 @@
-"""The fast path: a built diagram compiled into Drake's C++ symbolic
-systems, so that no Python runs inside the integrator.
+"""The fast path: a built diagram compiled so that no Python model code
+runs inside the integrator.
 
 The whole closed loop is converted to ``Expression`` (every system here is
 a scalar-generic TemplateSystem), and its time derivatives and logged
-signals are traced once. Drake evaluates Expression trees without common
-subexpressions, so a value the models mark with ``linalg.shared`` (the
-Schur complement and right-hand side of a mass-matrix solve, used several
-times) becomes a variable w computed once per evaluation by a stage of its
-own; a stage may read the state and earlier stages' values::
+signals are traced once (``trace``). Values the models mark with
+``linalg.shared`` (the Schur complement and right-hand side of a
+mass-matrix solve, used several times) become variables w computed once
+per evaluation, in levels: a level reads the state and earlier levels.
+Two backends evaluate the trace:
+
+- ``native`` (the default): the trace written as C (drake_flex.codegen,
+  every distinct subexpression once) in a CPython extension built by the
+  machine's C compiler and cached on disk (drake_flex.native), called by
+  one ``NativeLoop`` VectorSystem. About 5 us per derivative evaluation
+  on flex2 + dynamic, most of it pydrake's Python callback.
+- ``symbolic``: Drake's own ``SymbolicVectorSystem`` (C++, no compiler
+  needed; about 25 us per evaluation, as Drake walks the Expression trees
+  and calls ``pow`` for every factor of a product)::
 
     x --> [stage 1: w1(t, x)] --> [stage 2: w2(t, x, w1)] --> ...
     ^                                                          |
     +--- [compiled: x' = f(t, x, w), output x] <-------- all w -+
-    [signal_map: signals(t, x, w)]       (read by ``sample_signals``)
 
-``compiled`` outputs its state only, so the loop through the stages is no
-algebraic loop. There are no loggers in the compiled diagram (a periodic
-logger bounds the integrator's step): a run keeps the integrator's dense
-output and ``sample_signals`` evaluates the signals on the log period's
-grid afterwards.
-The compiled system's state vector and its order are the original
-diagram's, so initial conditions, the divergence monitor and the logs
-carry over unchanged.
+  ``compiled`` outputs its state only, so the loop through the stages is
+  no algebraic loop.
+
+Neither has loggers inside (a periodic logger bounds the integrator's
+step): a run keeps the integrator's dense output and ``sample_signals``
+evaluates the signals on the log period's grid afterwards. The state
+vector and its order are the original diagram's, so initial conditions,
+the divergence monitor and the logs carry over unchanged.
 
 pydrake 1.51 trap: a stateless ``SymbolicVectorSystem`` inside a diagram
 with continuous state fails ``dynamics_.size() > 0`` when the derivatives
-are evaluated, so every stage carries one dummy state z' = 0 (after the
-compiled system's states in the diagram's state vector).
+are evaluated, so every symbolic stage carries one dummy state z' = 0
+(after the compiled system's states in the diagram's state vector).
 """
 
 from __future__ import annotations
@@ -35,14 +43,21 @@ import dataclasses
 
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import (
+    Diagram,
+    DiagramBuilder,
+    System,
+    VectorSystem,
+)
 from pydrake.systems.primitives import (
     Multiplexer,
     SymbolicVectorSystem,
     VectorLogSink,
 )
 
-from drake_flex import linalg
+from drake_flex import codegen, linalg, native
+
+BACKENDS = ("native", "symbolic")
 
 
 class _Shared:
@@ -78,32 +93,113 @@ class _Shared:
 
 
 @dataclasses.dataclass
+class Trace:
+    """The closed loop traced once: x' = f(t, x, w) with the shared
+    values w in levels, and each logged signal's expressions."""
+
+    t: Variable
+    x: list[Variable]
+    f: list[Expression]
+    levels: list[tuple[list[Variable], list[Expression]]]
+    signals: dict[str, list[Expression]]
+
+
+@dataclasses.dataclass
 class FastDiagram:
-    """The compiled diagram, its stateful system, the system computing
-    the logged signals and their names and sizes."""
+    """The compiled loop: the root system to simulate, the system holding
+    the continuous state (the original diagram's, in its order), the
+    backend's name and what evaluates the logged signals.
 
-    diagram: Diagram
-    system: SymbolicVectorSystem
-    signal_map: SymbolicVectorSystem
+    A run calls ``begin(simulator)`` after ``simulator.Initialize()``,
+    ``watch(limits)`` for its monitor's per-step check and
+    ``collect(simulator, times)`` at the end."""
+
+    diagram: System
+    system: System
+    backend: str
     signal_sizes: dict[str, int]
+    _signals: object  # (times[k], states[k, n]) -> values[k, m]
+    # native: f(t, x) at many points, the state's first entry out of its
+    # limit (or not finite) or -1, and the steps' (t, x) seen by watch
+    _rhs_at: object = None
+    _first_violation: object = None
+    _steps: list = dataclasses.field(default_factory=list)
 
-    def sample_signals(self, trajectory, times: np.ndarray) -> dict:
-        """Signals name -> (times, values) at ``times`` from the dense
-        output ``trajectory`` of the diagram's continuous state."""
-        context = self.diagram.CreateDefaultContext()
-        probe = self.signal_map.GetMyContextFromRoot(context)
-        port = self.signal_map.get_output_port()
-        states = trajectory.vector_values(times)
-        values = np.empty((port.size(), times.size))
-        for k, t in enumerate(times):
-            context.SetTime(t)
-            context.SetContinuousState(states[:, k])
-            values[:, k] = port.Eval(probe)
+    def begin(self, simulator) -> None:
+        if self._rhs_at is None:  # symbolic: Drake's dense output
+            simulator.get_mutable_integrator().StartDenseIntegration()
+
+    def watch(self, limits: np.ndarray):
+        """For the native backend, a per-step check for the simulator's
+        monitor: it keeps the step's (t, x) and says whether every state
+        entry is finite and within ``limits``; None for symbolic."""
+        if self._first_violation is None:
+            return None
+        steps, violation = self._steps, self._first_violation
+
+        def check(root_context) -> bool:
+            x = root_context.get_continuous_state_vector().value()
+            steps.append((root_context.get_time(), x.copy()))
+            return violation(x, limits) < 0
+
+        return check
+
+    def collect(self, simulator, times: np.ndarray) -> dict:
+        """Signals name -> (times, values) at ``times`` (within the run):
+        the state between steps is the cubic Hermite interpolant of the
+        steps' ends and derivatives, Drake's dense output's scheme."""
+        times = np.ascontiguousarray(times, float)
+        if self._rhs_at is None:
+            trajectory = simulator.get_mutable_integrator() \
+                .StopDenseIntegration()
+            n = self.system.num_continuous_states()
+            states = trajectory.vector_values(times)[:n].T
+        else:
+            knots = np.array([t for t, _ in self._steps])
+            states = hermite(knots, np.array([x for _, x in self._steps]),
+                             self._rhs_at, times)
+        values = self._signals(times, np.ascontiguousarray(states))
         out, row = {}, 0
         for name, size in self.signal_sizes.items():
-            out[name] = (times.copy(), values[row:row + size])
+            out[name] = (times.copy(), values[:, row:row + size].T.copy())
             row += size
         return out
+
+
+def hermite(knots: np.ndarray, states: np.ndarray, rhs_at,
+            times: np.ndarray) -> np.ndarray:
+    """states[k, n] at ``times`` by the cubic Hermite interpolant through
+    the integrator's step ends ``knots`` (with x' = rhs_at(knots, states)),
+    the scheme of Drake's HermitianDenseOutput."""
+    knots, keep = np.unique(knots[::-1], return_index=True)  # last wins
+    states = np.ascontiguousarray(states[::-1][keep])
+    slopes = rhs_at(knots, states)
+    i = np.clip(np.searchsorted(knots, times, side="right") - 1, 0,
+                max(knots.size - 2, 0))
+    if knots.size == 1:
+        return np.repeat(states, times.size, axis=0)
+    h = (knots[i + 1] - knots[i])[:, None]
+    s = (times - knots[i])[:, None] / h
+    return ((2 * s**3 - 3 * s**2 + 1) * states[i]
+            + (s**3 - 2 * s**2 + s) * h * slopes[i]
+            + (-2 * s**3 + 3 * s**2) * states[i + 1]
+            + (s**3 - s**2) * h * slopes[i + 1])
+
+
+class NativeLoop(VectorSystem):
+    """The closed loop as one system: continuous state x (the original
+    diagram's), x' from the compiled C function; no ports. It is the root
+    system of a native run (a Diagram around it costs ~1.5 us per
+    derivative evaluation)."""
+
+    def __init__(self, module, n: int, name: str) -> None:
+        VectorSystem.__init__(self, 0, 0, False)
+        self.DeclareContinuousState(n)
+        self.set_name(name)
+        self._rhs = module.rhs
+
+    def DoCalcVectorTimeDerivatives(self, context, u, x, xdot) -> None:
+        self._rhs(context.get_time(), x, xdot)
 
 
 def _expressions(values) -> list[Expression]:
@@ -118,12 +214,10 @@ def _stage(name: str, t: Variable, inputs, outputs) -> SymbolicVectorSystem:
                                 output=_expressions(outputs))
 
 
-def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink]
-                    ) -> FastDiagram:
-    """Trace the closed ``diagram`` (no free inputs) symbolically and build
-    its C++ equivalent, computing the signals of ``loggers`` (by name).
-    Raises RuntimeError when a system of the diagram has no symbolic
-    form."""
+def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
+    """Trace the closed ``diagram`` (no free inputs) symbolically: its
+    derivatives and the signals of ``loggers`` (by name). Raises
+    RuntimeError when a system of the diagram has no symbolic form."""
     sym = diagram.ToSymbolic()
     context = sym.CreateDefaultContext()
     n = context.num_continuous_states()
@@ -145,17 +239,61 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink]
                 sink.GetMyContextFromRoot(context)))
     finally:
         linalg._share = None
+    return Trace(t, x, f, share.levels, logged)
 
+
+def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
+                    backend: str = "native") -> FastDiagram:
+    """The closed ``diagram``'s fast equivalent computing the signals of
+    ``loggers``, by ``backend`` (see the module doc). Raises RuntimeError
+    when a system has no symbolic form, and native.CompileError (a
+    RuntimeError) when the native module cannot be built here."""
+    if backend not in BACKENDS:
+        raise ValueError(f"fast path backend must be one of "
+                         f"{', '.join(BACKENDS)}, got {backend!r}")
+    traced = trace(diagram, loggers)
+    name = f"{diagram.get_name()}_compiled"
+    if backend == "native":
+        return _native(traced, name)
+    return _symbolic(traced, name)
+
+
+def _native(traced: Trace, name: str) -> FastDiagram:
+    signals = [e for v in traced.signals.values() for e in v]
+    source = "\n".join([
+        codegen.c_function("rhs", traced.t, traced.x, traced.levels,
+                           traced.f),
+        codegen.c_function("signals", traced.t, traced.x, traced.levels,
+                           signals)])
+    n, m = len(traced.x), len(signals)
+    module = native.build(source, n, m)
+    loop = NativeLoop(module, n, name)
+
+    def batched(fn, size):
+        def evaluate(times, states):
+            values = np.empty((times.size, size))
+            fn(times, states, values)
+            return values
+        return evaluate
+
+    return FastDiagram(loop, loop, "native",
+                       {k: len(v) for k, v in traced.signals.items()},
+                       batched(module.signals, m), batched(module.rhs_at, n),
+                       module.first_violation)
+
+
+def _symbolic(traced: Trace, name: str) -> FastDiagram:
+    t, x, levels = traced.t, traced.x, traced.levels
     builder = DiagramBuilder()
-    w_all = [v for names, _ in share.levels for v in names]
+    w_all = [v for names, _ in levels for v in names]
     system = builder.AddNamedSystem("compiled", SymbolicVectorSystem(
-        time=t, state=x, input=w_all, dynamics=f,
+        time=t, state=x, input=w_all, dynamics=traced.f,
         output=[Expression(v) for v in x]))
     sources = [system.get_output_port()]  # x, w1, w2, ... as ports
-    for level, (_, exprs) in enumerate(share.levels):
+    for level, (_, exprs) in enumerate(levels):
         stage = builder.AddNamedSystem(
             f"shared_{level + 1}",
-            _stage(f"s{level}", t, x + [v for nm, _ in share.levels[:level]
+            _stage(f"s{level}", t, x + [v for nm, _ in levels[:level]
                                         for v in nm], exprs))
         _connect_stacked(builder, sources, stage.get_input_port(),
                          f"shared_{level + 1}_inputs")
@@ -163,15 +301,47 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink]
     if w_all:
         _connect_stacked(builder, sources[1:], system.get_input_port(),
                          "shared_values")
-    signals = [e for v in logged.values() for e in v]
-    probe = builder.AddNamedSystem(
-        "signal_map", _stage("signals", t, x + w_all, signals))
-    _connect_stacked(builder, sources, probe.get_input_port(),
-                     "signal_inputs")
     fast = builder.Build()
-    fast.set_name(f"{diagram.get_name()}_compiled")
-    return FastDiagram(fast, system, probe,
-                       {name: len(v) for name, v in logged.items()})
+    fast.set_name(name)
+    # the signals by a separate diagram (no states to integrate): the
+    # state enters as a fixed input
+    probe_builder = DiagramBuilder()
+    sources = []
+    state_in = probe_builder.AddNamedSystem(
+        "state", Multiplexer([len(x)]))
+    probe_builder.ExportInput(state_in.get_input_port(0), "x")
+    sources.append(state_in.get_output_port(0))
+    for level, (_, exprs) in enumerate(levels):
+        stage = probe_builder.AddNamedSystem(
+            f"shared_{level + 1}", SymbolicVectorSystem(
+                time=t, input=x + [v for nm, _ in levels[:level]
+                                   for v in nm],
+                output=_expressions(exprs)))
+        _connect_stacked(probe_builder, sources, stage.get_input_port(),
+                         f"shared_{level + 1}_inputs")
+        sources.append(stage.get_output_port())
+    signals = [e for v in traced.signals.values() for e in v]
+    probe = probe_builder.AddNamedSystem("signal_map", SymbolicVectorSystem(
+        time=t, input=x + w_all, output=_expressions(signals)))
+    _connect_stacked(probe_builder, sources, probe.get_input_port(),
+                     "signal_inputs")
+    probe_builder.ExportOutput(probe.get_output_port(), "signals")
+    probe_diagram = probe_builder.Build()
+    probe_context = probe_diagram.CreateDefaultContext()
+    state_port = probe_diagram.get_input_port(0)
+    signal_port = probe_diagram.get_output_port(0)
+
+    def evaluate(times, states):
+        values = np.empty((times.size, len(signals)))
+        for k, tk in enumerate(times):
+            probe_context.SetTime(tk)
+            state_port.FixValue(probe_context, states[k])
+            values[k] = signal_port.Eval(probe_context)
+        return values
+
+    return FastDiagram(fast, system, "symbolic",
+                       {k: len(v) for k, v in traced.signals.items()},
+                       evaluate)
 
 
 def _connect_stacked(builder: DiagramBuilder, ports, to, name: str) -> None:

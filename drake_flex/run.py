@@ -62,14 +62,9 @@ def run(scenario: Scenario, meshcat=None,
     plant = built.plant
     initial = built.diagram.CreateDefaultContext()
     _initialize(built, scenario, initial)
-    fast = None
+    fast, fallback = None, None
     if use_fast_path(scenario, meshcat):
-        from drake_flex.fastpath import compile_diagram
-
-        try:
-            fast = compile_diagram(built.diagram, built.loggers)
-        except RuntimeError:  # a system without a symbolic form
-            fast = None
+        fast, fallback = _compile(built, scenario.fast_path_backend)
     diagram = fast.diagram if fast else built.diagram
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -90,11 +85,15 @@ def run(scenario: Scenario, meshcat=None,
     limits = np.array([
         scenario.divergence.max_abs_state if n.startswith(f"{plant_name}[")
         else scenario.divergence.max_abs_internal_state for n in names
-    ])
+    ], dtype=float)
+
+    check = fast.watch(limits) if fast else None
 
     def monitor(root_context):
         # every continuous state of the diagram: a controller or filter
         # state can blow up before the plant's does
+        if check is not None and check(root_context):  # native: in C
+            return EventStatus.Succeeded()
         x = root_context.get_continuous_state_vector().CopyToVector()[
             : len(names)]
         if not np.all(np.isfinite(x)):
@@ -113,11 +112,10 @@ def run(scenario: Scenario, meshcat=None,
         return EventStatus.ReachedTermination(diagram, failure["reason"])
 
     simulator.set_monitor(monitor)
-    integrator = simulator.get_integrator()
     try:
         simulator.Initialize()
         if fast:
-            integrator.StartDenseIntegration()
+            fast.begin(simulator)
         simulator.AdvanceTo(scenario.duration)
     except RuntimeError as err:
         failure.setdefault("time", context.get_time())
@@ -129,12 +127,11 @@ def run(scenario: Scenario, meshcat=None,
         meshcat.StopRecording()
         meshcat.PublishRecording()
     if fast:
-        trajectory = integrator.StopDenseIntegration()
         t_end = context.get_time()
         period = scenario.log_period
         times = np.arange(0.0, t_end + 0.5 * period, period)
         times = np.unique(np.append(times[times <= t_end], t_end))
-        signals = fast.sample_signals(trajectory, times)
+        signals = fast.collect(simulator, times)
     else:
         signals = {}
         for name, logger in built.loggers.items():
@@ -150,9 +147,32 @@ def run(scenario: Scenario, meshcat=None,
         reason=failure.get("reason"),
     )
     metrics["fast_path"] = fast is not None
+    metrics["backend"] = fast.backend if fast else "python"
+    if fallback:
+        metrics["fast_path_fallback"] = fallback
     return RunResult(scenario, built, signals, metrics,
                      derivative_evaluations=simulator.get_integrator()
                      .get_num_derivative_evaluations())
+
+
+def _compile(built: BuiltDiagram, backend: str):
+    """The fast path's compiled loop by ``backend``, falling back from
+    native to symbolic when no module can be built here; (None, reason)
+    for a diagram without a symbolic form. Returns (fast, fallback)."""
+    from drake_flex.fastpath import compile_diagram
+    from drake_flex.native import CompileError
+
+    try:
+        return compile_diagram(built.diagram, built.loggers, backend), None
+    except CompileError as err:
+        reason = f"native backend unavailable ({err}); ran symbolic"
+        try:
+            return compile_diagram(built.diagram, built.loggers,
+                                   "symbolic"), reason
+        except RuntimeError as err2:
+            return None, f"{reason}; no symbolic form: {err2}"
+    except RuntimeError as err:  # a system without a symbolic form
+        return None, f"no symbolic form: {str(err).splitlines()[0]}"
 
 
 def use_fast_path(scenario: Scenario, meshcat=None) -> bool:

@@ -261,10 +261,13 @@ class Scenario:
     simulator_config: SimulatorConfig = dataclasses.field(
         default_factory=_default_simulator_config
     )
-    # compile the closed loop into C++ symbolic systems (drake_flex.fastpath;
-    # same trajectories to the integrator's accuracy, 3-9x faster); runs
-    # with Meshcat drawing or a payload change use the Python systems
+    # compile the closed loop (drake_flex.fastpath; same trajectories to
+    # the integrator's accuracy, many times faster); runs with Meshcat
+    # drawing or a payload change use the Python systems
     fast_path: bool = True
+    # native: generated C built by the machine's compiler (falls back to
+    # symbolic without one); symbolic: Drake's SymbolicVectorSystem
+    fast_path_backend: str = "native"
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
@@ -282,6 +285,11 @@ class Scenario:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be > 0 s, got {value!r}")
+        if self.fast_path_backend not in ("native", "symbolic"):
+            raise ValueError(
+                f"fast_path_backend must be native or symbolic, got "
+                f"{self.fast_path_backend!r}"
+            )
         if self.controller not in AVAILABLE[self.plant]:
             raise ValueError(
                 f"controller {self.controller!r} is not available for plant "

@@ -1,10 +1,12 @@
-"""The fast path (drake_flex.fastpath): the compiled C++ loop gives the
-Python systems' trajectories, for every plant and law, with disturbance
-and saturation; it falls back where it cannot apply."""
+"""The fast path (drake_flex.fastpath): both compiled loops (generated C,
+Drake's SymbolicVectorSystem) give the Python systems' trajectories, for
+every plant and law, with disturbance and saturation; it falls back where
+it cannot apply."""
 
 import numpy as np
 import pytest
 
+from drake_flex import native
 from drake_flex.run import run, use_fast_path
 from drake_flex.scenario import AVAILABLE, Scenario
 
@@ -12,28 +14,16 @@ CASES = [(p, c) for p, laws in AVAILABLE.items() for c in laws
          if c != "rigid-dynamic"]
 
 
-def _pair(scenario: Scenario):
+def _pair(scenario: Scenario, backend: str = "native"):
     results = []
     for fast in (False, True):
         scenario.fast_path = fast
+        scenario.fast_path_backend = backend
         results.append(run(scenario))
     return results
 
 
-@pytest.mark.parametrize(("plant", "ctrl"), CASES)
-def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
-    s = Scenario.for_plant(plant, ctrl)
-    s.duration = 0.6
-    s.disturbance.torque[0] = 10.0 if plant == "rigid2" else 0.3
-    s.disturbance.start_time = 0.2
-    s.saturation.enabled = True
-    # tight enough that the two paths' integration errors (their step
-    # sequences differ; the difference falls 100x per 100x accuracy,
-    # 8e-5 at 1e-6 for flex1 + ct) do not hide a compilation error
-    s.simulator_config.accuracy = 1e-8
-    slow, fast = _pair(s)
-    assert fast.fast_path and not slow.fast_path
-    assert fast.metrics["fast_path"] and not slow.metrics["fast_path"]
+def _same_run(slow, fast) -> None:
     t0, x0 = slow.signals["state"]
     t1, x1 = fast.signals["state"]
     np.testing.assert_allclose(t1, t0, atol=1e-12)
@@ -47,6 +37,28 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     for key in ("final_error", "max_abs_torque"):
         np.testing.assert_allclose(fast.metrics[key], slow.metrics[key],
                                    rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize(("plant", "ctrl"), CASES)
+def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
+    s = Scenario.for_plant(plant, ctrl)
+    s.duration = 0.6
+    s.disturbance.torque[0] = 10.0 if plant == "rigid2" else 0.3
+    s.disturbance.start_time = 0.2
+    s.saturation.enabled = True
+    # tight enough that the two paths' integration errors (their step
+    # sequences differ; the difference falls 100x per 100x accuracy,
+    # 8e-5 at 1e-6 for flex1 + ct) do not hide a compilation error
+    s.simulator_config.accuracy = 1e-8
+    scenario = s
+    scenario.fast_path = False
+    slow = run(scenario)
+    assert not slow.fast_path and slow.metrics["backend"] == "python"
+    for backend in ("native", "symbolic"):
+        scenario.fast_path, scenario.fast_path_backend = True, backend
+        fast = run(scenario)
+        assert fast.fast_path and fast.metrics["backend"] == backend
+        _same_run(slow, fast)
 
 
 def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
@@ -78,3 +90,21 @@ def test_payload_change_and_meshcat_use_the_python_systems():
     s.payload_change.time, s.payload_change.mass = 0.1, 0.5
     s.duration = 0.2
     assert not run(s).fast_path
+
+
+def test_without_a_compiler_the_symbolic_backend_runs(monkeypatch, tmp_path):
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path))
+
+    def no_compiler(source, library):
+        raise native.CompileError("no C compiler found (set CC, or "
+                                  "install gcc)")
+
+    monkeypatch.setattr(native, "_compile", no_compiler)
+    s = Scenario.for_plant("rigid2", "pd")
+    s.duration = 0.5
+    s.pd.kp = [123.0, 45.0]  # a loop no other test has built
+    result = run(s)
+    assert result.fast_path and result.metrics["backend"] == "symbolic"
+    assert "no C compiler" in result.metrics["fast_path_fallback"]
+    s.fast_path = False
+    _same_run(run(s), result)

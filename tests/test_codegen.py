@@ -1,0 +1,149 @@
+"""Generated C (drake_flex.codegen, drake_flex.native) against Drake's own
+evaluation of the same expressions, and the native module's cache and
+failure modes."""
+
+import numpy as np
+from pydrake.symbolic import (
+    Expression,
+    Variable,
+    atan2,
+    cos,
+    exp,
+    if_then_else,
+    log,
+    logical_and,
+    sin,
+    sqrt,
+    tanh,
+)
+from pydrake.symbolic import abs as sym_abs
+from pydrake.symbolic import max as sym_max
+from pydrake.symbolic import min as sym_min
+from pydrake.symbolic import pow as sym_pow
+import pytest
+
+from drake_flex import codegen, native
+from drake_flex.fastpath import hermite
+
+x, y, z, t = Variable("x"), Variable("y"), Variable("z"), Variable("t")
+
+
+def _expressions() -> list[Expression]:
+    s = sin(x) * cos(y)
+    return [
+        3 * x + 2 * y - z + 1.5,
+        x * y * z ** 2 / (1 + y ** 2),
+        sym_pow(x, 3) - sym_pow(y, -2) + sym_pow(sym_abs(z) + 0.1, 0.5),
+        sym_pow(sym_abs(x) + 1, y),  # a non-integer, variable exponent
+        s + s * s + sqrt(s ** 2 + 1),  # a repeated subexpression
+        atan2(y, x) + tanh(z) + exp(-x ** 2) + log(1 + y ** 2),
+        sym_min(x, y) + sym_max(y, z) + sym_abs(x - z),
+        if_then_else(x < y, x * t, y - t),
+        if_then_else(logical_and(x >= 0.1, y > z), Expression(1.0),
+                     Expression(-2.0)),
+        Expression(4.25) + 0 * x,
+        t ** 2 - 3 * t,
+    ]
+
+
+def _build(outputs):
+    """A module whose signals are ``outputs`` of (t, [x, y, z]); its rhs
+    is (x y, t, -z)."""
+    source = "\n".join([
+        codegen.c_function("rhs", t, [x, y, z], [], [x * y, t, -z]),
+        codegen.c_function("signals", t, [x, y, z], [], outputs)])
+    return native.build(source, 3, len(outputs))
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+def test_generated_c_equals_drake_evaluation(cache):
+    exprs = _expressions()
+    module = _build(exprs)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        values = rng.uniform(-2.0, 2.0, 3)
+        time = float(rng.uniform(0.0, 3.0))
+        env = {x: values[0], y: values[1], z: values[2], t: time}
+        expected = np.array([e.Evaluate(env) for e in exprs])
+        out = np.empty((1, len(exprs)))
+        module.signals(np.array([time]), values[None, :], out)
+        np.testing.assert_allclose(out[0], expected, rtol=1e-13,
+                                   atol=1e-13)
+        xdot = np.empty(3)
+        module.rhs(time, values, xdot)
+        np.testing.assert_array_equal(
+            xdot, [values[0] * values[1], time, -values[2]])
+
+
+def test_shared_stages_are_computed_before_the_outputs(cache):
+    w = Variable("w")
+    source = "\n".join([
+        codegen.c_function("rhs", t, [x, y], [([w], [x * y + 1])],
+                           [w * w, w + t]),
+        codegen.c_function("signals", t, [x, y], [([w], [x * y + 1])],
+                           [w])])
+    module = native.build(source, 2, 1)
+    out = np.empty(2)
+    module.rhs(0.5, np.array([2.0, 3.0]), out)
+    np.testing.assert_array_equal(out, [49.0, 7.5])
+    times, states = np.array([0.0, 1.0]), np.array([[1.0, 1.0], [2.0, 5.0]])
+    signals = np.empty((2, 1))
+    module.signals(times, states, signals)
+    np.testing.assert_array_equal(signals[:, 0], [2.0, 11.0])
+    assert module.first_violation(np.array([1.0, -3.0]),
+                                  np.array([2.0, 2.0])) == 1
+    assert module.first_violation(np.array([np.nan, 0.0]),
+                                  np.array([2.0, 2.0])) == 0
+    assert module.first_violation(np.array([1.0, 1.0]),
+                                  np.array([2.0, 2.0])) == -1
+    with pytest.raises(ValueError, match="expected 2 float64"):
+        module.rhs(0.0, np.zeros(3), out)
+    read_only = np.zeros(2)
+    read_only.setflags(write=False)
+    with pytest.raises((BufferError, ValueError)):
+        module.rhs(0.0, np.zeros(2), read_only)
+
+
+def test_a_built_module_is_loaded_from_the_cache(cache, monkeypatch):
+    exprs = [x + 2 * y + 3 * z + 0.125]  # a source no other test builds
+    _build(exprs)
+    (library,) = cache.glob("drake_flex_loop_*")
+    stamp = library.stat().st_mtime_ns
+    import sys
+    del sys.modules[library.name.split(".")[0]]
+
+    def no_compiler(*args):
+        raise AssertionError("compiled again")
+
+    monkeypatch.setattr(native, "_compile", no_compiler)
+    module = _build(exprs)
+    out = np.empty((1, 1))
+    module.signals(np.zeros(1), np.ones((1, 3)), out)
+    assert out[0, 0] == 6.125
+    assert library.stat().st_mtime_ns == stamp
+
+
+def test_no_compiler_is_a_compile_error(cache, monkeypatch):
+    monkeypatch.setenv("CC", "")
+    monkeypatch.setattr(native.shutil, "which", lambda name: None)
+    with pytest.raises(native.CompileError, match="no C compiler"):
+        _build([x * 7.0 + y * 0.375 - z])
+
+
+def test_hermite_interpolation_is_exact_for_cubics():
+    # x(t) = t^3 - 2 t, x' = 3 t^2 - 2: cubic Hermite reproduces it
+    knots = np.array([0.0, 0.3, 0.3, 1.1, 2.0])  # a repeated step end
+    states = (knots ** 3 - 2 * knots)[:, None]
+
+    def slopes(times, _states):
+        return (3 * times ** 2 - 2)[:, None]
+
+    times = np.linspace(0.0, 2.0, 41)
+    out = hermite(knots, states, slopes, times)
+    np.testing.assert_allclose(out[:, 0], times ** 3 - 2 * times,
+                               atol=1e-13)
