@@ -6,10 +6,12 @@
 # clone, then the default command from a folder outside the checkout).
 FROM python:3.12-slim-bookworm
 
-# Drake's wheel needs these shared libraries; graphviz draws diagram.svg/png.
+# Drake's wheel needs these shared libraries; graphviz draws diagram.svg/png;
+# gcc builds the fast path's native module (without it runs fall back to the
+# slower symbolic backend; the image's Python has its headers).
 RUN apt-get update \
     && apt-get install -y --no-install-recommends \
-        libglib2.0-0 libx11-6 libsm6 graphviz \
+        libglib2.0-0 libx11-6 libsm6 graphviz gcc libc6-dev \
     && rm -rf /var/lib/apt/lists/*
 
 ENV MPLBACKEND=Agg \

@@ -2,22 +2,25 @@
 """The same closed loops, at the same accuracy, side by side in one run.
 
     python benchmarks/bench.py [--repeats 3] [--out results/bench]
-        [--loops rigid2_pd,flex2_dynamic] [--skip-control]
+        [--loops rigid2_pd,flex2_dynamic] [--skip-control] [--slow-peers]
 
 Loops: rigid2 + PD with a 10 N m disturbance and saturation at 50 N m;
 rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 (K1 = 100, the main command); flex2 + computed torque (table 4-2's
 prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
 
-- ours, the Python systems (``fast_path: false``) and the fast path (the
-  default: the loop compiled into C++ symbolic systems), with the default
-  integrator runge_kutta3;
-- ours with bogacki_shampine3 on both paths (radau3 and
-  radau1, with finite-difference Jacobians, did not finish the flex2 +
-  dynamic loop in 60 s and are left out);
+- ours, the Python systems (``fast_path: false``) and the fast path's two
+  backends: native (the default: the loop as generated C in a cached
+  extension module) and symbolic (Drake's SymbolicVectorSystem), with the
+  default integrator runge_kutta3;
+- ours with bogacki_shampine3 and runge_kutta5 on the native fast path,
+  and with ``--slow-peers`` bogacki_shampine3 on the Python systems, whose
+  loggers cut its steps (radau3 and radau1, with
+  finite-difference Jacobians, take several seconds on the flex2 +
+  dynamic loop and are left out);
 - scipy's ``solve_ivp`` (RK45, LSODA; rtol = 1e-6, atol = 1e-8) on the same
-  right-hand side: the compiled diagram's derivatives, and for LSODA also
-  the Python systems' (our model functions);
+  right-hand side: the native fast path's compiled C function, and for
+  LSODA also the Python systems' derivatives (our model functions);
 - python-control: each of our systems as a ``NonlinearIOSystem`` block
   (its update and output call the same model code), ``interconnect``,
   ``input_output_response`` (RK45, same tolerances);
@@ -38,6 +41,7 @@ from pathlib import Path
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -77,15 +81,20 @@ def timed(fn, repeats: int):
     return statistics.median(times), out
 
 
-def ours(scenario: Scenario, fast: bool, scheme: str | None = None):
+def ours(scenario: Scenario, fast: bool, scheme: str | None = None,
+         backend: str = "native"):
     """Our run; ``scheme`` None keeps the scenario's (runge_kutta3)."""
     s = copy.copy(scenario)
     s.fast_path = fast
+    s.fast_path_backend = backend
     config = scenario.simulator_config
     s.simulator_config = SimulatorConfig(
         integration_scheme=scheme or config.integration_scheme,
         accuracy=config.accuracy, max_step_size=config.max_step_size)
     r = run(s)
+    if fast and r.metrics["backend"] != backend:
+        raise RuntimeError(f"the {backend} backend did not run: "
+                           f"{r.metrics.get('fast_path_fallback')}")
     return r.derivative_evaluations, r.signals["state"][1][:, -1]
 
 
@@ -99,23 +108,29 @@ class Rhs:
         self.x0 = initial.get_continuous_state_vector().CopyToVector()
         self.n_plant = 2 * built.plant.model.n_q
         self.plant_offset = _plant_offset(built)
-        if fast:
-            fd = compile_diagram(built.diagram, built.loggers)
-            self.system = fd.diagram
-            self.context = fd.diagram.CreateDefaultContext()
-            self.sub = fd.system.GetMyMutableContextFromRoot(self.context)
-            self.extra = self.context.num_continuous_states() - self.x0.size
-        else:
-            self.system, self.context = built.diagram, initial
-            self.sub, self.extra = initial, 0
         self.evals = 0
+        if fast:  # the native fast path's C function
+            module = compile_diagram(built.diagram, built.loggers,
+                                     "native").system._rhs
+            n = self.x0.size
+
+            def f(t, x):
+                out = np.empty(n)
+                module(t, np.ascontiguousarray(x, float), out)
+                return out
+        else:
+            context = initial
+
+            def f(t, x):
+                context.SetTime(t)
+                context.SetContinuousState(x)
+                return built.diagram.EvalTimeDerivatives(
+                    context).CopyToVector()
+        self.f = f
 
     def __call__(self, t, x):
         self.evals += 1
-        self.context.SetTime(t)
-        self.sub.SetContinuousState(x)
-        d = self.system.EvalTimeDerivatives(self.context).CopyToVector()
-        return d[: x.size]
+        return self.f(t, x)
 
 
 def _plant_offset(built) -> int:
@@ -278,8 +293,17 @@ def startup_and_memory() -> dict:
          "--no-plots"], check=True, capture_output=True, text=True,
         env=dict(os.environ, MPLBACKEND="Agg"))
     wall, peak = (float(v) for v in res.stdout.split())
+    # the same with an empty cache: the native module is compiled first
+    with tempfile.TemporaryDirectory() as cache:
+        cold = subprocess.run(
+            [sys.executable, "-c", wrapper, sys.executable, script,
+             "--plant", "flex2", "--ctrl", "dynamic", "--out",
+             "results/bench_main", "--no-plots"], check=True,
+            capture_output=True, text=True,
+            env=dict(os.environ, MPLBACKEND="Agg", DRAKE_FLEX_CACHE=cache))
     return {"help_median_s": statistics.median(times),
             "main_command_wall_s": wall,
+            "main_command_cold_cache_wall_s": float(cold.stdout.split()[0]),
             "main_command_peak_rss_mb": peak / 1024.0}
 
 
@@ -291,6 +315,9 @@ def main() -> None:
                     "the start-up and memory figures)")
     ap.add_argument("--skip-control", action="store_true",
                     help="leave out python-control (the slowest peer)")
+    ap.add_argument("--slow-peers", action="store_true",
+                    help="add bogacki_shampine3 on the Python systems "
+                    "(flex2 + dynamic: 830k evaluations, minutes)")
     args = ap.parse_args()
     chosen = loops()
     if args.loops:
@@ -301,17 +328,22 @@ def main() -> None:
         peers = {
             "ours (Python systems)": lambda s=scenario: ours(s, False),
             "ours (fast path, default)": lambda s=scenario: ours(s, True),
-            "ours (Python systems, bogacki_shampine3)":
-                lambda s=scenario: ours(s, False, "bogacki_shampine3"),
+            "ours (fast path, symbolic backend)":
+                lambda s=scenario: ours(s, True, backend="symbolic"),
             "ours (fast path, bogacki_shampine3)":
                 lambda s=scenario: ours(s, True, "bogacki_shampine3"),
-            "scipy RK45 (compiled rhs)":
+            "ours (fast path, runge_kutta5)":
+                lambda s=scenario: ours(s, True, "runge_kutta5"),
+            "scipy RK45 (compiled C rhs)":
                 lambda s=scenario: scipy_peer(s, "RK45", True),
-            "scipy LSODA (compiled rhs)":
+            "scipy LSODA (compiled C rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", True),
             "scipy LSODA (Python rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", False),
         }
+        if args.slow_peers:
+            peers["ours (Python systems, bogacki_shampine3)"] = \
+                lambda s=scenario: ours(s, False, "bogacki_shampine3")
         if not args.skip_control:
             peers["python-control interconnect"] = \
                 lambda s=scenario: control_peer(s)
@@ -374,7 +406,9 @@ def markdown(results: dict) -> list[str]:
               f"{s['help_median_s']:.2f} s. Main command "
               f"(`--plant flex2 --ctrl dynamic --no-plots`): "
               f"{s['main_command_wall_s']:.2f} s wall, peak RSS "
-              f"{s['main_command_peak_rss_mb']:.0f} MB."]
+              f"{s['main_command_peak_rss_mb']:.0f} MB; with an empty "
+              f"native-module cache (compiler run first) "
+              f"{s['main_command_cold_cache_wall_s']:.2f} s."]
     return lines
 
 

@@ -50,28 +50,57 @@ def is_minimum_phase(model, alpha: float, damped: bool = True) -> bool:
                 and np.all(lam.real > 0.0))
 
 
+def _minimum_phase_many(model, alphas: np.ndarray,
+                        damped: bool) -> np.ndarray:
+    """is_minimum_phase for many alphas at once (batched eigenvalues)."""
+    n, m = model.n_u, model.n_modes
+    M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
+    M_dq, M_dd = M[n:, :n], M[n:, n:]
+    alpha_vec = np.array(model.alpha, float)
+    A_z = np.empty((alphas.size, m, m))
+    for k, a in enumerate(alphas):
+        alpha_vec[-1] = a
+        A_z[k] = M_dd - M_dq @ model.psi(alpha_vec)
+    try:
+        if damped:
+            P0 = -np.linalg.inv(A_z)
+            A = np.zeros((alphas.size, 2 * m, 2 * m))
+            A[:, :m, m:] = np.eye(m)
+            A[:, m:, :m] = P0 @ model.K
+            A[:, m:, m:] = P0 @ model.E2
+            return np.max(np.linalg.eigvals(A).real, axis=1) < 0.0
+        lam = np.linalg.eigvals(np.linalg.solve(A_z, model.K))
+    except np.linalg.LinAlgError:  # a singular A_z: one at a time
+        return np.array([is_minimum_phase(model, a, damped) for a in alphas])
+    scale = np.max(np.abs(lam), axis=1, keepdims=True)
+    return np.all((np.abs(lam.imag) <= 1e-9 * scale) & (lam.real > 0.0),
+                  axis=1)
+
+
 def alpha_star(model, damped: bool = True, step: float = 1e-3,
                tol: float = 1e-7, alpha_max: float = 4.0) -> float:
     """The first alpha > 0 at which the zero dynamics stop being stable.
 
-    Scans alpha upwards in ``step`` and bisects the first change to ``tol``.
-    Returns ``inf`` when no change is found below ``alpha_max``.
+    Scans alpha upwards in ``step`` (in batches) and bisects the first
+    change to ``tol``. Returns ``inf`` when no change is found below
+    ``alpha_max``.
     """
-    lo = 0.0
-    if not is_minimum_phase(model, lo, damped):
+    if not is_minimum_phase(model, 0.0, damped):
         return 0.0
-    a = step
-    while a <= alpha_max:
-        if not is_minimum_phase(model, a, damped):
-            hi = a
+    grid = step * np.arange(1, int(np.floor(alpha_max / step + 1e-9)) + 1)
+    for start in range(0, grid.size, 250):
+        chunk = grid[start:start + 250]
+        unstable = np.flatnonzero(~_minimum_phase_many(model, chunk, damped))
+        if unstable.size:
+            k = start + int(unstable[0])
+            lo, hi = (grid[k - 1] if k else 0.0), grid[k]
             while hi - lo > tol:
                 mid = 0.5 * (lo + hi)
                 if is_minimum_phase(model, mid, damped):
                     lo = mid
                 else:
                     hi = mid
-            return 0.5 * (lo + hi)
-        lo, a = a, a + step
+            return float(0.5 * (lo + hi))
     return float("inf")
 
 

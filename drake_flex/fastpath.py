@@ -192,14 +192,19 @@ class NativeLoop(VectorSystem):
     system of a native run (a Diagram around it costs ~1.5 us per
     derivative evaluation)."""
 
-    def __init__(self, module, n: int, name: str) -> None:
+    def __init__(self, module, n: int, name: str, uses_time: bool) -> None:
         VectorSystem.__init__(self, 0, 0, False)
         self.DeclareContinuousState(n)
         self.set_name(name)
         self._rhs = module.rhs
+        if not uses_time:  # an autonomous loop: skip reading the time
+            self.DoCalcVectorTimeDerivatives = self._autonomous
 
     def DoCalcVectorTimeDerivatives(self, context, u, x, xdot) -> None:
         self._rhs(context.get_time(), x, xdot)
+
+    def _autonomous(self, context, u, x, xdot) -> None:
+        self._rhs(0.0, x, xdot)
 
 
 def _expressions(values) -> list[Expression]:
@@ -267,7 +272,11 @@ def _native(traced: Trace, name: str) -> FastDiagram:
                            signals)])
     n, m = len(traced.x), len(signals)
     module = native.build(source, n, m)
-    loop = NativeLoop(module, n, name)
+    t_id = traced.t.get_id()
+    uses_time = any(v.get_id() == t_id for e in traced.f + [
+        e for _, exprs in traced.levels for e in exprs]
+        for v in e.GetVariables())
+    loop = NativeLoop(module, n, name, uses_time)
 
     def batched(fn, size):
         def evaluate(times, states):

@@ -46,7 +46,8 @@ def _dockerfile_cmd() -> list[str]:
 def test_dockerfile_follows_the_contract():
     text = (ROOT / "Dockerfile").read_text()
     assert re.search(r"^FROM python:3\.12-slim-bookworm\s*$", text, re.M)
-    for lib in ("libglib2.0-0", "libx11-6", "libsm6", "graphviz"):
+    for lib in ("libglib2.0-0", "libx11-6", "libsm6", "graphviz", "gcc",
+                "libc6-dev"):
         assert lib in text
     assert re.search(r"^USER (?!root)\w+", text, re.M)
     assert "MPLBACKEND=Agg" in text and "EXPOSE 7000-7099" in text
@@ -92,6 +93,8 @@ def test_clean_clone_installs_and_runs_outside_the_checkout(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     m = json.loads((out / "metrics.json").read_text())
     assert m["plant"] == "flex2" and m["ctrl"] == "dynamic" and m["stable"]
+    # the native fast path builds against the installed Python 3.12
+    assert m["backend"] == "native", m.get("fast_path_fallback")
     assert (out / "summary.png").exists()
     # a shipped scenario by name, with the installed package only
     res = run("drake-flex", "--scenario", "table3-1", "--duration", "1",
