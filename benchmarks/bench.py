@@ -110,14 +110,8 @@ class Rhs:
         self.plant_offset = _plant_offset(built)
         self.evals = 0
         if fast:  # the native fast path's C function
-            module = compile_diagram(built.diagram, built.loggers,
-                                     "native").system._rhs
-            n = self.x0.size
-
-            def f(t, x):
-                out = np.empty(n)
-                module(t, np.ascontiguousarray(x, float), out)
-                return out
+            f = compile_diagram(built.diagram, built.loggers,
+                                "native").system.derivatives
         else:
             context = initial
 

@@ -7,14 +7,30 @@
 Prints runs per second for each executor and the speed-up over serial,
 and checks that every executor gave the same metrics. Process start-up
 (spawning the workers, importing Drake) is inside the parallel figure.
+Every run of this sweep has its own payload, so the native fast path
+compiles one module per run: each executor starts from an empty module
+cache (compiling inside its figure), and a last serial run with the
+symbolic backend (no compiler) shows what the compiling costs.
 """
 
 import argparse
+import dataclasses
 import os
+import tempfile
 import time
 
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
 from drake_flex.catalog import scenario_dir
+from drake_flex.scenario import Scenario
 from drake_flex.sweep import load_sweep, run_sweep
+
+
+def _symbolic(job) -> str:
+    """The job's scenario with the symbolic fast-path backend."""
+    scenario = yaml_load_typed(schema=Scenario, data=job.scenario_yaml)
+    scenario.fast_path_backend = "symbolic"
+    return yaml_dump_typed(scenario, schema=Scenario)
 
 
 def main() -> None:
@@ -26,16 +42,25 @@ def main() -> None:
     args = ap.parse_args()
     _, jobs = load_sweep(scenario_dir() / "sweeps" / "flex2_payload.yaml")
     jobs = jobs[: args.runs]
-    executors = ["serial", "processes"] + (["dask"] if args.dask else [])
+    executors = ["serial", "processes"] + (["dask"] if args.dask else []) \
+        + ["serial (symbolic backend)"]
     print(f"{len(jobs)} runs of flex2 + ct (2 s each), {os.cpu_count()} "
           f"cores, {args.workers} workers")
     print(f"{'executor':10} {'wall [s]':>9} {'runs/s':>8} {'speed-up':>9}")
     base, reference = None, None
     for executor in executors:
-        start = time.perf_counter()
-        records = run_sweep(jobs, executor, args.workers)
-        wall = time.perf_counter() - start
-        metrics = [(r["status"], r["metrics"]) for r in records]
+        run_jobs = jobs
+        if "symbolic" in executor:
+            run_jobs = [dataclasses.replace(j, scenario_yaml=_symbolic(j))
+                        for j in jobs]
+        with tempfile.TemporaryDirectory() as cache:
+            os.environ["DRAKE_FLEX_CACHE"] = cache  # workers inherit it
+            start = time.perf_counter()
+            records = run_sweep(run_jobs, executor.split()[0], args.workers)
+            wall = time.perf_counter() - start
+        del os.environ["DRAKE_FLEX_CACHE"]
+        metrics = [(r["status"], {k: v for k, v in r["metrics"].items()
+                                  if k != "backend"}) for r in records]
         reference = reference or metrics
         same = "same metrics" if metrics == reference else "METRICS DIFFER"
         base = base or wall

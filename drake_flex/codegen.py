@@ -8,10 +8,14 @@ subtree one temporary (hash-consing on the node's kind and its children's
 temporaries) and writes straight-line C. Integer powers become products,
 ``pow(x, 0.5)`` ``sqrt``.
 
-``c_function`` writes one
-``static void NAME(double t, const double* x, double* out)``: ``inputs``
-name the entries of ``x`` in order, ``outputs`` are the entries of
-``out``; ``t`` is the time variable (or None).
+``c_source`` writes functions
+``static void NAME(double t, const double* x, const double* p, double* out)``:
+``inputs`` name the entries of ``x`` in order, the outputs are the entries
+of ``out``, ``t`` is the time variable (or None). Numbers other than small
+integers are not written into the source but read from the parameter
+vector ``p`` (returned beside the source): two loops that differ only in
+their numbers (a sweep over a payload, say) have the same source and share
+one compiled module.
 """
 
 from __future__ import annotations
@@ -54,12 +58,30 @@ def _literal(value: float) -> str:
     return repr(float(value))
 
 
+class _Parameters:
+    """The numbers of a source: each distinct value one slot of p."""
+
+    def __init__(self) -> None:
+        self.values: list[float] = []
+        self.slot: dict[float, str] = {}
+
+    def __call__(self, value: float) -> str:
+        if not math.isfinite(value) or (value == int(value)
+                                        and abs(value) <= 16.0):
+            return _literal(value)  # structure, not data
+        if value not in self.slot:
+            self.slot[value] = f"p[{len(self.values)}]"
+            self.values.append(value)
+        return self.slot[value]
+
+
 class _Writer:
     """Straight-line C for a set of expressions, one temporary per
     distinct subtree."""
 
-    def __init__(self, names: dict) -> None:
+    def __init__(self, names: dict, number: _Parameters) -> None:
         self.names = names  # variable id -> C expression
+        self.number = number
         self.memo: dict[tuple, str] = {}
         self.lines: list[str] = []
 
@@ -75,10 +97,10 @@ class _Writer:
         if isinstance(e, Variable):
             e = Expression(e)
         if not isinstance(e, Expression):
-            return _literal(float(e))
+            return self.number(float(e))
         kind = e.get_kind()
         if kind == ExpressionKind.Constant:
-            return _literal(e.Evaluate())
+            return self.number(e.Evaluate())
         if kind == ExpressionKind.Var:
             var = next(iter(e.GetVariables()))
             try:
@@ -145,25 +167,33 @@ class _Writer:
         raise RuntimeError(f"codegen: no C for the formula kind {kind}")
 
 
-def c_function(name: str, t: Variable | None, inputs: list[Variable],
-               stages: list[tuple[list[Variable], list[Expression]]],
-               outputs: list[Expression]) -> str:
-    """C source of ``void name(double t, const double* x, double* out)``.
+def c_source(t: Variable | None, inputs: list[Variable],
+             stages: list[tuple[list[Variable], list[Expression]]],
+             functions: dict[str, list[Expression]]
+             ) -> tuple[str, list[float]]:
+    """(C source, p) of one function per entry of ``functions`` (name ->
+    outputs), each ``static void name(double t, const double* x, const
+    double* p, double* out)``.
 
     ``stages`` are values computed in order before the outputs, each
     (variables, expressions): a later stage and the outputs may read the
     variables of the earlier ones (the fast path's shared values).
     """
-    names = {v.get_id(): f"x[{i}]" for i, v in enumerate(inputs)}
-    if t is not None:
-        names[t.get_id()] = "t"
-    writer = _Writer(names)
-    for variables, exprs in stages:
-        for v, e in zip(variables, exprs, strict=True):
-            names[v.get_id()] = writer.expression(e)
-    results = [writer.expression(e) for e in outputs]
-    body = writer.lines + [f"  out[{i}] = {r};" for i, r in
-                           enumerate(results)]
-    return (f"static void {name}(double t, const double* x, double* out) "
-            "{\n"
-            "  (void)t; (void)x;\n" + "\n".join(body) + "\n}\n")
+    number = _Parameters()
+    parts = []
+    for name, outputs in functions.items():
+        names = {v.get_id(): f"x[{i}]" for i, v in enumerate(inputs)}
+        if t is not None:
+            names[t.get_id()] = "t"
+        writer = _Writer(names, number)
+        for variables, exprs in stages:
+            for v, e in zip(variables, exprs, strict=True):
+                names[v.get_id()] = writer.expression(e)
+        results = [writer.expression(e) for e in outputs]
+        body = writer.lines + [f"  out[{i}] = {r};" for i, r in
+                               enumerate(results)]
+        parts.append(
+            f"static void {name}(double t, const double* x, "
+            "const double* p, double* out) {\n"
+            "  (void)t; (void)x; (void)p;\n" + "\n".join(body) + "\n}\n")
+    return "\n".join(parts), number.values

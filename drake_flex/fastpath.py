@@ -188,23 +188,30 @@ def hermite(knots: np.ndarray, states: np.ndarray, rhs_at,
 
 class NativeLoop(VectorSystem):
     """The closed loop as one system: continuous state x (the original
-    diagram's), x' from the compiled C function; no ports. It is the root
-    system of a native run (a Diagram around it costs ~1.5 us per
-    derivative evaluation)."""
+    diagram's), x' from the compiled C function and its parameter vector
+    p; no ports. It is the root system of a native run (a Diagram around
+    it costs ~1.5 us per derivative evaluation)."""
 
-    def __init__(self, module, n: int, name: str, uses_time: bool) -> None:
+    def __init__(self, module, p: np.ndarray, name: str,
+                 uses_time: bool) -> None:
         VectorSystem.__init__(self, 0, 0, False)
-        self.DeclareContinuousState(n)
+        self.DeclareContinuousState(module.n)
         self.set_name(name)
-        self._rhs = module.rhs
+        self._rhs, self._p = module.rhs, p
         if not uses_time:  # an autonomous loop: skip reading the time
             self.DoCalcVectorTimeDerivatives = self._autonomous
 
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        """x' = f(t, x) (for other integrators)."""
+        out = np.empty(self.num_continuous_states())
+        self._rhs(t, np.ascontiguousarray(x, float), self._p, out)
+        return out
+
     def DoCalcVectorTimeDerivatives(self, context, u, x, xdot) -> None:
-        self._rhs(context.get_time(), x, xdot)
+        self._rhs(context.get_time(), x, self._p, xdot)
 
     def _autonomous(self, context, u, x, xdot) -> None:
-        self._rhs(0.0, x, xdot)
+        self._rhs(0.0, x, self._p, xdot)
 
 
 def _expressions(values) -> list[Expression]:
@@ -265,23 +272,21 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
 
 def _native(traced: Trace, name: str) -> FastDiagram:
     signals = [e for v in traced.signals.values() for e in v]
-    source = "\n".join([
-        codegen.c_function("rhs", traced.t, traced.x, traced.levels,
-                           traced.f),
-        codegen.c_function("signals", traced.t, traced.x, traced.levels,
-                           signals)])
+    source, p = codegen.c_source(traced.t, traced.x, traced.levels,
+                                 {"rhs": traced.f, "signals": signals})
     n, m = len(traced.x), len(signals)
-    module = native.build(source, n, m)
+    module = native.build(source, n, m, len(p))
+    p = np.array(p, float)
     t_id = traced.t.get_id()
     uses_time = any(v.get_id() == t_id for e in traced.f + [
         e for _, exprs in traced.levels for e in exprs]
         for v in e.GetVariables())
-    loop = NativeLoop(module, n, name, uses_time)
+    loop = NativeLoop(module, p, name, uses_time)
 
     def batched(fn, size):
         def evaluate(times, states):
             values = np.empty((times.size, size))
-            fn(times, states, values)
+            fn(times, states, p, values)
             return values
         return evaluate
 

@@ -2,18 +2,21 @@
 
 The fast path's native backend (drake_flex.fastpath) writes the closed
 loop's derivatives and signals as C (drake_flex.codegen); this module
-wraps them in a small extension module and builds it with the machine's C
+wraps them in a small extension module (sizes ``n``, ``m``, ``n_p``)
+and builds it with the machine's C
 compiler, once per distinct source: the shared library is kept under the
 cache folder by the source's hash, so the next run of the same loop only
 loads it. The module has::
 
-    rhs(t, x, out)                       out = f(t, x)       (one state)
-    rhs_at(times, states, out)           out[k] = f(t_k, x_k)  (k samples)
-    signals(times, states, out)          out[k] = s(t_k, x_k)
+    rhs(t, x, p, out)                    out = f(t, x; p)       (one state)
+    rhs_at(times, states, p, out)        out[k] = f(t_k, x_k; p)  (k samples)
+    signals(times, states, p, out)       out[k] = s(t_k, x_k; p)
     first_violation(x, limits) -> int    first i with x_i not finite or
                                          |x_i| > limits_i, else -1
 
-Arguments are float64 buffers (numpy arrays, Drake's state views). The
+p is the parameter vector drake_flex.codegen returned with the source
+(loops that differ only in their numbers share a module). Arguments are
+float64 buffers (numpy arrays, Drake's state views). The
 cache folder is ``$DRAKE_FLEX_CACHE``, else ``$XDG_CACHE_HOME/drake_flex``,
 else ``~/.cache/drake_flex``. ``CompileError`` (a RuntimeError) says why
 a module could not be built: no compiler, no Python headers, a compiler
@@ -62,32 +65,39 @@ static int get_buffer(PyObject* obj, Py_buffer* view, int writable,
 static PyObject* py_rhs(PyObject* self, PyObject* const* args,
                         Py_ssize_t nargs) {
   (void)self;
-  if (nargs != 3) {
-    PyErr_SetString(PyExc_TypeError, "rhs(t, x, out)");
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "rhs(t, x, p, out)");
     return NULL;
   }
   double t = PyFloat_AsDouble(args[0]);
   if (t == -1.0 && PyErr_Occurred()) return NULL;
-  Py_buffer x, out;
+  Py_buffer x, p, out;
   if (get_buffer(args[1], &x, 0, %(n)d, "x") != 0) return NULL;
-  if (get_buffer(args[2], &out, 1, %(n)d, "out") != 0) {
+  if (get_buffer(args[2], &p, 0, %(np)d, "p") != 0) {
     PyBuffer_Release(&x);
     return NULL;
   }
-  rhs(t, (const double*)x.buf, (double*)out.buf);
+  if (get_buffer(args[3], &out, 1, %(n)d, "out") != 0) {
+    PyBuffer_Release(&x);
+    PyBuffer_Release(&p);
+    return NULL;
+  }
+  rhs(t, (const double*)x.buf, (const double*)p.buf, (double*)out.buf);
   PyBuffer_Release(&x);
+  PyBuffer_Release(&p);
   PyBuffer_Release(&out);
   Py_RETURN_NONE;
 }
 
 static PyObject* batch(PyObject* const* args, Py_ssize_t nargs,
-                       void (*fn)(double, const double*, double*),
+                       void (*fn)(double, const double*, const double*,
+                                  double*),
                        Py_ssize_t width) {
-  if (nargs != 3) {
-    PyErr_SetString(PyExc_TypeError, "(times, states, out)");
+  if (nargs != 4) {
+    PyErr_SetString(PyExc_TypeError, "(times, states, p, out)");
     return NULL;
   }
-  Py_buffer times, states, out;
+  Py_buffer times, states, p, out;
   if (PyObject_GetBuffer(args[0], &times, PyBUF_C_CONTIGUOUS) != 0)
     return NULL;
   Py_ssize_t k = times.len / (Py_ssize_t)sizeof(double);
@@ -95,17 +105,26 @@ static PyObject* batch(PyObject* const* args, Py_ssize_t nargs,
     PyBuffer_Release(&times);
     return NULL;
   }
-  if (get_buffer(args[2], &out, 1, k * width, "out") != 0) {
+  if (get_buffer(args[2], &p, 0, %(np)d, "p") != 0) {
     PyBuffer_Release(&times);
     PyBuffer_Release(&states);
     return NULL;
   }
+  if (get_buffer(args[3], &out, 1, k * width, "out") != 0) {
+    PyBuffer_Release(&times);
+    PyBuffer_Release(&states);
+    PyBuffer_Release(&p);
+    return NULL;
+  }
   const double* t = (const double*)times.buf;
   const double* xs = (const double*)states.buf;
+  const double* pv = (const double*)p.buf;
   double* o = (double*)out.buf;
-  for (Py_ssize_t i = 0; i < k; ++i) fn(t[i], xs + i * %(n)d, o + i * width);
+  for (Py_ssize_t i = 0; i < k; ++i)
+    fn(t[i], xs + i * %(n)d, pv, o + i * width);
   PyBuffer_Release(&times);
   PyBuffer_Release(&states);
+  PyBuffer_Release(&p);
   PyBuffer_Release(&out);
   Py_RETURN_NONE;
 }
@@ -150,11 +169,12 @@ static PyObject* py_first_violation(PyObject* self, PyObject* const* args,
 }
 
 static PyMethodDef methods[] = {
-  {"rhs", (PyCFunction)(void (*)(void))py_rhs, METH_FASTCALL, "x' = f(t, x)"},
+  {"rhs", (PyCFunction)(void (*)(void))py_rhs, METH_FASTCALL,
+   "rhs(t, x, p, out): x' = f(t, x)"},
   {"signals", (PyCFunction)(void (*)(void))py_signals, METH_FASTCALL,
-   "signals(times, states, out): the logged signals at each sample"},
+   "signals(times, states, p, out): the logged signals at each sample"},
   {"rhs_at", (PyCFunction)(void (*)(void))py_rhs_at, METH_FASTCALL,
-   "rhs_at(times, states, out): f(t, x) at each sample"},
+   "rhs_at(times, states, p, out): f(t, x) at each sample"},
   {"first_violation", (PyCFunction)(void (*)(void))py_first_violation,
    METH_FASTCALL, "first state entry out of its limit, or -1"},
   {NULL, NULL, 0, NULL}
@@ -164,7 +184,17 @@ static struct PyModuleDef module = {
   PyModuleDef_HEAD_INIT, "%(name)s", NULL, -1, methods
 };
 
-PyMODINIT_FUNC PyInit_%(name)s(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit_%(name)s(void) {
+  PyObject* m = PyModule_Create(&module);
+  if (m == NULL) return NULL;
+  if (PyModule_AddIntConstant(m, "n", %(n)d) < 0 ||
+      PyModule_AddIntConstant(m, "m", %(m)d) < 0 ||
+      PyModule_AddIntConstant(m, "n_p", %(np)d) < 0) {
+    Py_DECREF(m);
+    return NULL;
+  }
+  return m;
+}
 """
 
 
@@ -187,14 +217,14 @@ def compiler() -> str:
     raise CompileError("no C compiler found (set CC, or install gcc)")
 
 
-def build(functions: str, n: int, m: int):
+def build(functions: str, n: int, m: int, n_p: int):
     """The extension module for ``functions`` (C defining ``rhs`` with n
-    outputs and ``signals`` with m outputs), compiled or from the cache."""
+    outputs and ``signals`` with m outputs, both reading n_p parameters),
+    compiled or from the cache."""
     # the name hashes everything the library depends on: this template
     # and the functions, the sizes and the Python it is built for
-    name = "drake_flex_loop_" + hashlib.sha1("\n".join([
-        sys.version, _TEMPLATE, functions, str(n), str(m)]).encode()
-    ).hexdigest()[:20]
+    key = "\n".join([sys.version, _TEMPLATE, functions, f"{n} {m} {n_p}"])
+    name = "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
     if name in sys.modules:
         return sys.modules[name]
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
@@ -209,7 +239,7 @@ def build(functions: str, n: int, m: int):
     library = folder / f"{name}{suffix}"
     if not library.exists():
         _compile(_TEMPLATE % {"functions": functions, "n": n, "m": m,
-                              "name": name}, library)
+                              "np": n_p, "name": name}, library)
     spec = importlib.util.spec_from_file_location(name, library)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -47,12 +47,11 @@ def _expressions() -> list[Expression]:
 
 
 def _build(outputs):
-    """A module whose signals are ``outputs`` of (t, [x, y, z]); its rhs
-    is (x y, t, -z)."""
-    source = "\n".join([
-        codegen.c_function("rhs", t, [x, y, z], [], [x * y, t, -z]),
-        codegen.c_function("signals", t, [x, y, z], [], outputs)])
-    return native.build(source, 3, len(outputs))
+    """(module, p): signals are ``outputs`` of (t, [x, y, z]), rhs is
+    (x y, t, -z)."""
+    source, p = codegen.c_source(t, [x, y, z], [], {
+        "rhs": [x * y, t, -z], "signals": outputs})
+    return native.build(source, 3, len(outputs), len(p)), np.array(p)
 
 
 @pytest.fixture
@@ -63,7 +62,7 @@ def cache(tmp_path, monkeypatch):
 
 def test_generated_c_equals_drake_evaluation(cache):
     exprs = _expressions()
-    module = _build(exprs)
+    module, p = _build(exprs)
     rng = np.random.default_rng(5)
     for _ in range(50):
         values = rng.uniform(-2.0, 2.0, 3)
@@ -71,29 +70,28 @@ def test_generated_c_equals_drake_evaluation(cache):
         env = {x: values[0], y: values[1], z: values[2], t: time}
         expected = np.array([e.Evaluate(env) for e in exprs])
         out = np.empty((1, len(exprs)))
-        module.signals(np.array([time]), values[None, :], out)
+        module.signals(np.array([time]), values[None, :], p, out)
         np.testing.assert_allclose(out[0], expected, rtol=1e-13,
                                    atol=1e-13)
         xdot = np.empty(3)
-        module.rhs(time, values, xdot)
+        module.rhs(time, values, p, xdot)
         np.testing.assert_array_equal(
             xdot, [values[0] * values[1], time, -values[2]])
 
 
 def test_shared_stages_are_computed_before_the_outputs(cache):
     w = Variable("w")
-    source = "\n".join([
-        codegen.c_function("rhs", t, [x, y], [([w], [x * y + 1])],
-                           [w * w, w + t]),
-        codegen.c_function("signals", t, [x, y], [([w], [x * y + 1])],
-                           [w])])
-    module = native.build(source, 2, 1)
+    stages = [([w], [x * y + 1])]
+    source, p = codegen.c_source(t, [x, y], stages, {
+        "rhs": [w * w, w + t], "signals": [Expression(w)]})
+    module = native.build(source, 2, 1, len(p))
+    p = np.array(p)
     out = np.empty(2)
-    module.rhs(0.5, np.array([2.0, 3.0]), out)
+    module.rhs(0.5, np.array([2.0, 3.0]), p, out)
     np.testing.assert_array_equal(out, [49.0, 7.5])
     times, states = np.array([0.0, 1.0]), np.array([[1.0, 1.0], [2.0, 5.0]])
     signals = np.empty((2, 1))
-    module.signals(times, states, signals)
+    module.signals(times, states, p, signals)
     np.testing.assert_array_equal(signals[:, 0], [2.0, 11.0])
     assert module.first_violation(np.array([1.0, -3.0]),
                                   np.array([2.0, 2.0])) == 1
@@ -102,11 +100,30 @@ def test_shared_stages_are_computed_before_the_outputs(cache):
     assert module.first_violation(np.array([1.0, 1.0]),
                                   np.array([2.0, 2.0])) == -1
     with pytest.raises(ValueError, match="expected 2 float64"):
-        module.rhs(0.0, np.zeros(3), out)
+        module.rhs(0.0, np.zeros(3), p, out)
     read_only = np.zeros(2)
     read_only.setflags(write=False)
     with pytest.raises((BufferError, ValueError)):
-        module.rhs(0.0, np.zeros(2), read_only)
+        module.rhs(0.0, np.zeros(2), p, read_only)
+
+
+def test_loops_differing_only_in_numbers_share_one_source(cache):
+    loops = [(0.3 * x + 9.81 * sin(y), -x / 0.7),
+             (0.45 * x + 1.62 * sin(y), -x / 0.2)]
+    sources = [codegen.c_source(t, [x, y], [], {"rhs": list(f),
+                                                "signals": []})
+               for f in loops]
+    assert sources[0][0] == sources[1][0]  # the structure
+    assert sources[0][1] != sources[1][1]  # the numbers
+    module = native.build(sources[0][0], 2, 0, len(sources[0][1]))
+    out = np.empty(2)
+    for f, (_, p) in zip(loops, sources, strict=True):
+        module.rhs(0.0, np.array([1.0, 2.0]), np.array(p), out)
+        expected = [e.Evaluate({x: 1.0, y: 2.0}) for e in f]
+        np.testing.assert_allclose(out, expected, rtol=1e-14)
+    # small integers are structure: a different one is another source
+    assert codegen.c_source(t, [x], [], {"rhs": [2 * x]})[0] != \
+        codegen.c_source(t, [x], [], {"rhs": [3 * x]})[0]
 
 
 def test_a_built_module_is_loaded_from_the_cache(cache, monkeypatch):
@@ -121,9 +138,9 @@ def test_a_built_module_is_loaded_from_the_cache(cache, monkeypatch):
         raise AssertionError("compiled again")
 
     monkeypatch.setattr(native, "_compile", no_compiler)
-    module = _build(exprs)
+    module, p = _build(exprs)
     out = np.empty((1, 1))
-    module.signals(np.zeros(1), np.ones((1, 3)), out)
+    module.signals(np.zeros(1), np.ones((1, 3)), p, out)
     assert out[0, 0] == 6.125
     assert library.stat().st_mtime_ns == stamp
 

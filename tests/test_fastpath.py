@@ -95,14 +95,13 @@ def test_payload_change_and_meshcat_use_the_python_systems():
 def test_without_a_compiler_the_symbolic_backend_runs(monkeypatch, tmp_path):
     monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path))
 
-    def no_compiler(source, library):
+    def no_compiler(*args):  # what native.build raises without one
         raise native.CompileError("no C compiler found (set CC, or "
                                   "install gcc)")
 
-    monkeypatch.setattr(native, "_compile", no_compiler)
+    monkeypatch.setattr(native, "build", no_compiler)
     s = Scenario.for_plant("rigid2", "pd")
     s.duration = 0.5
-    s.pd.kp = [123.0, 45.0]  # a loop no other test has built
     result = run(s)
     assert result.fast_path and result.metrics["backend"] == "symbolic"
     assert "no C compiler" in result.metrics["fast_path_fallback"]
