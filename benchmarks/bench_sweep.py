@@ -19,11 +19,31 @@ import os
 import tempfile
 import time
 
+import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_flex.catalog import scenario_dir
 from drake_flex.scenario import Scenario
 from drake_flex.sweep import load_sweep, run_sweep
+
+
+def _largest_difference(a: list, b: list) -> float:
+    """Largest relative difference between two runs' numeric metrics
+    (inf where statuses or keys differ)."""
+    worst = 0.0
+    for (status_a, ma), (status_b, mb) in zip(a, b, strict=True):
+        if status_a != status_b or ma.keys() != mb.keys():
+            return float("inf")
+        for key, value in ma.items():
+            x = np.ravel(np.asarray(value, dtype=object))
+            y = np.ravel(np.asarray(mb[key], dtype=object))
+            for u, v in zip(x, y, strict=True):
+                if isinstance(u, bool) or not isinstance(u, (int, float)):
+                    if u != v:
+                        return float("inf")
+                elif u != v:
+                    worst = max(worst, abs(u - v) / max(abs(u), 1e-12))
+    return worst
 
 
 def _symbolic(job) -> str:
@@ -60,9 +80,14 @@ def main() -> None:
             wall = time.perf_counter() - start
         del os.environ["DRAKE_FLEX_CACHE"]
         metrics = [(r["status"], {k: v for k, v in r["metrics"].items()
-                                  if k != "backend"}) for r in records]
+                                  if k not in ("backend", "integrator")})
+                   for r in records]
         reference = reference or metrics
-        same = "same metrics" if metrics == reference else "METRICS DIFFER"
+        if metrics == reference:
+            same = "same metrics"
+        else:  # another backend: the same to round-off, not bit for bit
+            worst = _largest_difference(reference, metrics)
+            same = f"metrics within {worst:.1e} (relative) of the first"
         base = base or wall
         print(f"{executor:10} {wall:9.1f} {len(jobs) / wall:8.2f} "
               f"{base / wall:9.2f}  {same}")

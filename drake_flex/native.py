@@ -217,17 +217,24 @@ def compiler() -> str:
     raise CompileError("no C compiler found (set CC, or install gcc)")
 
 
+SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
+
+
+def module_name(functions: str, n: int, m: int, n_p: int) -> str:
+    """The module's (and its library's) name: a hash of everything the
+    library depends on, this template and the functions, the sizes and
+    the Python it is built for."""
+    key = "\n".join([sys.version, _TEMPLATE, functions, f"{n} {m} {n_p}"])
+    return "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
+
+
 def build(functions: str, n: int, m: int, n_p: int):
     """The extension module for ``functions`` (C defining ``rhs`` with n
     outputs and ``signals`` with m outputs, both reading n_p parameters),
     compiled or from the cache."""
-    # the name hashes everything the library depends on: this template
-    # and the functions, the sizes and the Python it is built for
-    key = "\n".join([sys.version, _TEMPLATE, functions, f"{n} {m} {n_p}"])
-    name = "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
+    name = module_name(functions, n, m, n_p)
     if name in sys.modules:
         return sys.modules[name]
-    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
     folder = cache_dir()
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -236,13 +243,17 @@ def build(functions: str, n: int, m: int, n_p: int):
     except OSError:
         folder = Path(tempfile.gettempdir()) / f"drake_flex_{os.getuid()}"
         folder.mkdir(parents=True, exist_ok=True)
-    library = folder / f"{name}{suffix}"
+    library = folder / f"{name}{SUFFIX}"
     if not library.exists():
         _compile(_TEMPLATE % {"functions": functions, "n": n, "m": m,
                               "np": n_p, "name": name}, library)
-    spec = importlib.util.spec_from_file_location(name, library)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    try:
+        spec = importlib.util.spec_from_file_location(name, library)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    except (ImportError, OSError) as err:  # e.g. a noexec cache folder
+        raise CompileError(f"cannot load {library}: "
+                           f"{str(err).splitlines()[0]}") from None
     sys.modules[name] = module
     return module
 

@@ -147,6 +147,10 @@ def run(scenario: Scenario, meshcat=None,
         reason=failure.get("reason"),
     )
     metrics["fast_path"] = fast is not None
+    # Drake's own counters: steps, evaluations, Newton iterations, ...
+    metrics["integrator"] = {
+        key.removeprefix("integrator_"): value for key, value in
+        simulator.get_integrator().GetStatisticsSummary()}
     metrics["backend"] = fast.backend if fast else "python"
     if fallback:
         metrics["fast_path_fallback"] = fallback

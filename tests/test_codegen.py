@@ -164,3 +164,14 @@ def test_hermite_interpolation_is_exact_for_cubics():
     out = hermite(knots, states, slopes, times)
     np.testing.assert_allclose(out[:, 0], times ** 3 - 2 * times,
                                atol=1e-13)
+
+
+def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache):
+    exprs = [x * 0.8125 - y]  # a source no other test builds
+    source, p = codegen.c_source(t, [x, y, z], [], {
+        "rhs": [x, y, z], "signals": exprs})
+    cache.mkdir(parents=True, exist_ok=True)
+    module_name = native.module_name(source, 3, 1, len(p))
+    (cache / f"{module_name}{native.SUFFIX}").write_text("not a library")
+    with pytest.raises(native.CompileError, match="cannot load"):
+        native.build(source, 3, 1, len(p))
