@@ -235,10 +235,14 @@ def _apply_ct_design(scenario: Scenario, args, n: int) -> None:
 def format_summary(metrics: dict, out: Path) -> str:
     """A short table of the run's metrics."""
     status = "stable" if metrics["stable"] else "UNSTABLE"
+    backend = metrics.get("backend", "python")
     lines = [
         f"{metrics['plant']} + {metrics['ctrl']}: {status}, "
-        f"t_final = {metrics['t_final']:.3f} s",
+        f"t_final = {metrics['t_final']:.3f} s ({backend} "
+        f"{'systems' if backend == 'python' else 'fast path'})",
     ]
+    if metrics.get("fast_path_fallback"):
+        lines.append(f"note: {metrics['fast_path_fallback']}")
     if "diverged_at" in metrics:
         lines.append(f"diverged at t = {metrics['diverged_at']:.4g} s: "
                      f"{metrics['reason']}")

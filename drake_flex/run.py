@@ -88,12 +88,13 @@ def run(scenario: Scenario, meshcat=None,
     ], dtype=float)
 
     check = fast.watch(limits) if fast else None
+    succeeded = EventStatus.Succeeded()  # one object: called every step
 
     def monitor(root_context):
         # every continuous state of the diagram: a controller or filter
         # state can blow up before the plant's does
         if check is not None and check(root_context):  # native: in C
-            return EventStatus.Succeeded()
+            return succeeded
         x = root_context.get_continuous_state_vector().CopyToVector()[
             : len(names)]
         if not np.all(np.isfinite(x)):
@@ -106,7 +107,7 @@ def run(scenario: Scenario, meshcat=None,
                 f"its divergence limit {limits[i]:g}"
             )
         else:
-            return EventStatus.Succeeded()
+            return succeeded
         failure["time"] = root_context.get_time()
         # Failed/ReachedTermination must name the root Diagram (design 5).
         return EventStatus.ReachedTermination(diagram, failure["reason"])
