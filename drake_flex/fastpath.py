@@ -123,7 +123,7 @@ class FastDiagram:
     # limit (or not finite) or -1, and the steps' (t, x) seen by watch
     _rhs_at: object = None
     _first_violation: object = None
-    _steps: list = dataclasses.field(default_factory=list)
+    _steps: StepLog | None = None
 
     def begin(self, simulator) -> None:
         if self._rhs_at is None:  # symbolic: Drake's dense output
@@ -135,11 +135,12 @@ class FastDiagram:
         entry is finite and within ``limits``; None for symbolic."""
         if self._first_violation is None:
             return None
-        steps, violation = self._steps, self._first_violation
+        self._steps = steps = StepLog(self.system.num_continuous_states())
+        add, violation = steps.add, self._first_violation
 
         def check(root_context) -> bool:
             x = root_context.get_continuous_state_vector().value()
-            steps.append((root_context.get_time(), x.copy()))
+            add(root_context.get_time(), x)
             return violation(x, limits) < 0
 
         return check
@@ -155,15 +156,43 @@ class FastDiagram:
             n = self.system.num_continuous_states()
             states = trajectory.vector_values(times)[:n].T
         else:
-            knots = np.array([t for t, _ in self._steps])
-            states = hermite(knots, np.array([x for _, x in self._steps]),
-                             self._rhs_at, times)
+            knots, states = self._steps.arrays()
+            states = hermite(knots, states, self._rhs_at, times)
         values = self._signals(times, np.ascontiguousarray(states))
         out, row = {}, 0
         for name, size in self.signal_sizes.items():
             out[name] = (times.copy(), values[:, row:row + size].T.copy())
             row += size
         return out
+
+
+class StepLog:
+    """The (t, x) of every step, in numpy blocks: 8 (n + 1) bytes a step
+    (Drake's dense output keeps a cubic polynomial per step and entry)."""
+
+    def __init__(self, n: int, block: int = 4096) -> None:
+        self._n, self._block = n, block
+        self._t: list[np.ndarray] = []
+        self._x: list[np.ndarray] = []
+        self._k = block  # entries used in the last block
+
+    def add(self, t: float, x: np.ndarray) -> None:
+        if self._k == self._block:
+            self._t.append(np.empty(self._block))
+            self._x.append(np.empty((self._block, self._n)))
+            self._k = 0
+        self._t[-1][self._k] = t
+        self._x[-1][self._k] = x
+        self._k += 1
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times[k], states[k, n]) of the steps so far."""
+        if not self._t:
+            return np.empty(0), np.empty((0, self._n))
+        cut = len(self._t) - 1
+        t = np.concatenate(self._t[:cut] + [self._t[-1][:self._k]])
+        x = np.concatenate(self._x[:cut] + [self._x[-1][:self._k]])
+        return t, x
 
 
 def hermite(knots: np.ndarray, states: np.ndarray, rhs_at,

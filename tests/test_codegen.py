@@ -23,7 +23,7 @@ from pydrake.symbolic import pow as sym_pow
 import pytest
 
 from drake_flex import codegen, native
-from drake_flex.fastpath import hermite
+from drake_flex.fastpath import StepLog, hermite
 
 x, y, z, t = Variable("x"), Variable("y"), Variable("z"), Variable("t")
 
@@ -175,3 +175,14 @@ def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache):
     (cache / f"{module_name}{native.SUFFIX}").write_text("not a library")
     with pytest.raises(native.CompileError, match="cannot load"):
         native.build(source, 3, 1, len(p))
+
+
+def test_the_step_log_keeps_every_step_across_blocks():
+    log = StepLog(2, block=3)
+    assert log.arrays()[0].size == 0
+    for k in range(8):
+        log.add(0.1 * k, np.array([k, -k], float))
+    t, x = log.arrays()
+    np.testing.assert_allclose(t, 0.1 * np.arange(8))
+    np.testing.assert_array_equal(x[:, 0], np.arange(8))
+    np.testing.assert_array_equal(x[:, 1], -np.arange(8))
