@@ -26,8 +26,9 @@ Two backends evaluate the trace:
   no algebraic loop.
 
 Neither has loggers inside (a periodic logger bounds the integrator's
-step): a run keeps the integrator's dense output and ``sample_signals``
-evaluates the signals on the log period's grid afterwards. The state
+step): a native run keeps each step's state (the monitor's ``watch``), a
+symbolic run the integrator's dense output, and ``collect`` evaluates the
+signals on the log period's grid afterwards. The state
 vector and its order are the original diagram's, so initial conditions,
 the divergence monitor and the logs carry over unchanged.
 
