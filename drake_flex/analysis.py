@@ -14,45 +14,8 @@ eigenvalues (two frequencies merge, or A_z turns singular).
 import numpy as np
 
 
-def zero_dynamics_matrices(model, alpha: float, damped: bool = True):
-    """(A_z, A(alpha)) for the flexible link's output weight ``alpha``."""
-    n = model.n_u
-    M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
-    M_dq, M_dd = M[n:, :n], M[n:, n:]
-    alpha_vec = np.array(model.alpha, float)
-    alpha_vec[-1] = alpha
-    A_z = M_dd - M_dq @ model.psi(alpha_vec)
-    m = model.n_modes
-    E2 = model.E2 if damped else np.zeros((m, m))
-    P0 = -np.linalg.inv(A_z)
-    A = np.block([[np.zeros((m, m)), np.eye(m)], [P0 @ model.K, P0 @ E2]])
-    return A_z, A
-
-
-def zero_dynamics_eigenvalues(model, alpha: float,
-                              damped: bool = True) -> np.ndarray:
-    """Eigenvalues of A(alpha)."""
-    return np.linalg.eigvals(zero_dynamics_matrices(model, alpha, damped)[1])
-
-
-def is_minimum_phase(model, alpha: float, damped: bool = True) -> bool:
-    """A(alpha) Hurwitz (damped), or A_z^-1 K with real positive
-    eigenvalues (undamped: a stable oscillation)."""
-    A_z, A = zero_dynamics_matrices(model, alpha, damped)
-    if damped:
-        return bool(np.max(np.linalg.eigvals(A).real) < 0.0)
-    try:
-        lam = np.linalg.eigvals(np.linalg.solve(A_z, model.K))
-    except np.linalg.LinAlgError:
-        return False
-    scale = np.max(np.abs(lam))
-    return bool(np.all(np.abs(lam.imag) <= 1e-9 * scale)
-                and np.all(lam.real > 0.0))
-
-
-def _minimum_phase_many(model, alphas: np.ndarray,
-                        damped: bool) -> np.ndarray:
-    """is_minimum_phase for many alphas at once (batched eigenvalues)."""
+def _zero_dynamics_batch(model, alphas: np.ndarray, damped: bool):
+    """(A_z[k], A[k]) for each alpha of ``alphas`` (see the module doc)."""
     n, m = model.n_u, model.n_modes
     M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
     M_dq, M_dd = M[n:, :n], M[n:, n:]
@@ -61,20 +24,57 @@ def _minimum_phase_many(model, alphas: np.ndarray,
     for k, a in enumerate(alphas):
         alpha_vec[-1] = a
         A_z[k] = M_dd - M_dq @ model.psi(alpha_vec)
-    try:
-        if damped:
-            P0 = -np.linalg.inv(A_z)
-            A = np.zeros((alphas.size, 2 * m, 2 * m))
-            A[:, :m, m:] = np.eye(m)
-            A[:, m:, :m] = P0 @ model.K
-            A[:, m:, m:] = P0 @ model.E2
-            return np.max(np.linalg.eigvals(A).real, axis=1) < 0.0
-        lam = np.linalg.eigvals(np.linalg.solve(A_z, model.K))
-    except np.linalg.LinAlgError:  # a singular A_z: one at a time
-        return np.array([is_minimum_phase(model, a, damped) for a in alphas])
+    E2 = model.E2 if damped else np.zeros((m, m))
+    P0 = -np.linalg.inv(A_z)
+    A = np.zeros((alphas.size, 2 * m, 2 * m))
+    A[:, :m, m:] = np.eye(m)
+    A[:, m:, :m] = P0 @ model.K
+    A[:, m:, m:] = P0 @ E2
+    return A_z, A
+
+
+def zero_dynamics_matrices(model, alpha: float, damped: bool = True):
+    """(A_z, A(alpha)) for the flexible link's output weight ``alpha``."""
+    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped)
+    return A_z[0], A[0]
+
+
+def zero_dynamics_eigenvalues(model, alpha: float,
+                              damped: bool = True) -> np.ndarray:
+    """Eigenvalues of A(alpha)."""
+    return np.linalg.eigvals(zero_dynamics_matrices(model, alpha, damped)[1])
+
+
+def _stable(model, A_z: np.ndarray, A: np.ndarray,
+            damped: bool) -> np.ndarray:
+    """Per alpha: A Hurwitz (damped), or A_z^-1 K with real positive
+    eigenvalues (undamped: a stable oscillation)."""
+    if damped:
+        return np.max(np.linalg.eigvals(A).real, axis=1) < 0.0
+    lam = np.linalg.eigvals(np.linalg.solve(A_z, model.K))
     scale = np.max(np.abs(lam), axis=1, keepdims=True)
     return np.all((np.abs(lam.imag) <= 1e-9 * scale) & (lam.real > 0.0),
                   axis=1)
+
+
+def is_minimum_phase(model, alpha: float, damped: bool = True) -> bool:
+    """A(alpha) Hurwitz (damped), or A_z^-1 K with real positive
+    eigenvalues (undamped: a stable oscillation)."""
+    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped)
+    try:
+        return bool(_stable(model, A_z, A, damped)[0])
+    except np.linalg.LinAlgError:
+        return False
+
+
+def _minimum_phase_many(model, alphas: np.ndarray,
+                        damped: bool) -> np.ndarray:
+    """is_minimum_phase for many alphas at once (batched eigenvalues)."""
+    try:
+        return _stable(model, *_zero_dynamics_batch(model, alphas, damped),
+                       damped)
+    except np.linalg.LinAlgError:  # a singular A_z: one at a time
+        return np.array([is_minimum_phase(model, a, damped) for a in alphas])
 
 
 def alpha_star(model, damped: bool = True, step: float = 1e-3,

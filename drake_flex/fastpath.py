@@ -12,11 +12,12 @@ Two backends evaluate the trace:
 - ``native`` (the default): the trace written as C (drake_flex.codegen,
   every distinct subexpression once) in a CPython extension built by the
   machine's C compiler and cached on disk (drake_flex.native), called by
-  one ``NativeLoop`` VectorSystem. About 5 us per derivative evaluation
-  on flex2 + dynamic, most of it pydrake's Python callback.
+  one ``NativeLoop`` VectorSystem; most of an evaluation's cost is
+  pydrake's Python callback.
 - ``symbolic``: Drake's own ``SymbolicVectorSystem`` (C++, no compiler
-  needed; about 25 us per evaluation, as Drake walks the Expression trees
-  and calls ``pow`` for every factor of a product)::
+  needed; about 5x slower per evaluation on flex2 + dynamic in
+  benchmarks/bench.py, as Drake walks the Expression trees and calls
+  ``pow`` for every factor of a product)::
 
     x --> [stage 1: w1(t, x)] --> [stage 2: w2(t, x, w1)] --> ...
     ^                                                          |
@@ -104,6 +105,15 @@ class Trace:
     levels: list[tuple[list[Variable], list[Expression]]]
     signals: dict[str, list[Expression]]
 
+    @property
+    def stacked_signals(self) -> list[Expression]:
+        """Every logged signal's expressions, in ``signals``' order."""
+        return [e for v in self.signals.values() for e in v]
+
+    @property
+    def signal_sizes(self) -> dict[str, int]:
+        return {name: len(v) for name, v in self.signals.items()}
+
 
 @dataclasses.dataclass
 class FastDiagram:
@@ -120,21 +130,21 @@ class FastDiagram:
     backend: str
     signal_sizes: dict[str, int]
     _signals: object  # (times[k], states[k, n]) -> values[k, m]
-    # native: f(t, x) at many points, the state's first entry out of its
-    # limit (or not finite) or -1, and the steps' (t, x) seen by watch
+    # native only: f(t, x) at many points, the state's first entry out of
+    # its limit (or not finite) or -1, and the steps' (t, x) seen by watch
     _rhs_at: object = None
     _first_violation: object = None
     _steps: StepLog | None = None
 
     def begin(self, simulator) -> None:
-        if self._rhs_at is None:  # symbolic: Drake's dense output
+        if self.backend == "symbolic":  # Drake's dense output
             simulator.get_mutable_integrator().StartDenseIntegration()
 
     def watch(self, limits: np.ndarray):
         """For the native backend, a per-step check for the simulator's
         monitor: it keeps the step's (t, x) and says whether every state
         entry is finite and within ``limits``; None for symbolic."""
-        if self._first_violation is None:
+        if self.backend == "symbolic":
             return None
         self._steps = steps = StepLog(self.system.num_continuous_states())
         add, violation = steps.add, self._first_violation
@@ -151,7 +161,7 @@ class FastDiagram:
         the state between steps is the cubic Hermite interpolant of the
         steps' ends and derivatives, Drake's dense output's scheme."""
         times = np.ascontiguousarray(times, float)
-        if self._rhs_at is None:
+        if self.backend == "symbolic":
             trajectory = simulator.get_mutable_integrator() \
                 .StopDenseIntegration()
             n = self.system.num_continuous_states()
@@ -220,7 +230,7 @@ class NativeLoop(VectorSystem):
     """The closed loop as one system: continuous state x (the original
     diagram's), x' from the compiled C function and its parameter vector
     p; no ports. It is the root system of a native run (a Diagram around
-    it costs ~1.5 us per derivative evaluation)."""
+    it would add its own cost to every derivative evaluation)."""
 
     def __init__(self, module, p: np.ndarray, name: str,
                  uses_time: bool) -> None:
@@ -247,13 +257,6 @@ class NativeLoop(VectorSystem):
 def _expressions(values) -> list[Expression]:
     return [v if isinstance(v, Expression) else Expression(float(v))
             for v in np.asarray(values).flat]
-
-
-def _stage(name: str, t: Variable, inputs, outputs) -> SymbolicVectorSystem:
-    """A feedthrough stage, with its dummy state (see the module doc)."""
-    return SymbolicVectorSystem(time=t, state=[Variable(f"{name}_z")],
-                                input=inputs, dynamics=[Expression(0.0)],
-                                output=_expressions(outputs))
 
 
 def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
@@ -301,7 +304,7 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
 
 
 def _native(traced: Trace, name: str) -> FastDiagram:
-    signals = [e for v in traced.signals.values() for e in v]
+    signals = traced.stacked_signals
     source, p = codegen.c_source(traced.t, traced.x, traced.levels,
                                  {"rhs": traced.f, "signals": signals})
     n, m = len(traced.x), len(signals)
@@ -320,8 +323,7 @@ def _native(traced: Trace, name: str) -> FastDiagram:
             return values
         return evaluate
 
-    return FastDiagram(loop, loop, "native",
-                       {k: len(v) for k, v in traced.signals.items()},
+    return FastDiagram(loop, loop, "native", traced.signal_sizes,
                        batched(module.signals, m), batched(module.rhs_at, n),
                        module.first_violation)
 
@@ -333,15 +335,8 @@ def _symbolic(traced: Trace, name: str) -> FastDiagram:
     system = builder.AddNamedSystem("compiled", SymbolicVectorSystem(
         time=t, state=x, input=w_all, dynamics=traced.f,
         output=[Expression(v) for v in x]))
-    sources = [system.get_output_port()]  # x, w1, w2, ... as ports
-    for level, (_, exprs) in enumerate(levels):
-        stage = builder.AddNamedSystem(
-            f"shared_{level + 1}",
-            _stage(f"s{level}", t, x + [v for nm, _ in levels[:level]
-                                        for v in nm], exprs))
-        _connect_stacked(builder, sources, stage.get_input_port(),
-                         f"shared_{level + 1}_inputs")
-        sources.append(stage.get_output_port())
+    sources = _add_stages(builder, traced, system.get_output_port(),
+                          dummy_state=True)
     if w_all:
         _connect_stacked(builder, sources[1:], system.get_input_port(),
                          "shared_values")
@@ -350,21 +345,12 @@ def _symbolic(traced: Trace, name: str) -> FastDiagram:
     # the signals by a separate diagram (no states to integrate): the
     # state enters as a fixed input
     probe_builder = DiagramBuilder()
-    sources = []
     state_in = probe_builder.AddNamedSystem(
         "state", Multiplexer([len(x)]))
     probe_builder.ExportInput(state_in.get_input_port(0), "x")
-    sources.append(state_in.get_output_port(0))
-    for level, (_, exprs) in enumerate(levels):
-        stage = probe_builder.AddNamedSystem(
-            f"shared_{level + 1}", SymbolicVectorSystem(
-                time=t, input=x + [v for nm, _ in levels[:level]
-                                   for v in nm],
-                output=_expressions(exprs)))
-        _connect_stacked(probe_builder, sources, stage.get_input_port(),
-                         f"shared_{level + 1}_inputs")
-        sources.append(stage.get_output_port())
-    signals = [e for v in traced.signals.values() for e in v]
+    sources = _add_stages(probe_builder, traced, state_in.get_output_port(0),
+                          dummy_state=False)
+    signals = traced.stacked_signals
     probe = probe_builder.AddNamedSystem("signal_map", SymbolicVectorSystem(
         time=t, input=x + w_all, output=_expressions(signals)))
     _connect_stacked(probe_builder, sources, probe.get_input_port(),
@@ -383,9 +369,32 @@ def _symbolic(traced: Trace, name: str) -> FastDiagram:
             values[k] = signal_port.Eval(probe_context)
         return values
 
-    return FastDiagram(fast, system, "symbolic",
-                       {k: len(v) for k, v in traced.signals.items()},
+    return FastDiagram(fast, system, "symbolic", traced.signal_sizes,
                        evaluate)
+
+
+def _add_stages(builder: DiagramBuilder, traced: Trace, state_port,
+                dummy_state: bool) -> list:
+    """One SymbolicVectorSystem per level of shared values, each fed the
+    state and the earlier levels; returns the ports [x, w1, w2, ...].
+    In a diagram that is integrated each stage needs its dummy state
+    (see the module doc)."""
+    t, x, levels = traced.t, traced.x, traced.levels
+    sources = [state_port]
+    for level, (_, exprs) in enumerate(levels):
+        inputs = x + [v for names, _ in levels[:level] for v in names]
+        stage = builder.AddNamedSystem(
+            f"shared_{level + 1}",
+            SymbolicVectorSystem(
+                time=t, state=[Variable(f"s{level}_z")], input=inputs,
+                dynamics=[Expression(0.0)], output=_expressions(exprs))
+            if dummy_state else
+            SymbolicVectorSystem(time=t, input=inputs,
+                                 output=_expressions(exprs)))
+        _connect_stacked(builder, sources, stage.get_input_port(),
+                         f"shared_{level + 1}_inputs")
+        sources.append(stage.get_output_port())
+    return sources
 
 
 def _connect_stacked(builder: DiagramBuilder, ports, to, name: str) -> None:

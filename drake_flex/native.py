@@ -48,18 +48,33 @@ _TEMPLATE = r"""
 
 %(functions)s
 
-static int get_buffer(PyObject* obj, Py_buffer* view, int writable,
-                      Py_ssize_t size, const char* what) {
-  int flags = PyBUF_C_CONTIGUOUS | (writable ? PyBUF_WRITABLE : 0);
-  if (PyObject_GetBuffer(obj, view, flags) != 0) return -1;
-  if (view->len != size * (Py_ssize_t)sizeof(double) ||
-      view->itemsize != sizeof(double)) {
-    PyErr_Format(PyExc_ValueError, "%%s: expected %%zd float64 values",
-                 what, size);
-    PyBuffer_Release(view);
-    return -1;
+/* Acquire count float64 buffers: objects[i] with sizes[i] values (-1: any
+   number), writable where writable[i]; on failure none is held and a
+   Python error is set. */
+static int get_buffers(PyObject* const* objects, Py_buffer* views, int count,
+                       const Py_ssize_t* sizes, const int* writable,
+                       const char* const* names) {
+  for (int i = 0; i < count; ++i) {
+    int flags = PyBUF_C_CONTIGUOUS | (writable[i] ? PyBUF_WRITABLE : 0);
+    int ok = PyObject_GetBuffer(objects[i], &views[i], flags) == 0;
+    if (ok && (views[i].itemsize != sizeof(double) ||
+               (sizes[i] >= 0 &&
+                views[i].len != sizes[i] * (Py_ssize_t)sizeof(double)))) {
+      PyErr_Format(PyExc_ValueError, "%%s: expected %%zd float64 values",
+                   names[i], sizes[i]);
+      PyBuffer_Release(&views[i]);
+      ok = 0;
+    }
+    if (!ok) {
+      while (i-- > 0) PyBuffer_Release(&views[i]);
+      return -1;
+    }
   }
   return 0;
+}
+
+static void release_buffers(Py_buffer* views, int count) {
+  for (int i = 0; i < count; ++i) PyBuffer_Release(&views[i]);
 }
 
 static PyObject* py_rhs(PyObject* self, PyObject* const* args,
@@ -71,21 +86,14 @@ static PyObject* py_rhs(PyObject* self, PyObject* const* args,
   }
   double t = PyFloat_AsDouble(args[0]);
   if (t == -1.0 && PyErr_Occurred()) return NULL;
-  Py_buffer x, p, out;
-  if (get_buffer(args[1], &x, 0, %(n)d, "x") != 0) return NULL;
-  if (get_buffer(args[2], &p, 0, %(np)d, "p") != 0) {
-    PyBuffer_Release(&x);
-    return NULL;
-  }
-  if (get_buffer(args[3], &out, 1, %(n)d, "out") != 0) {
-    PyBuffer_Release(&x);
-    PyBuffer_Release(&p);
-    return NULL;
-  }
-  rhs(t, (const double*)x.buf, (const double*)p.buf, (double*)out.buf);
-  PyBuffer_Release(&x);
-  PyBuffer_Release(&p);
-  PyBuffer_Release(&out);
+  static const Py_ssize_t sizes[] = {%(n)d, %(np)d, %(n)d};
+  static const int writable[] = {0, 0, 1};
+  static const char* const names[] = {"x", "p", "out"};
+  Py_buffer v[3];
+  if (get_buffers(args + 1, v, 3, sizes, writable, names) != 0) return NULL;
+  rhs(t, (const double*)v[0].buf, (const double*)v[1].buf,
+      (double*)v[2].buf);
+  release_buffers(v, 3);
   Py_RETURN_NONE;
 }
 
@@ -97,35 +105,25 @@ static PyObject* batch(PyObject* const* args, Py_ssize_t nargs,
     PyErr_SetString(PyExc_TypeError, "(times, states, p, out)");
     return NULL;
   }
-  Py_buffer times, states, p, out;
-  if (PyObject_GetBuffer(args[0], &times, PyBUF_C_CONTIGUOUS) != 0)
-    return NULL;
-  Py_ssize_t k = times.len / (Py_ssize_t)sizeof(double);
-  if (get_buffer(args[1], &states, 0, k * %(n)d, "states") != 0) {
-    PyBuffer_Release(&times);
-    return NULL;
-  }
-  if (get_buffer(args[2], &p, 0, %(np)d, "p") != 0) {
-    PyBuffer_Release(&times);
-    PyBuffer_Release(&states);
-    return NULL;
-  }
-  if (get_buffer(args[3], &out, 1, k * width, "out") != 0) {
-    PyBuffer_Release(&times);
-    PyBuffer_Release(&states);
-    PyBuffer_Release(&p);
+  static const int writable[] = {0, 0, 0, 1};
+  static const char* const names[] = {"times", "states", "p", "out"};
+  Py_buffer v[4];
+  Py_ssize_t any[] = {-1};
+  if (get_buffers(args, v, 1, any, writable, names) != 0) return NULL;
+  Py_ssize_t k = v[0].len / (Py_ssize_t)sizeof(double);
+  Py_ssize_t sizes[] = {k * %(n)d, %(np)d, k * width};
+  if (get_buffers(args + 1, v + 1, 3, sizes, writable + 1,
+                  names + 1) != 0) {
+    release_buffers(v, 1);
     return NULL;
   }
-  const double* t = (const double*)times.buf;
-  const double* xs = (const double*)states.buf;
-  const double* pv = (const double*)p.buf;
-  double* o = (double*)out.buf;
+  const double* t = (const double*)v[0].buf;
+  const double* xs = (const double*)v[1].buf;
+  const double* pv = (const double*)v[2].buf;
+  double* o = (double*)v[3].buf;
   for (Py_ssize_t i = 0; i < k; ++i)
     fn(t[i], xs + i * %(n)d, pv, o + i * width);
-  PyBuffer_Release(&times);
-  PyBuffer_Release(&states);
-  PyBuffer_Release(&p);
-  PyBuffer_Release(&out);
+  release_buffers(v, 4);
   Py_RETURN_NONE;
 }
 
@@ -148,23 +146,21 @@ static PyObject* py_first_violation(PyObject* self, PyObject* const* args,
     PyErr_SetString(PyExc_TypeError, "first_violation(x, limits)");
     return NULL;
   }
-  Py_buffer x, limits;
-  if (get_buffer(args[0], &x, 0, %(n)d, "x") != 0) return NULL;
-  if (get_buffer(args[1], &limits, 0, %(n)d, "limits") != 0) {
-    PyBuffer_Release(&x);
-    return NULL;
-  }
-  const double* v = (const double*)x.buf;
-  const double* lim = (const double*)limits.buf;
+  static const Py_ssize_t sizes[] = {%(n)d, %(n)d};
+  static const int writable[] = {0, 0};
+  static const char* const names[] = {"x", "limits"};
+  Py_buffer v[2];
+  if (get_buffers(args, v, 2, sizes, writable, names) != 0) return NULL;
+  const double* x = (const double*)v[0].buf;
+  const double* lim = (const double*)v[1].buf;
   long found = -1;
   for (long i = 0; i < %(n)d; ++i) {
-    if (!isfinite(v[i]) || fabs(v[i]) > lim[i]) {
+    if (!isfinite(x[i]) || fabs(x[i]) > lim[i]) {
       found = i;
       break;
     }
   }
-  PyBuffer_Release(&x);
-  PyBuffer_Release(&limits);
+  release_buffers(v, 2);
   return PyLong_FromLong(found);
 }
 
