@@ -71,15 +71,24 @@ def test_saved_recording_renders_in_headless_chromium(cli, tmp_path):
               "--no-plots")
     assert res.returncode == 0, res.stderr
     shot = tmp_path / "shot.png"
-    subprocess.run([
-        CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
-        "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
-        "--disable-quic", "--no-first-run", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync",
-        f"--user-data-dir={tmp_path / 'profile'}", "--window-size=800,600",
-        "--virtual-time-budget=5000", f"--screenshot={shot}",
-        html.as_uri(),
-    ], capture_output=True, timeout=120, check=False)
+    # headless chromium now and then hangs on a loaded machine (seen once
+    # in a clean-clone CI run, then 3 passes in 3 s each): a fresh
+    # profile and another try, each bounded
+    for attempt in range(3):
+        try:
+            subprocess.run([
+                CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
+                "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+                "--disable-quic", "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update", "--disable-sync",
+                f"--user-data-dir={tmp_path / f'profile{attempt}'}",
+                "--window-size=800,600", "--virtual-time-budget=5000",
+                f"--screenshot={shot}", html.as_uri(),
+            ], capture_output=True, timeout=60, check=False)
+            break
+        except subprocess.TimeoutExpired:
+            continue
     assert shot.exists(), "chromium wrote no screenshot"
     import matplotlib.image
 
