@@ -48,6 +48,8 @@ from pydrake.symbolic import Expression, MakeVectorVariable, Variable
 from pydrake.systems.framework import (
     Diagram,
     DiagramBuilder,
+    EventStatus,
+    LeafSystem,
     System,
     VectorSystem,
 )
@@ -60,6 +62,8 @@ from pydrake.systems.primitives import (
 from drake_flex import codegen, linalg, native
 
 BACKENDS = ("native", "symbolic")
+# who integrates a native loop: Drake's Simulator, or the loop itself in C
+INTEGRATORS = ("dopri5", "drake")
 
 
 class _Shared:
@@ -118,12 +122,15 @@ class Trace:
 @dataclasses.dataclass
 class FastDiagram:
     """The compiled loop: the root system to simulate, the system holding
-    the continuous state (the original diagram's, in its order), the
-    backend's name and what evaluates the logged signals.
+    the state (the original diagram's, in its order), the backend's name,
+    who integrates (``drake`` or ``dopri5``) and what evaluates the
+    logged signals.
 
-    A run calls ``begin(simulator)`` after ``simulator.Initialize()``,
-    ``watch(limits)`` for its monitor's per-step check and
-    ``collect(simulator, times)`` at the end."""
+    A run sets its initial state with ``set_state``, calls
+    ``begin(simulator, times)`` after ``simulator.Initialize()`` (``times``:
+    the log grid), ``watch(limits)`` for its monitor's per-step check,
+    ``stopped()`` when that check fails, and ``collect(simulator, times)``
+    at the end."""
 
     diagram: System
     system: System
@@ -135,15 +142,31 @@ class FastDiagram:
     _rhs_at: object = None
     _first_violation: object = None
     _steps: StepLog | None = None
+    integrator: str = "drake"
 
-    def begin(self, simulator) -> None:
-        if self.backend == "symbolic":  # Drake's dense output
+    def set_state(self, root_context, x0: np.ndarray) -> None:
+        """The loop's state x0 (the original diagram's continuous state)."""
+        context = self.system.GetMyMutableContextFromRoot(root_context)
+        if self.integrator == "dopri5":
+            self.system.set_state(context, x0)
+        else:
+            context.SetContinuousState(x0)
+
+    def begin(self, simulator, times: np.ndarray) -> None:
+        if self.integrator == "dopri5":
+            self.system.begin(np.ascontiguousarray(times, float))
+        elif self.backend == "symbolic":  # Drake's dense output
             simulator.get_mutable_integrator().StartDenseIntegration()
 
     def watch(self, limits: np.ndarray):
         """For the native backend, a per-step check for the simulator's
-        monitor: it keeps the step's (t, x) and says whether every state
-        entry is finite and within ``limits``; None for symbolic."""
+        monitor: it says whether every state entry is finite and within
+        ``limits`` (Drake's integrator: it also keeps the step's (t, x));
+        None for symbolic."""
+        if self.integrator == "dopri5":
+            system = self.system
+            system.limits = np.ascontiguousarray(limits, float)
+            return lambda root_context: system.stop is None
         if self.backend == "symbolic":
             return None
         self._steps = steps = StepLog(self.system.num_continuous_states())
@@ -156,12 +179,36 @@ class FastDiagram:
 
         return check
 
+    def state(self, root_context) -> np.ndarray:
+        """The loop's state now (the original diagram's order)."""
+        context = self.system.GetMyContextFromRoot(root_context)
+        if self.integrator == "dopri5":
+            return context.get_discrete_state(0).CopyToVector()
+        return context.get_continuous_state_vector().CopyToVector()
+
+    def stopped(self):
+        """For a loop that integrates itself and stopped: (time, state,
+        why or None when the state left its limits); else None."""
+        return self.system.stop if self.integrator == "dopri5" else None
+
+    def integrator_statistics(self) -> dict | None:
+        """The C integrator's counters (None for Drake's integrator: its
+        own statistics apply)."""
+        if self.integrator != "dopri5":
+            return None
+        return self.system.statistics()
+
     def collect(self, simulator, times: np.ndarray) -> dict:
         """Signals name -> (times, values) at ``times`` (within the run):
         the state between steps is the cubic Hermite interpolant of the
-        steps' ends and derivatives, Drake's dense output's scheme."""
+        steps' ends and derivatives, Drake's dense output's scheme; a loop
+        integrating itself has its states at ``times`` from its own dense
+        output."""
         times = np.ascontiguousarray(times, float)
-        if self.backend == "symbolic":
+        if self.integrator == "dopri5":
+            knots, states = self.system.samples()
+            states = hermite(knots, states, self._rhs_at, times)
+        elif self.backend == "symbolic":
             trajectory = simulator.get_mutable_integrator() \
                 .StopDenseIntegration()
             n = self.system.num_continuous_states()
@@ -254,6 +301,95 @@ class NativeLoop(VectorSystem):
         self._rhs(0.0, x, self._p, xdot)
 
 
+class NativeSampledLoop(LeafSystem):
+    """The closed loop as a discrete-time system that integrates itself:
+    every ``period`` seconds its update carries x from the update's time
+    to the next by Dormand-Prince 5(4) in C (drake_flex/dopri5.c:
+    scipy's RK45, rtol = atol = ``accuracy``, steps of at most
+    ``max_step``, each checked against the divergence limits), the way
+    MultibodyPlant's discrete mode steps its own dynamics. The steps run
+    free of the updates (the integrator's state is carried over), so the
+    trajectory does not depend on ``period``.
+
+    Discrete state 0 is x now (the original diagram's continuous state,
+    in its order), discrete state 1 the integrator's own (dopri5.c's w);
+    output ``state`` is x. The log grid's states come from the
+    integrator's dense output (``begin``, ``samples``). It is the root
+    system of a run, like NativeLoop."""
+
+    _CODES = {2: "the step size fell below its minimum",
+              3: "the derivatives are not finite"}
+
+    def __init__(self, module, p: np.ndarray, name: str, period: float,
+                 accuracy: float, max_step: float) -> None:
+        LeafSystem.__init__(self)
+        self.set_name(name)
+        self._n = n = module.n
+        self._x_index = self.DeclareDiscreteState(n)
+        self._w_index = self.DeclareDiscreteState(module.w_size)
+        self.DeclareStateOutputPort("state", self._x_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._advance, self._p, self._period = module.advance, p, period
+        self._opts = np.array([accuracy, accuracy, min(max_step, period),
+                               np.inf])
+        self.limits = np.full(n, np.inf)
+        self.begin(np.empty(0))
+
+    def set_state(self, context, x0: np.ndarray) -> None:
+        """x0 at the context's time; the integrator starts afresh."""
+        x0 = np.asarray(x0, float)
+        context.SetDiscreteState(0, x0)
+        w = np.zeros(context.get_discrete_state(1).size())
+        w[0] = w[1] = context.get_time()  # t_old, t; h = 0: not started
+        w[3 + self._n:3 + 2 * self._n] = x0  # y (dopri5.c's layout)
+        context.SetDiscreteState(1, w)
+
+    def begin(self, times: np.ndarray) -> None:
+        """Keep the states at ``times`` (ascending; the last is the run's
+        final time: steps end exactly there) and reset the counters."""
+        self._grid = times
+        self._samples = np.zeros((times.size, self._n))
+        self._stats = np.zeros(4)  # evaluations, steps, rejected, next
+        self._opts[3] = times[-1] if times.size else np.inf
+        self._last = None  # the last update's (t, x)
+        self._updates = 0
+        self.stop = None
+
+    def _update(self, context, discrete_state):
+        if self.stop is not None:
+            return EventStatus.DidNothing()
+        t_to = context.get_time() + self._period
+        w = discrete_state.get_mutable_vector(1).get_mutable_value()
+        x = discrete_state.get_mutable_vector(0).get_mutable_value()
+        status = self._advance(t_to, w, self._p, self._opts, self.limits,
+                               self._grid, self._samples, self._stats, x)
+        self._updates += 1
+        if status == 0:
+            self._last = (t_to, x.copy())
+        else:  # stopped at w's time, x there
+            self.stop = (float(w[1]), x.copy(), self._CODES.get(status))
+        return EventStatus.Succeeded()
+
+    def samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times[k], states[k, n]) kept so far: the grid's times passed,
+        then the last update's end (or where the integration stopped)."""
+        k = int(self._stats[3])
+        times, states = self._grid[:k], self._samples[:k]
+        end = self.stop[:2] if self.stop else self._last
+        if end is not None and (k == 0 or end[0] > times[-1]):
+            times = np.append(times, end[0])
+            states = np.vstack([states, end[1]])
+        return times, states
+
+    def statistics(self) -> dict:
+        evaluations, steps, rejected, _ = self._stats
+        return {"scheme": "dopri5 (native)",
+                "num_steps_taken": int(steps),
+                "num_step_rejections": int(rejected),
+                "num_derivative_evaluations": int(evaluations),
+                "num_updates": self._updates}
+
+
 def _expressions(values) -> list[Expression]:
     return [v if isinstance(v, Expression) else Expression(float(v))
             for v in np.asarray(values).flat]
@@ -288,22 +424,32 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
 
 
 def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
-                    backend: str = "native") -> FastDiagram:
+                    backend: str = "native", integrator: str = "drake",
+                    accuracy: float = 1e-6,
+                    max_step_size: float = 0.01) -> FastDiagram:
     """The closed ``diagram``'s fast equivalent computing the signals of
-    ``loggers``, by ``backend`` (see the module doc). Raises RuntimeError
-    when a system has no symbolic form, and native.CompileError (a
-    RuntimeError) when the native module cannot be built here."""
+    ``loggers``, by ``backend`` (see the module doc). With the native
+    backend, ``integrator`` "dopri5" makes the loop integrate itself
+    (NativeSampledLoop, updates every ``max_step_size`` s, tolerances
+    ``accuracy``); "drake" leaves it to the Simulator's integrator (the
+    symbolic backend always does). Raises RuntimeError when a system has
+    no symbolic form, and native.CompileError (a RuntimeError) when the
+    native module cannot be built here."""
     if backend not in BACKENDS:
         raise ValueError(f"fast path backend must be one of "
                          f"{', '.join(BACKENDS)}, got {backend!r}")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"fast path integrator must be one of "
+                         f"{', '.join(INTEGRATORS)}, got {integrator!r}")
     traced = trace(diagram, loggers)
     name = f"{diagram.get_name()}_compiled"
     if backend == "native":
-        return _native(traced, name)
+        return _native(traced, name, integrator, accuracy, max_step_size)
     return _symbolic(traced, name)
 
 
-def _native(traced: Trace, name: str) -> FastDiagram:
+def _native(traced: Trace, name: str, integrator: str, accuracy: float,
+            max_step_size: float) -> FastDiagram:
     signals = traced.stacked_signals
     source, p = codegen.c_source(traced.t, traced.x, traced.levels,
                                  {"rhs": traced.f, "signals": signals})
@@ -314,7 +460,11 @@ def _native(traced: Trace, name: str) -> FastDiagram:
     uses_time = any(v.get_id() == t_id for e in traced.f + [
         e for _, exprs in traced.levels for e in exprs]
         for v in e.GetVariables())
-    loop = NativeLoop(module, p, name, uses_time)
+    if integrator == "dopri5":
+        loop = NativeSampledLoop(module, p, name, max_step_size, accuracy,
+                                 max_step_size)
+    else:
+        loop = NativeLoop(module, p, name, uses_time)
 
     def batched(fn, size):
         def evaluate(times, states):
@@ -325,7 +475,7 @@ def _native(traced: Trace, name: str) -> FastDiagram:
 
     return FastDiagram(loop, loop, "native", traced.signal_sizes,
                        batched(module.signals, m), batched(module.rhs_at, n),
-                       module.first_violation)
+                       module.first_violation, integrator=integrator)
 
 
 def _symbolic(traced: Trace, name: str) -> FastDiagram:

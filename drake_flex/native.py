@@ -46,6 +46,8 @@ _TEMPLATE = r"""
 #include <Python.h>
 #include <math.h>
 
+#define N_STATES %(n)d
+
 %(functions)s
 
 /* Acquire count float64 buffers: objects[i] with sizes[i] values (-1: any
@@ -164,7 +166,41 @@ static PyObject* py_first_violation(PyObject* self, PyObject* const* args,
   return PyLong_FromLong(found);
 }
 
+static PyObject* py_advance(PyObject* self, PyObject* const* args,
+                            Py_ssize_t nargs) {
+  (void)self;
+  if (nargs != 9) {
+    PyErr_SetString(PyExc_TypeError, "advance(t_to, w, p, opts, limits, "
+                    "grid, samples, stats, x_to)");
+    return NULL;
+  }
+  double t_to = PyFloat_AsDouble(args[0]);
+  if (t_to == -1.0 && PyErr_Occurred()) return NULL;
+  static const int writable[] = {1, 0, 0, 0, 0, 1, 1, 1};
+  static const char* const names[] = {"w", "p", "opts", "limits", "grid",
+                                      "samples", "stats", "x_to"};
+  Py_buffer v[8];
+  Py_ssize_t first[] = {W_SIZE, %(np)d, 4, %(n)d, -1};
+  if (get_buffers(args + 1, v, 5, first, writable, names) != 0) return NULL;
+  Py_ssize_t k = v[4].len / (Py_ssize_t)sizeof(double);
+  Py_ssize_t rest[] = {k * %(n)d, 4, %(n)d};
+  if (get_buffers(args + 6, v + 5, 3, rest, writable + 5,
+                  names + 5) != 0) {
+    release_buffers(v, 5);
+    return NULL;
+  }
+  int status = advance(t_to, (double*)v[0].buf, (const double*)v[1].buf,
+                       (const double*)v[2].buf, (const double*)v[3].buf,
+                       (const double*)v[4].buf, (long)k, (double*)v[5].buf,
+                       (double*)v[6].buf, (double*)v[7].buf);
+  release_buffers(v, 8);
+  return PyLong_FromLong(status);
+}
+
 static PyMethodDef methods[] = {
+  {"advance", (PyCFunction)(void (*)(void))py_advance, METH_FASTCALL,
+   "advance(t_to, w, p, opts, limits, grid, samples, stats, x_to) -> "
+   "status: Dormand-Prince 5(4) from w's time to t_to (dopri5.c)"},
   {"rhs", (PyCFunction)(void (*)(void))py_rhs, METH_FASTCALL,
    "rhs(t, x, p, out): x' = f(t, x)"},
   {"signals", (PyCFunction)(void (*)(void))py_signals, METH_FASTCALL,
@@ -185,7 +221,8 @@ PyMODINIT_FUNC PyInit_%(name)s(void) {
   if (m == NULL) return NULL;
   if (PyModule_AddIntConstant(m, "n", %(n)d) < 0 ||
       PyModule_AddIntConstant(m, "m", %(m)d) < 0 ||
-      PyModule_AddIntConstant(m, "n_p", %(np)d) < 0) {
+      PyModule_AddIntConstant(m, "n_p", %(np)d) < 0 ||
+      PyModule_AddIntConstant(m, "w_size", W_SIZE) < 0) {
     Py_DECREF(m);
     return NULL;
   }
@@ -213,6 +250,9 @@ def compiler() -> str:
     raise CompileError("no C compiler found (set CC, or install gcc)")
 
 
+# scipy's RK45 in C, integrating the loop between a Drake system's updates
+_INTEGRATOR = (Path(__file__).parent / "dopri5.c").read_text()
+
 SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
 
 
@@ -220,7 +260,8 @@ def module_name(functions: str, n: int, m: int, n_p: int) -> str:
     """The module's (and its library's) name: a hash of everything the
     library depends on, this template and the functions, the sizes and
     the Python it is built for."""
-    key = "\n".join([sys.version, _TEMPLATE, functions, f"{n} {m} {n_p}"])
+    key = "\n".join([sys.version, _TEMPLATE, _INTEGRATOR, functions,
+                     f"{n} {m} {n_p}"])
     return "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
 
 
@@ -241,7 +282,8 @@ def build(functions: str, n: int, m: int, n_p: int):
         folder.mkdir(parents=True, exist_ok=True)
     library = folder / f"{name}{SUFFIX}"
     if not library.exists():
-        _compile(_TEMPLATE % {"functions": functions, "n": n, "m": m,
+        _compile(_TEMPLATE % {"functions": functions + _INTEGRATOR,
+                              "n": n, "m": m,
                               "np": n_p, "name": name}, library)
     try:
         spec = importlib.util.spec_from_file_location(name, library)

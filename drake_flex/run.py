@@ -64,7 +64,7 @@ def run(scenario: Scenario, meshcat=None,
     _initialize(built, scenario, initial)
     fast, fallback = None, None
     if use_fast_path(scenario, meshcat):
-        fast, fallback = _compile(built, scenario.fast_path_backend)
+        fast, fallback = _compile(built, scenario)
     diagram = fast.diagram if fast else built.diagram
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -74,8 +74,8 @@ def run(scenario: Scenario, meshcat=None,
         meshcat.StartRecording(set_visualizations_while_recording=True)
     context = simulator.get_mutable_context()
     if fast:
-        fast.system.GetMyMutableContextFromRoot(context).SetContinuousState(
-            initial.get_continuous_state_vector().CopyToVector())
+        fast.set_state(context,
+                       initial.get_continuous_state_vector().CopyToVector())
     else:
         context.SetTimeStateAndParametersFrom(initial)
 
@@ -95,8 +95,17 @@ def run(scenario: Scenario, meshcat=None,
         # state can blow up before the plant's does
         if check is not None and check(root_context):  # native: in C
             return succeeded
-        x = root_context.get_continuous_state_vector().CopyToVector()[
-            : len(names)]
+        stop = fast.stopped() if fast else None
+        if stop is not None:  # the loop integrating itself stopped
+            failure["time"], x, why = stop
+            if why is not None:
+                failure["reason"] = f"the integrator failed: {why}"
+                return EventStatus.ReachedTermination(diagram, why)
+        elif fast:
+            x = fast.state(root_context)
+        else:
+            x = root_context.get_continuous_state_vector().CopyToVector()[
+                : len(names)]
         if not np.all(np.isfinite(x)):
             i = int(np.flatnonzero(~np.isfinite(x))[0])
             failure["reason"] = f"the state of {names[i]} is not finite"
@@ -108,15 +117,16 @@ def run(scenario: Scenario, meshcat=None,
             )
         else:
             return succeeded
-        failure["time"] = root_context.get_time()
+        failure.setdefault("time", root_context.get_time())
         # Failed/ReachedTermination must name the root Diagram (design 5).
         return EventStatus.ReachedTermination(diagram, failure["reason"])
 
     simulator.set_monitor(monitor)
+    period = scenario.log_period
     try:
         simulator.Initialize()
         if fast:
-            fast.begin(simulator)
+            fast.begin(simulator, _log_times(scenario.duration, period))
         simulator.AdvanceTo(scenario.duration)
     except RuntimeError as err:
         failure.setdefault("time", context.get_time())
@@ -128,11 +138,8 @@ def run(scenario: Scenario, meshcat=None,
         meshcat.StopRecording()
         meshcat.PublishRecording()
     if fast:
-        t_end = context.get_time()
-        period = scenario.log_period
-        times = np.arange(0.0, t_end + 0.5 * period, period)
-        times = np.unique(np.append(times[times <= t_end], t_end))
-        signals = fast.collect(simulator, times)
+        signals = fast.collect(simulator, _log_times(
+            failure.get("time", context.get_time()), period))
     else:
         signals = {}
         for name, logger in built.loggers.items():
@@ -149,26 +156,38 @@ def run(scenario: Scenario, meshcat=None,
     )
     metrics["fast_path"] = fast is not None
     # Drake's own counters: steps, evaluations, Newton iterations, ...
-    metrics["integrator"] = {
+    own = fast.integrator_statistics() if fast else None
+    metrics["integrator"] = own or {
         key.removeprefix("integrator_"): value for key, value in
         simulator.get_integrator().GetStatisticsSummary()}
     metrics["backend"] = fast.backend if fast else "python"
     if fallback:
         metrics["fast_path_fallback"] = fallback
     return RunResult(scenario, built, signals, metrics,
-                     derivative_evaluations=simulator.get_integrator()
-                     .get_num_derivative_evaluations())
+                     derivative_evaluations=metrics["integrator"][
+                         "num_derivative_evaluations"])
 
 
-def _compile(built: BuiltDiagram, backend: str):
-    """The fast path's compiled loop by ``backend``, falling back from
-    native to symbolic when no module can be built here; (None, reason)
-    for a diagram without a symbolic form. Returns (fast, fallback)."""
+def _log_times(t_end: float, period: float) -> np.ndarray:
+    """The log grid 0, period, 2 period, ... up to and with t_end."""
+    times = np.arange(0.0, t_end + 0.5 * period, period)
+    return np.unique(np.append(times[times <= t_end], t_end))
+
+
+def _compile(built: BuiltDiagram, scenario: Scenario):
+    """The fast path's compiled loop by the scenario's backend and
+    integrator, falling back from native to symbolic when no module can
+    be built here; (None, reason) for a diagram without a symbolic form.
+    Returns (fast, fallback)."""
     from drake_flex.fastpath import compile_diagram
     from drake_flex.native import CompileError
 
+    config = scenario.simulator_config
     try:
-        return compile_diagram(built.diagram, built.loggers, backend), None
+        return compile_diagram(
+            built.diagram, built.loggers, scenario.fast_path_backend,
+            scenario.fast_path_integrator, config.accuracy,
+            config.max_step_size), None
     except CompileError as err:
         reason = f"native backend unavailable ({err}); ran symbolic"
         try:

@@ -268,6 +268,11 @@ class Scenario:
     # native: generated C built by the machine's compiler (falls back to
     # symbolic without one); symbolic: Drake's SymbolicVectorSystem
     fast_path_backend: str = "native"
+    # who integrates the native loop: dopri5, the loop itself in C
+    # (scipy's RK45 method, rtol = atol = simulator_config.accuracy, steps
+    # up to simulator_config.max_step_size; Drake's Simulator steps its
+    # updates), or drake, the Simulator's integrator per simulator_config
+    fast_path_integrator: str = "dopri5"
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
@@ -289,6 +294,11 @@ class Scenario:
             raise ValueError(
                 f"fast_path_backend must be native or symbolic, got "
                 f"{self.fast_path_backend!r}"
+            )
+        if self.fast_path_integrator not in ("dopri5", "drake"):
+            raise ValueError(
+                f"fast_path_integrator must be dopri5 or drake, got "
+                f"{self.fast_path_integrator!r}"
             )
         if self.controller not in AVAILABLE[self.plant]:
             raise ValueError(
