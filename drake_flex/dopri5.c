@@ -107,7 +107,11 @@ static double first_step(const double* w, const double* p, double t_bound,
    opts = [rtol, atol, max_step, t_bound]: steps end exactly at t_bound
    (as scipy's do) and go freely past it. Each grid time passed (grid[j]
    for j from stats[3] on, ascending) gets its state in samples[j] from
-   the dense output. Every accepted step's y is checked against limits
+   the dense output. A step whose error is not finite is rejected (and
+   shrunk 5x), as by scipy; when the step size falls below its minimum
+   the integration stops with DP_TOO_SMALL, or DP_NOT_FINITE when the
+   last try's error was not finite. Every accepted step's y is checked
+   against limits
    (|y_i| <= limits_i, finite): a violation stops with DP_LIMIT there,
    with w at that step and no samples inside it. stats = [evaluations,
    steps, rejected steps, next grid index] is counted on. */
@@ -143,11 +147,11 @@ static int advance(double t_to, double* w, const double* p,
     double h_abs = w[W_H_ABS];
     if (h_abs > max_step) h_abs = max_step;
     else if (h_abs < min_step) h_abs = min_step;
-    int accepted = 0, was_rejected = 0;
+    int accepted = 0, was_rejected = 0, not_finite = 0;
     double t_new = t, h = 0.0;
     while (!accepted) {
       if (h_abs < min_step) {
-        status = DP_TOO_SMALL;
+        status = not_finite ? DP_NOT_FINITE : DP_TOO_SMALL;
         goto done;
       }
       t_new = t + h_abs;
@@ -177,10 +181,7 @@ static int advance(double t_to, double* w, const double* p,
         scale[i] = atol + fmax(fabs(y[i]), fabs(y_new[i])) * rtol;
       }
       double norm = rms(err, scale);
-      if (!isfinite(norm)) {
-        status = DP_NOT_FINITE;
-        goto done;
-      }
+      not_finite = !isfinite(norm); /* rejected below, as by scipy */
       if (norm < 1.0) {
         double factor = norm == 0.0 ? 10.0
                                     : fmin(10.0, 0.9 * pow(norm, -0.2));

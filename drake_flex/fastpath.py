@@ -318,7 +318,8 @@ class NativeSampledLoop(LeafSystem):
     system of a run, like NativeLoop."""
 
     _CODES = {2: "the step size fell below its minimum",
-              3: "the derivatives are not finite"}
+              3: "the derivatives are not finite (the step size fell "
+                 "below its minimum)"}
 
     def __init__(self, module, p: np.ndarray, name: str, period: float,
                  accuracy: float, max_step: float) -> None:

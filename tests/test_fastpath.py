@@ -1,7 +1,7 @@
-"""The fast path (drake_flex.fastpath): both compiled loops (generated C,
-Drake's SymbolicVectorSystem) give the Python systems' trajectories, for
-every plant and law, with disturbance and saturation; it falls back where
-it cannot apply."""
+"""The fast path (drake_flex.fastpath): every compiled loop (generated C
+integrating itself or integrated by Drake, Drake's SymbolicVectorSystem)
+gives the Python systems' trajectories, for every plant and law, with
+disturbance and saturation; it falls back where it cannot apply."""
 
 import numpy as np
 import pytest
@@ -54,10 +54,14 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     scenario.fast_path = False
     slow = run(scenario)
     assert not slow.fast_path and slow.metrics["backend"] == "python"
-    for backend in ("native", "symbolic"):
+    for backend, integrator in (("native", "dopri5"), ("native", "drake"),
+                                ("symbolic", "drake")):
         scenario.fast_path, scenario.fast_path_backend = True, backend
+        scenario.fast_path_integrator = integrator
         fast = run(scenario)
         assert fast.fast_path and fast.metrics["backend"] == backend
+        scheme = fast.metrics["integrator"].get("scheme")
+        assert (scheme == "dopri5 (native)") == (integrator == "dopri5")
         _same_run(slow, fast)
 
 
@@ -69,15 +73,22 @@ def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
     assert fast.derivative_evaluations < 0.5 * slow.derivative_evaluations
 
 
-def test_fast_path_stops_a_diverging_run_and_keeps_its_logs():
+@pytest.mark.parametrize("integrator", ["dopri5", "drake"])
+def test_fast_path_stops_a_diverging_run_and_keeps_its_logs(integrator):
     s = Scenario.for_plant("flex1", "rigid-dynamic")
     s.duration = 0.1
+    s.fast_path_integrator = integrator
     result = run(s)
     assert result.fast_path and result.diverged
     assert 0.005 < result.metrics["diverged_at"] < 0.05
+    assert "exceeds its divergence limit" in result.metrics["reason"]
     t, x = result.signals["state"]
     assert t[-1] == pytest.approx(result.metrics["diverged_at"])
     assert np.all(np.isfinite(x))
+    s.fast_path = False  # the Python systems stop at the same time
+    slow = run(s)
+    assert slow.metrics["diverged_at"] == pytest.approx(
+        result.metrics["diverged_at"], rel=1e-2)
 
 
 def test_payload_change_and_meshcat_use_the_python_systems():
