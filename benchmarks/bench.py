@@ -9,26 +9,31 @@ rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 (K1 = 100, the main command); flex2 + computed torque (table 4-2's
 prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
 
-- ours, the Python systems (``fast_path: false``) and the fast path's two
-  backends: native (the default: the loop as generated C in a cached
-  extension module) and symbolic (Drake's SymbolicVectorSystem), with the
-  default integrator runge_kutta3;
-- ours with bogacki_shampine3 and runge_kutta5 on the native fast path,
-  and with ``--slow-peers`` bogacki_shampine3 on the Python systems, whose
-  loggers cut its steps (radau3 and radau1, with
-  finite-difference Jacobians, take several seconds on the flex2 +
-  dynamic loop and are left out);
-- scipy's ``solve_ivp`` (RK45, LSODA; rtol = 1e-6, atol = 1e-8) on the same
-  right-hand side: the native fast path's compiled C function, and for
-  LSODA also the Python systems' derivatives (our model functions);
+- ours: the default (the native fast path: the loop as generated C in a
+  cached extension module, integrating itself by Dormand-Prince 5(4) in
+  C inside a discrete Drake system, rtol = atol = accuracy); the same
+  module integrated by Drake's Simulator (runge_kutta3, the scenario's
+  integrator; also bogacki_shampine3 and runge_kutta5); the symbolic
+  backend (Drake's SymbolicVectorSystem, runge_kutta3); the Python systems
+  (``fast_path: false``, runge_kutta3), and with ``--slow-peers``
+  bogacki_shampine3 on them, whose loggers cut its steps (radau3 and
+  radau1, with finite-difference Jacobians, take several seconds on the
+  flex2 + dynamic loop and are left out);
+- scipy's ``solve_ivp`` (RK45, LSODA; rtol = atol = 1e-6, the tolerances
+  of our default) on the same right-hand side: the native fast path's
+  compiled C function, and for LSODA also the Python systems'
+  derivatives (our model functions);
 - python-control: each of our systems as a ``NonlinearIOSystem`` block
   (its update and output call the same model code), ``interconnect``,
   ``input_output_response`` (RK45, same tolerances);
 - for rigid2, the same loop on Drake's ``MultibodyPlant`` (RK3).
 
 Prints, per loop and peer: median wall time over the repeats, derivative
-evaluations, time per evaluation, the peer's time divided by our fast
-path's, and the largest difference of the final state from ours. Also the
+evaluations, time per evaluation, the peer's time divided by our
+default's, and the final state's error: its largest difference from a
+reference solution (scipy's DOP853 at rtol = atol = 1e-12 on the compiled
+C function; the reference's own error is at least 1e-6 times smaller
+than the peers'). Also the
 CLI's start-up time (``--help``) and the peak memory of one main-command
 run. Writes bench.json and bench.md under --out.
 """
@@ -54,7 +59,8 @@ from drake_flex.run import _initialize, _state_owners, run
 from drake_flex.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-RTOL, ATOL = 1e-6, 1e-8
+RTOL, ATOL = 1e-6, 1e-6
+DEFAULT = "ours (default: native, dopri5 in C)"
 
 
 def loops() -> dict[str, Scenario]:
@@ -82,11 +88,13 @@ def timed(fn, repeats: int):
 
 
 def ours(scenario: Scenario, fast: bool, scheme: str | None = None,
-         backend: str = "native"):
-    """Our run; ``scheme`` None keeps the scenario's (runge_kutta3)."""
+         backend: str = "native", integrator: str = "dopri5"):
+    """Our run; ``scheme`` None keeps the scenario's Drake integrator
+    (runge_kutta3), used unless the native loop integrates itself."""
     s = copy.copy(scenario)
     s.fast_path = fast
     s.fast_path_backend = backend
+    s.fast_path_integrator = integrator
     config = scenario.simulator_config
     s.simulator_config = SimulatorConfig(
         integration_scheme=scheme or config.integration_scheme,
@@ -132,12 +140,13 @@ def _plant_offset(built) -> int:
     return _state_owners(built.diagram).index(f"{built.plant.get_name()}[0]")
 
 
-def scipy_peer(scenario: Scenario, method: str, fast: bool):
+def scipy_peer(scenario: Scenario, method: str, fast: bool,
+               rtol: float = RTOL, atol: float = ATOL):
     from scipy.integrate import solve_ivp
 
     rhs = Rhs(scenario, fast)
     sol = solve_ivp(rhs, (0.0, scenario.duration), rhs.x0, method=method,
-                    rtol=RTOL, atol=ATOL)
+                    rtol=rtol, atol=atol)
     x = sol.y[:, -1]
     o = rhs.plant_offset
     return rhs.evals, x[o:o + rhs.n_plant]
@@ -319,15 +328,23 @@ def main() -> None:
                   if k in args.loops.split(",")}
     results = {}
     for name, scenario in chosen.items():
+        _, reference = scipy_peer(scenario, "DOP853", True, 1e-12, 1e-12)
         peers = {
-            "ours (Python systems)": lambda s=scenario: ours(s, False),
-            "ours (fast path, default)": lambda s=scenario: ours(s, True),
-            "ours (fast path, symbolic backend)":
-                lambda s=scenario: ours(s, True, backend="symbolic"),
-            "ours (fast path, bogacki_shampine3)":
-                lambda s=scenario: ours(s, True, "bogacki_shampine3"),
-            "ours (fast path, runge_kutta5)":
-                lambda s=scenario: ours(s, True, "runge_kutta5"),
+            "ours (default: native, dopri5 in C)":
+                lambda s=scenario: ours(s, True),
+            "ours (native, Drake runge_kutta3)":
+                lambda s=scenario: ours(s, True, integrator="drake"),
+            "ours (native, Drake bogacki_shampine3)":
+                lambda s=scenario: ours(s, True, "bogacki_shampine3",
+                                        integrator="drake"),
+            "ours (native, Drake runge_kutta5)":
+                lambda s=scenario: ours(s, True, "runge_kutta5",
+                                        integrator="drake"),
+            "ours (symbolic, Drake runge_kutta3)":
+                lambda s=scenario: ours(s, True, backend="symbolic",
+                                        integrator="drake"),
+            "ours (Python systems, Drake runge_kutta3)":
+                lambda s=scenario: ours(s, False),
             "scipy RK45 (compiled C rhs)":
                 lambda s=scenario: scipy_peer(s, "RK45", True),
             "scipy LSODA (compiled C rhs)":
@@ -336,7 +353,7 @@ def main() -> None:
                 lambda s=scenario: scipy_peer(s, "LSODA", False),
         }
         if args.slow_peers:
-            peers["ours (Python systems, bogacki_shampine3)"] = \
+            peers["ours (Python systems, Drake bogacki_shampine3)"] = \
                 lambda s=scenario: ours(s, False, "bogacki_shampine3")
         if not args.skip_control:
             peers["python-control interconnect"] = \
@@ -351,23 +368,22 @@ def main() -> None:
                 wall, (evals, x) = timed(fn, repeats)
             except Exception as err:  # a peer that fails is reported
                 rows[peer] = {"error": str(err).splitlines()[0][:120]}
-                print(f"{name:15} {peer:38} failed: {rows[peer]['error']}",
+                print(f"{name:15} {peer:42} failed: {rows[peer]['error']}",
                       flush=True)
                 continue
             rows[peer] = {"wall_s": wall, "evals": int(evals),
                           "us_per_eval": 1e6 * wall / max(evals, 1),
                           "x_final": np.asarray(x, float).tolist()}
-            ref = rows["ours (fast path, default)"] if \
-                "ours (fast path, default)" in rows else rows[peer]
-            rows[peer]["max_abs_dx_final"] = float(np.max(np.abs(
-                np.asarray(x) - np.asarray(ref["x_final"]))))
-            print(f"{name:15} {peer:38} {wall:8.3f} s {evals:8d} evals "
+            rows[peer]["final_state_error"] = float(np.max(np.abs(
+                np.asarray(x) - reference)))
+            print(f"{name:15} {peer:42} {wall:8.3f} s {evals:8d} evals "
                   f"{rows[peer]['us_per_eval']:7.1f} us/eval  "
-                  f"dx {rows[peer]['max_abs_dx_final']:.1e}", flush=True)
-        base = rows["ours (fast path, default)"]["wall_s"]
+                  f"error {rows[peer]['final_state_error']:.1e}",
+                  flush=True)
+        base = rows[DEFAULT]["wall_s"]
         for row in rows.values():
             if "wall_s" in row:
-                row["ratio_to_fast_path"] = row["wall_s"] / base
+                row["ratio_to_default"] = row["wall_s"] / base
         results[name] = rows
     results["startup"] = startup_and_memory()
     print(json.dumps(results["startup"]))
@@ -380,7 +396,7 @@ def main() -> None:
 
 def markdown(results: dict) -> list[str]:
     lines = ["| loop | peer | wall [s] | evaluations | us/eval | "
-             "ratio to our fast path | max abs final-state difference |",
+             "ratio to our default | final-state error |",
              "| --- | --- | --- | --- | --- | --- | --- |"]
     for name, rows in results.items():
         if name == "startup":
@@ -393,8 +409,8 @@ def markdown(results: dict) -> list[str]:
             lines.append(
                 f"| {name} | {peer} | {row['wall_s']:.3f} | {row['evals']} "
                 f"| {row['us_per_eval']:.1f} | "
-                f"{row['ratio_to_fast_path']:.2f} | "
-                f"{row['max_abs_dx_final']:.1e} |")
+                f"{row['ratio_to_default']:.2f} | "
+                f"{row['final_state_error']:.1e} |")
     s = results["startup"]
     lines += ["", f"CLI start-up (`run_diagram.py --help`, median of 5): "
               f"{s['help_median_s']:.2f} s. Main command "

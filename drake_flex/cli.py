@@ -236,10 +236,13 @@ def format_summary(metrics: dict, out: Path) -> str:
     """A short table of the run's metrics."""
     status = "stable" if metrics["stable"] else "UNSTABLE"
     backend = metrics.get("backend", "python")
+    scheme = metrics.get("integrator", {}).get("scheme")
+    path = f"{backend} {'systems' if backend == 'python' else 'fast path'}"
+    if scheme:  # the loop integrated itself
+        path += f", {scheme.split(' ')[0]} in C"
     lines = [
         f"{metrics['plant']} + {metrics['ctrl']}: {status}, "
-        f"t_final = {metrics['t_final']:.3f} s ({backend} "
-        f"{'systems' if backend == 'python' else 'fast path'})",
+        f"t_final = {metrics['t_final']:.3f} s ({path})",
     ]
     if metrics.get("fast_path_fallback"):
         lines.append(f"note: {metrics['fast_path_fallback']}")

@@ -300,6 +300,15 @@ class Scenario:
                 f"fast_path_integrator must be dopri5 or drake, got "
                 f"{self.fast_path_integrator!r}"
             )
+        sc = self.simulator_config
+        if self.fast_path and self.fast_path_integrator == "dopri5" and (
+                sc.integration_scheme != "runge_kutta3"
+                or not sc.use_error_control):
+            raise ValueError(
+                "simulator_config.integration_scheme and use_error_control "
+                "choose Drake's integrator: set fast_path_integrator=drake "
+                "with them (dopri5, the default, always controls its error)"
+            )
         if self.controller not in AVAILABLE[self.plant]:
             raise ValueError(
                 f"controller {self.controller!r} is not available for plant "

@@ -64,6 +64,7 @@ def test_scenario_file_and_overrides(cli, tmp_path):
 def test_diverged_run_exits_3_and_keeps_its_logs(cli, tmp_path):
     out = tmp_path / "div"
     res = cli("--ctrl", "pd", "--kp", "900", "--kd", "60", "--out", str(out),
+              "--set", "fast_path_integrator=drake",
               "--set", "simulator_config.integration_scheme=explicit_euler",
               "--set", "simulator_config.use_error_control=false",
               "--set", "simulator_config.max_step_size=0.05",
@@ -107,6 +108,9 @@ def _bad_inputs(tmp_path: Path):
         (["--scenario", str(tmp_path / "missing.yaml")], "--scenario"),
         (["--scenario", str(bad_yaml)], "kq"),
         (["--saturation", "-5"], "--saturation"),
+        (["--set", "fast_path_integrator=lsoda"], "fast_path_integrator"),
+        (["--set", "simulator_config.integration_scheme=radau3"],
+         "fast_path_integrator=drake"),
     ]
 
 

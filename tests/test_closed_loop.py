@@ -138,6 +138,7 @@ def test_tracking_sine_reports_error_bound():
 def test_divergence_is_detected_and_logs_are_kept():
     """Explicit Euler at a step far beyond its stability limit blows up."""
     s = pd_scenario(900, 60, "I")
+    s.fast_path_integrator = "drake"
     s.simulator_config.integration_scheme = "explicit_euler"
     s.simulator_config.use_error_control = False
     s.simulator_config.max_step_size = 0.05
