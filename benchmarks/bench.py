@@ -31,9 +31,10 @@ prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
 Prints, per loop and peer: median wall time over the repeats, derivative
 evaluations, time per evaluation, the peer's time divided by our
 default's, and the final state's error: its largest difference from a
-reference solution (scipy's DOP853 at rtol = atol = 1e-12 on the compiled
-C function; the reference's own error is at least 1e-6 times smaller
-than the peers'). Also the
+reference solution (scipy's RK45 at rtol = atol = 1e-10 on the compiled
+C function: errors below about 1e-9 are the reference's own; DOP853 and
+Radau at such tolerances take minutes on the stiff flex2 + dynamic
+loop). Also the
 CLI's start-up time (``--help``) and the peak memory of one main-command
 run. Writes bench.json and bench.md under --out.
 """
@@ -328,7 +329,7 @@ def main() -> None:
                   if k in args.loops.split(",")}
     results = {}
     for name, scenario in chosen.items():
-        _, reference = scipy_peer(scenario, "DOP853", True, 1e-12, 1e-12)
+        _, reference = scipy_peer(scenario, "RK45", True, 1e-10, 1e-10)
         peers = {
             "ours (default: native, dopri5 in C)":
                 lambda s=scenario: ours(s, True),

@@ -17,6 +17,7 @@ normalised so that int_0^1 Phi^2 = 1 and Phi(1) > 0.
 """
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -100,9 +101,30 @@ class ModeShapes:
         return self._terms(xi, 3)
 
 
+@functools.lru_cache(maxsize=8)
+def _legendre_nodes(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] by Newton's method on
+    P_n (three-term recurrence), from the asymptotic first guesses
+    cos(pi (i - 1/4) / (n + 1/2)): O(n^2), where numpy's leggauss solves
+    an n x n eigenvalue problem (0.05 s for a few hundred nodes, paid by
+    every flexible plant's construction)."""
+    x = np.cos(np.pi * (np.arange(1, n + 1) - 0.25) / (n + 0.5))
+    for _ in range(100):
+        p0, p1 = np.ones_like(x), x.copy()
+        for k in range(2, n + 1):
+            p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
+        dp = n * (x * p1 - p0) / (x * x - 1.0)  # P_n'
+        dx = p1 / dp
+        x -= dx
+        if np.max(np.abs(dx)) < 1e-15:
+            break
+    w = 2.0 / ((1.0 - x * x) * dp * dp)
+    return x[::-1].copy(), w[::-1].copy()
+
+
 def gauss_legendre(n: int = QUADRATURE_NODES) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights on [0, 1]."""
-    x, w = np.polynomial.legendre.leggauss(n)
+    x, w = _legendre_nodes(n)
     return 0.5 * (x + 1.0), 0.5 * w
 
 

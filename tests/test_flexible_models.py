@@ -109,6 +109,23 @@ def test_modes_with_payload_are_orthogonal(n):
                                rtol=1e-12)
 
 
+@pytest.mark.parametrize("n", [1, 2, 5, 12, 400])
+def test_gauss_legendre_is_exact_to_degree_2n_minus_1(n):
+    x, w = gauss_legendre(n)
+    assert np.all(np.diff(x) > 0) and 0 < x[0] and x[-1] < 1
+    for k in range(0, min(2 * n, 30)):  # int_0^1 xi^k = 1 / (k + 1)
+        assert x ** k @ w == pytest.approx(1.0 / (k + 1), rel=1e-13)
+    # a smooth integrand exactly: int_0^1 cos(20 xi) = sin(20) / 20
+    if n >= 50:
+        assert abs(np.cos(20 * x) @ w - np.sin(20) / 20) < 1e-15
+    # numpy's eigenvalue way: the same nodes; its smallest weights (at the
+    # ends, 2e-5 for n = 400) are good to 6e-10 only (its cos(20 xi)
+    # integral is off by 2e-14, ours by 1.5e-16)
+    X, W = np.polynomial.legendre.leggauss(n)
+    np.testing.assert_allclose(x, 0.5 * (X + 1), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(w, 0.5 * W, rtol=1e-9)
+
+
 MODELS = [
     lambda n, g: FlexibleLinkModel(FlexibleLinkParams(gravity=g), n),
     lambda n, g: RigidFlexibleTwoLinkModel(RigidFlexibleParams(gravity=g),
