@@ -207,7 +207,11 @@ class FastDiagram:
         times = np.ascontiguousarray(times, float)
         if self.integrator == "dopri5":
             knots, states = self.system.samples()
-            states = hermite(knots, states, self._rhs_at, times)
+            k = times.size
+            if k <= knots.size and np.array_equal(knots[:k], times):
+                states = states[:k]  # the log grid itself (the usual case)
+            else:
+                states = hermite(knots, states, self._rhs_at, times)
         elif self.backend == "symbolic":
             trajectory = simulator.get_mutable_integrator() \
                 .StopDenseIntegration()
