@@ -7,10 +7,11 @@
 Prints runs per second for each executor and the speed-up over serial,
 and checks that every executor gave the same metrics. Process start-up
 (spawning the workers, importing Drake) is inside the parallel figure.
-Every run of this sweep has its own payload, so the native fast path
-compiles one module per run: each executor starts from an empty module
-cache (compiling inside its figure), and a last serial run with the
-symbolic backend (no compiler) shows what the compiling costs.
+Every run of this sweep has its own payload; the runs differ only in
+their numbers, so they share one native module (its numbers are a
+parameter vector): each executor starts from an empty module cache and
+each process compiles it once inside its figure. A last serial run with
+the symbolic backend (no compiler, Drake's integrator) is the peer.
 """
 
 import argparse
