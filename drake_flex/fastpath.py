@@ -26,10 +26,19 @@ Two backends evaluate the trace:
   ``compiled`` outputs its state only, so the loop through the stages is
   no algebraic loop.
 
-Neither has loggers inside (a periodic logger bounds the integrator's
-step): a native run keeps each step's state (the monitor's ``watch``), a
-symbolic run the integrator's dense output, and ``collect`` evaluates the
-signals on the log period's grid afterwards. The state
+A native loop is integrated by itself by default (``integrator``
+"dopri5"): the module's Dormand-Prince 5(4) in C (drake_flex/dopri5.c)
+runs inside the periodic discrete update of one ``NativeSampledLoop``,
+so no Python runs between two updates; with "drake" the Simulator's
+integrator calls the C function through one ``NativeLoop`` VectorSystem
+(the symbolic backend always runs so).
+
+None has loggers inside (a periodic logger bounds the integrator's
+step): a native loop integrating itself keeps the log grid's states
+from its dense output, a native run under Drake's integrator each step's
+state (the monitor's ``watch``), a symbolic run the integrator's dense
+output, and ``collect`` evaluates the signals on the log period's grid
+afterwards. The state
 vector and its order are the original diagram's, so initial conditions,
 the divergence monitor and the logs carry over unchanged.
 
@@ -318,8 +327,10 @@ class NativeSampledLoop(LeafSystem):
     Discrete state 0 is x now (the original diagram's continuous state,
     in its order), discrete state 1 the integrator's own (dopri5.c's w);
     output ``state`` is x. The log grid's states come from the
-    integrator's dense output (``begin``, ``samples``). It is the root
-    system of a run, like NativeLoop."""
+    integrator's dense output (``begin``, ``samples``); they, the
+    counters and ``stop`` are kept on the system, outside the context,
+    like a log: one run at a time per system. It is the root system of a
+    run, like NativeLoop."""
 
     _CODES = {2: "the step size fell below its minimum",
               3: "the derivatives are not finite (the step size fell "

@@ -13,6 +13,10 @@ loads it. The module has::
     signals(times, states, p, out)       out[k] = s(t_k, x_k; p)
     first_violation(x, limits) -> int    first i with x_i not finite or
                                          |x_i| > limits_i, else -1
+    advance(t_to, w, p, opts, limits, grid, samples, stats, x_to) -> int
+                                         Dormand-Prince 5(4) from the
+                                         integrator state w's time to
+                                         t_to (drake_flex/dopri5.c)
 
 p is the parameter vector drake_flex.codegen returned with the source
 (loops that differ only in their numbers share a module). Arguments are
