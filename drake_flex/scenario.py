@@ -262,7 +262,8 @@ class Scenario:
         default_factory=_default_simulator_config
     )
     # compile the closed loop (drake_flex.fastpath; same trajectories to
-    # the integrator's accuracy, 20-50x faster than the Python systems);
+    # the integrator's accuracy, 97-633x faster than the Python systems in
+    # benchmarks/bench.py);
     # runs with Meshcat drawing or a payload change use the Python systems
     fast_path: bool = True
     # native: generated C built by the machine's compiler (falls back to
