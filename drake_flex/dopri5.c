@@ -8,7 +8,8 @@
    steps on the same right-hand side (tests/test_dopri5.py checks it).
 
    Included by the native module after the generated functions; N_STATES
-   is the state size and rhs(t, x, p, out) the right-hand side. The
+   is the state size, rhs(t, x, p, out) the right-hand side and
+   first_out(x, limits) the divergence check. The
    integrator's whole state is one float64 vector w (the Drake system's
    second discrete state), laid out as below, so that a run can be
    stopped, copied and resumed like any Drake state. */
@@ -208,11 +209,9 @@ static int advance(double t_to, double* w, const double* p,
         w[W_Q + 4 * i + c] = q;
       }
     }
-    for (int i = 0; i < N_STATES; ++i) {
-      if (!isfinite(y[i]) || fabs(y[i]) > limits[i]) {
-        status = DP_LIMIT;
-        goto done;
-      }
+    if (first_out(y, limits) >= 0) {
+      status = DP_LIMIT;
+      goto done;
     }
     while (next < n_grid && grid[next] <= t_new) {
       dense(w, grid[next], samples + next * N_STATES);

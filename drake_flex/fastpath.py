@@ -192,7 +192,7 @@ class FastDiagram:
         """The loop's state now (the original diagram's order)."""
         context = self.system.GetMyContextFromRoot(root_context)
         if self.integrator == "dopri5":
-            return context.get_discrete_state(0).CopyToVector()
+            return self.system.state(context)
         return context.get_continuous_state_vector().CopyToVector()
 
     def stopped(self):
@@ -354,11 +354,15 @@ class NativeSampledLoop(LeafSystem):
     def set_state(self, context, x0: np.ndarray) -> None:
         """x0 at the context's time; the integrator starts afresh."""
         x0 = np.asarray(x0, float)
-        context.SetDiscreteState(0, x0)
-        w = np.zeros(context.get_discrete_state(1).size())
+        context.SetDiscreteState(self._x_index, x0)
+        w = np.zeros(context.get_discrete_state(self._w_index).size())
         w[0] = w[1] = context.get_time()  # t_old, t; h = 0: not started
         w[3 + self._n:3 + 2 * self._n] = x0  # y (dopri5.c's layout)
-        context.SetDiscreteState(1, w)
+        context.SetDiscreteState(self._w_index, w)
+
+    def state(self, context) -> np.ndarray:
+        """x now."""
+        return context.get_discrete_state(self._x_index).CopyToVector()
 
     def begin(self, times: np.ndarray) -> None:
         """Keep the states at ``times`` (ascending; the last is the run's
@@ -375,8 +379,10 @@ class NativeSampledLoop(LeafSystem):
         if self.stop is not None:
             return EventStatus.DidNothing()
         t_to = context.get_time() + self._period
-        w = discrete_state.get_mutable_vector(1).get_mutable_value()
-        x = discrete_state.get_mutable_vector(0).get_mutable_value()
+        w = discrete_state.get_mutable_vector(self._w_index) \
+            .get_mutable_value()
+        x = discrete_state.get_mutable_vector(self._x_index) \
+            .get_mutable_value()
         status = self._advance(t_to, w, self._p, self._opts, self.limits,
                                self._grid, self._samples, self._stats, x)
         self._updates += 1

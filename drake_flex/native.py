@@ -52,6 +52,14 @@ _TEMPLATE = r"""
 
 #define N_STATES %(n)d
 
+/* The first state entry that is not finite or out of its limit, or -1
+   (the divergence check: first_violation() and dopri5.c's steps). */
+static long first_out(const double* x, const double* limits) {
+  for (long i = 0; i < N_STATES; ++i)
+    if (!isfinite(x[i]) || fabs(x[i]) > limits[i]) return i;
+  return -1;
+}
+
 %(functions)s
 
 /* Acquire count float64 buffers: objects[i] with sizes[i] values (-1: any
@@ -157,15 +165,8 @@ static PyObject* py_first_violation(PyObject* self, PyObject* const* args,
   static const char* const names[] = {"x", "limits"};
   Py_buffer v[2];
   if (get_buffers(args, v, 2, sizes, writable, names) != 0) return NULL;
-  const double* x = (const double*)v[0].buf;
-  const double* lim = (const double*)v[1].buf;
-  long found = -1;
-  for (long i = 0; i < %(n)d; ++i) {
-    if (!isfinite(x[i]) || fabs(x[i]) > lim[i]) {
-      found = i;
-      break;
-    }
-  }
+  long found = first_out((const double*)v[0].buf,
+                         (const double*)v[1].buf);
   release_buffers(v, 2);
   return PyLong_FromLong(found);
 }
