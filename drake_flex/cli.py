@@ -90,7 +90,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--K1", metavar="K", help="dynamic: K1, one value or one "
                    "per joint (default 40)")
     p.add_argument("--mu", type=float, help="dynamic: the fast time scale "
-                   "mu (default 0.01)")
+                   "mu (default: the design rule, 0.01 or less on flexible "
+                   "arms; see --poles)")
     p.add_argument("--acceleration", choices=("filter", "exact"),
                    help="dynamic: ydd from a differentiating filter "
                    "(default) or the plant's exact acceleration")
@@ -103,6 +104,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-modes", type=int, help="flex1, flex2: assumed "
                    "modes of the flexible link (default 2)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    p.add_argument("--poles", nargs="?", const="final",
+                   choices=("final", "start"), help="print the closed "
+                   "loop linearised by Drake about the step's final "
+                   "equilibrium (or the start): slow, fast and internal "
+                   "poles beside the reference model's, and the dynamic "
+                   "controller's design; no simulation")
     p.add_argument("--meshcat", action="store_true", help="animate the arm "
                    "live in Meshcat (real time; the URL is printed)")
     p.add_argument("--html", metavar="FILE", help="save a self-contained "
@@ -278,6 +285,8 @@ def main(argv: list[str] | None = None) -> int:
             print("\n".join(listing()))
             return EXIT_OK
         scenario = scenario_from_args(args)
+        if args.poles:
+            return _print_poles(scenario, args.poles, prog)
         out = Path(args.out or f"results/{scenario.plant}_"
                    f"{scenario.controller}")
         if args.html:
@@ -311,6 +320,17 @@ def main(argv: list[str] | None = None) -> int:
         if sys.stdin.isatty():
             input("press Enter to quit ")
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def _print_poles(scenario: Scenario, about: str, prog: str) -> int:
+    """``--poles``: the linearised closed loop's report, exit 0."""
+    from drake_flex.analysis.report import format_poles
+
+    try:
+        print(format_poles(scenario, about))
+    except ValueError as err:
+        raise BadInput(f"--poles: {first_line(err)}") from None
+    return EXIT_OK
 
 
 def _meshcat(args):

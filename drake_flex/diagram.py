@@ -83,15 +83,17 @@ def make_plant(scenario: Scenario):
 
 def controller_model(scenario: Scenario, plant):
     """The model a model-based law uses: the plant's own object, or a copy
-    with the scenario's deliberate payload error."""
+    with the scenario's deliberate payload error or fewer modes."""
     err = scenario.model_error
-    if (err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0) \
-            or not hasattr(plant.model, "link"):
+    if not hasattr(plant.model, "link") or (
+            err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0
+            and err.n_modes in (None, plant.model.n_modes)):
         return plant.model
     params = copy.deepcopy(plant.model.params)
     params.beam.payload_mass *= err.payload_mass_scale
     params.beam.payload_inertia *= err.payload_inertia_scale
-    return type(plant.model)(params, plant.model.n_modes)
+    n_modes = plant.model.n_modes if err.n_modes is None else err.n_modes
+    return type(plant.model)(params, n_modes)
 
 
 def make_controller(scenario: Scenario, plant):
@@ -117,20 +119,23 @@ def make_controller(scenario: Scenario, plant):
         )
     if scenario.controller in ("dynamic", "rigid-dynamic"):
         cfg = scenario.dynamic
-        K0 = cfg.K0
+        mu, K0, filter_mu = cfg.mu, cfg.K0, cfg.filter_mu
         if scenario.controller == "rigid-dynamic":
             # designed on the rigid model: deflections frozen (delta = 0),
             # K0 = B_rigid^-1 = the joint block of M at the zero
-            # configuration (for flex2 this is rigid2 with the same masses)
+            # configuration (for flex2 this is rigid2 with the same masses),
+            # and the rigid arm's filter rule
             n = plant.model.n_u
             K0 = np.asarray(plant.model.mass_matrix(
                 np.zeros(plant.model.n_q)), float)[:n, :n]
+            mu, filter_mu = cfg.rigid_design_mu()
         return DynamicController(
-            K1=cfg.K1, mu=cfg.mu, D1=cfg.D1, D0=cfg.D0, K0=K0,
+            K1=cfg.K1, mu=mu, D1=cfg.D1, D0=cfg.D0, K0=K0,
             model=controller_model(scenario, plant),
             nominal_q=cfg.nominal_q, Td=cfg.Td,
             xi=cfg.xi, b1=cfg.b1, b0=cfg.b0, check_fast=scenario.controller
-            == "dynamic",
+            == "dynamic", filter_mu=filter_mu, filter_d=cfg.filter_d,
+            acceleration=cfg.acceleration,
         )
     raise ValueError(f"unknown controller {scenario.controller!r}")
 
@@ -151,16 +156,17 @@ def _joint_state(builder: DiagramBuilder, plant, scenario: Scenario):
     return proj.get_output_port(0)
 
 
-def make_filter(scenario: Scenario, n: int) -> DifferentiatingFilter | None:
-    """The differentiating filter the controller needs, if any."""
+def make_filter(scenario: Scenario, n: int,
+                controller=None) -> DifferentiatingFilter | None:
+    """The differentiating filter the controller needs, if any (for the
+    dynamic controller, with the filter_mu of its design)."""
     if scenario.controller == "loc":
         return DifferentiatingFilter(n, scenario.loc.filter_mu,
                                      scenario.loc.filter_d)
     if (scenario.controller in ("dynamic", "rigid-dynamic")
             and scenario.dynamic.acceleration == "filter"):
-        dyn = scenario.dynamic
-        return DifferentiatingFilter(n, dyn.resolved_filter_mu(),
-                                     dyn.filter_d)
+        return DifferentiatingFilter(n, controller.design.filter_mu,
+                                     scenario.dynamic.filter_d)
     return None
 
 
@@ -201,7 +207,7 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
     )
     n = plant.model.n_u
     reference, prefilter = _add_reference(builder, scenario, loggers, period)
-    diff_filter = make_filter(scenario, n)
+    diff_filter = make_filter(scenario, n, controller)
     sources = {
         "reference": reference,
         "estimated_state": _joint_state(builder, plant, scenario),

@@ -85,22 +85,21 @@ class DynamicConfig:
     """Dynamic control (3.33-3.35) with the reference model
     Td^2 xdd + 2 xi Td xd + x = b1 rd + b0 r (thesis: 1, 1, 2, 1).
 
-    ``D1`` null means 2 sqrt(K1) (critically damped fast channels);
-    ``K0`` null means B(nominal_q)^-1 of the controller's model.
-    ``acceleration`` is ``filter`` (a differentiating filter on y with
-    ``filter_mu``, null meaning mu / (2 sqrt(max K1)): twice as fast as the
-    fast loop, which a linear analysis shows keeps every channel stable for
-    B K0 between 0.3 and 3; the thesis's 0.2 destabilises it) or ``exact``
-    (the plant's ``controlled_acceleration`` port).
-
-    mu = 0.01 puts the fast poles at sqrt(K1)/mu (632 rad/s for K1 = 40):
-    the loop realises ydd = F up to e_F ~ 2 v'/(sqrt(K1)/mu), which keeps
-    the joints within 1e-3 rad of the reference model (mu = 0.1 leaves
-    about 1e-2 at K1 = 40).
+    Null fields follow the design rule (drake_flex.controllers.design):
+    ``mu`` null is the thesis's 0.01, lowered on flexible arms so that the
+    fast loop's lag 2 mu / sqrt(K1) stays within 2 ms Td; ``D1`` null is
+    2 sqrt(K1); ``K0`` null is M_jj(nominal_q), the joints' rigid-body
+    inertia (= B^-1 for the rigid arm). ``acceleration`` is ``filter`` (a
+    differentiating filter on y; ``filter_mu`` null is mu / (2 sqrt(max
+    K1)) on the rigid arm and, on flexible arms, the slowest filter that
+    keeps the loop on the 12-mode model stable within a gain margin of
+    1.5) or ``exact`` (the plant's ``controlled_acceleration`` port).
+    ``D0`` > 0 gives (4.48)'s finite disturbance sensitivity instead of
+    the integral action of D0 = 0.
     """
 
     K1: list[float] = _list(40.0, 40.0)
-    mu: float = 0.01
+    mu: float | None = None
     D1: list[float] | None = None
     D0: list[float] = _list(0.0, 0.0)
     K0: list[list[float]] | None = None
@@ -113,11 +112,13 @@ class DynamicConfig:
     filter_mu: float | None = None
     filter_d: float = 1.0
 
-    def resolved_filter_mu(self) -> float:
-        """The filter's mu (the default rule when ``filter_mu`` is null)."""
-        if self.filter_mu is not None:
-            return self.filter_mu
-        return self.mu / (2.0 * math.sqrt(max(self.K1)))
+    def rigid_design_mu(self) -> tuple[float, float]:
+        """(mu, filter_mu) of a design on the rigid model (thesis 4.4):
+        mu null is 0.01, filter_mu null is mu / (2 sqrt(max K1))."""
+        mu = 0.01 if self.mu is None else self.mu
+        fm = (mu / (2.0 * math.sqrt(max(self.K1))) if self.filter_mu is None
+              else self.filter_mu)
+        return mu, fm
 
 
 @dataclasses.dataclass
@@ -174,10 +175,13 @@ class SaturationConfig:
 class ModelErrorConfig:
     """A deliberately wrong model in the model-based controllers (ct,
     dynamic): the flexible link's payload mass and inertia as the
-    controller believes them, as factors of the plant's (1 = exact)."""
+    controller believes them, as factors of the plant's (1 = exact), and
+    ``n_modes``, the modes of the controller's model (null: the plant's),
+    to study a design on a truncated model (spillover)."""
 
     payload_mass_scale: float = 1.0
     payload_inertia_scale: float = 1.0
+    n_modes: int | None = None
 
 
 @dataclasses.dataclass
@@ -360,6 +364,11 @@ class Scenario:
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"model_error.{name} must be >= 0, got "
                                  f"{value!r}")
+        k = self.model_error.n_modes
+        if k is not None and (isinstance(k, bool) or not isinstance(k, int)
+                              or k < 1):
+            raise ValueError(f"model_error.n_modes must be an integer >= 1 "
+                             f"or null, got {k!r}")
         change = self.payload_change
         if change.time is not None:
             if self.plant == "rigid2":
@@ -413,8 +422,10 @@ class Scenario:
                 _check_vector("dynamic.K0 rows", row, n)
         if dyn.nominal_q is not None:
             _check_vector("dynamic.nominal_q", dyn.nominal_q, n)
-        for name in ("mu", "Td", "xi", "filter_d"):
+        for name in ("Td", "xi", "filter_d"):
             _check_positive(f"dynamic.{name}", getattr(dyn, name))
+        if dyn.mu is not None:
+            _check_positive("dynamic.mu", dyn.mu)
         for name in ("b1", "b0"):
             if not math.isfinite(getattr(dyn, name)):
                 raise ValueError(f"dynamic.{name} must be finite")

@@ -50,6 +50,10 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     # sequences differ; the difference falls 100x per 100x accuracy,
     # 8e-5 at 1e-6 for flex1 + ct) do not hide a compilation error
     s.simulator_config.accuracy = 1e-8
+    if (plant, ctrl) == ("flex2", "dynamic"):
+        # its design's filter (about 5e5 rad/s) would take the Python
+        # systems minutes; the exact acceleration compiles the same law
+        s.dynamic.acceleration = "exact"
     scenario = s
     scenario.fast_path = False
     slow = run(scenario)

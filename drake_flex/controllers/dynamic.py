@@ -6,22 +6,20 @@ A0d = 1 / Td^2, B1d = b1 / Td^2, B0d = b0 / Td^2). The law:
 
     mu^2 v'' + mu D1 v' + D0 v = K1 e_F,   e_F = F - ydd,   u = K0 v
 
-Choosing the parameters (fast/slow analysis, thesis 4.38 and 4.48): with
-ydd = a + B u, the fast subsystem is
+Choosing the parameters: ``drake_flex.controllers.design`` (the rule and
+its limits). With ydd = a + B u the fast subsystem is
     mu^2 v'' + mu D1 v' + (D0 + K1 B K0) v = K1 (F - a)            (4.38)
 and, once it has settled, the slow motion is
     ydd = F + K1^-1 D0 (K1^-1 D0 + B K0)^-1 (a - F)                 (4.48)
-so D0 = 0 makes the slow motion exactly the reference model (and gives the
-law an integral action that rejects constant disturbances). K0 = B^-1 at a
-nominal configuration makes K1 B K0 ~ K1, so each fast channel is
-mu^2 s^2 + mu D1 s + k_i with natural frequency sqrt(k_i) / mu and damping
-D1 / (2 sqrt(k_i)): D1 = 2 sqrt(K1) (critical damping) is the default.
-With finite mu the slow motion keeps a residual e_F = (mu^2 v'' + mu D1 v')
-/ K1 ~ 2 v' mu / sqrt(K1): mu = 0.01 (fast poles at 632 rad/s for k = 40,
-1414 rad/s for k = 200, against the reference model's 1 rad/s) keeps the
-joints of rigid2 within 1e-3 rad of the reference model; mu = 0.1 leaves
-about 1e-2 at k = 40. The construction checks that (4.38) is stable for
-the nominal B.
+so D0 = 0 makes the slow motion the reference model and gives the law an
+integral action (D0 > 0 trades it for the finite disturbance sensitivity
+of 4.48). K0 defaults to M_jj(q_nominal), the joints' rigid-body inertia:
+the inverse of the output gain below the bending modes, where the slow
+motion lives (for the rigid arm it is D = B^-1, the thesis's K0 ~ B^-1).
+D1 = 2 sqrt(K1) and mu = 0.01 (lowered for flexible arms so that the lag
+tau_f = mu D1 / K1 stays within 2 ms Td). The construction checks that
+(4.38) is stable for the nominal B (Remark 4.2: K0 B with eigenvalues of
+positive real part).
 """
 
 from collections.abc import Sequence
@@ -31,6 +29,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.controllers.design import design_dynamic
 from drake_flex.controllers.gains import as_gain_vector
 
 
@@ -52,9 +51,11 @@ def DynamicController_(T):
     K0 v (state-only, so ``yddot`` may depend on the actuation without an
     algebraic loop).
 
-    ``K0`` defaults to B(q_nominal)^-1 from ``model.output_gain`` (the B of
-    (3.26) or (4.24)); ``nominal_q`` defaults to the model's zero
-    configuration. ``check_fast=False`` skips the construction check (to
+    With a ``model``, the parameters not given follow the design rule
+    (``drake_flex.controllers.design.design_dynamic``; ``design`` holds the
+    result, including the filter_mu the rule picks for the filter that
+    feeds ``yddot``): K0 = M_jj(q_nominal), the joint block of the mass
+    matrix; ``nominal_q`` defaults to the model's zero configuration. ``check_fast=False`` skips the construction check (to
     study a deliberately mismatched design such as thesis section 4.4).
     """
 
@@ -62,7 +63,7 @@ def DynamicController_(T):
         def _construct(
             self,
             K1: float | Sequence[float] = 40.0,
-            mu: float = 0.01,
+            mu: float | None = None,
             D1: float | Sequence[float] | None = None,
             D0: float | Sequence[float] = 0.0,
             K0=None,
@@ -74,6 +75,9 @@ def DynamicController_(T):
             b0: float = 1.0,
             num_joints: int | None = None,
             check_fast: bool = True,
+            filter_mu: float | None = None,
+            filter_d: float = 1.0,
+            acceleration: str = "filter",
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -83,13 +87,28 @@ def DynamicController_(T):
                 n = np.atleast_2d(K0).shape[0]
             else:
                 n = num_joints or np.atleast_1d(K1).size
-            if not (math.isfinite(mu) and mu > 0.0):
+            if mu is not None and not (math.isfinite(mu) and mu > 0.0):
                 raise ValueError(f"DynamicController.mu must be > 0, "
                                  f"got {mu!r}")
             for name, value in (("Td", Td), ("xi", xi)):
                 if not (math.isfinite(value) and value > 0.0):
                     raise ValueError(f"DynamicController.{name} must be "
                                      f"> 0, got {value!r}")
+            self.design = None
+            self.B_nominal = None
+            if model is not None:
+                self.design = design_dynamic(
+                    model, K1, mu=mu, D1=D1, D0=D0, K0=K0,
+                    nominal_q=nominal_q, Td=Td, xi=xi, filter_mu=filter_mu,
+                    filter_d=filter_d, acceleration=acceleration)
+                mu, K0 = self.design.mu, self.design.K0
+                q_nom = (np.zeros(model.n_q) if nominal_q is None
+                         else np.asarray(nominal_q, float))
+                self.B_nominal = np.asarray(model.output_gain(q_nom), float)
+            elif K0 is None:
+                raise ValueError("DynamicController needs K0 or a model "
+                                 "to design K0 from")
+            mu = 0.01 if mu is None else mu
             self.n, self.mu, self.model = n, float(mu), model
             self.K1 = as_gain_vector(K1, n, "K1")
             if np.any(self.K1 <= 0.0):
@@ -104,16 +123,8 @@ def DynamicController_(T):
             self.B1d = np.full(n, b1 / Td**2)
             self.B0d = np.full(n, b0 / Td**2)
             self.nominal_q = nominal_q
-            self.B_nominal = None
-            if model is not None:
-                q_nom = (np.zeros(model.n_q) if nominal_q is None
-                         else np.asarray(nominal_q, float))
-                self.B_nominal = np.asarray(model.output_gain(q_nom), float)
-            if K0 is None:
-                if self.B_nominal is None:
-                    raise ValueError("DynamicController needs K0 or a model "
-                                     "to take K0 = B(q_nominal)^-1 from")
-                K0 = np.linalg.inv(self.B_nominal)
+            self.filter_mu, self.filter_d = filter_mu, filter_d
+            self.acceleration = acceleration
             self.K0 = np.array(np.atleast_2d(K0), dtype=float)
             if self.K0.shape != (n, n):
                 raise ValueError(f"DynamicController.K0 must be {n} x {n}, "
@@ -134,7 +145,10 @@ def DynamicController_(T):
             Impl._construct(
                 self, other.K1, other.mu, other.D1, other.D0, other.K0,
                 other.model, other.nominal_q, other.Td, other.xi, other.b1,
-                other.b0, other.n, other.check_fast, converter=converter,
+                other.b0, other.n, other.check_fast,
+                (other.design.filter_mu if other.design is not None
+                 else other.filter_mu),
+                other.filter_d, other.acceleration, converter=converter,
             )
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:

@@ -1,0 +1,249 @@
+"""The dynamic controller's design rule on the flexible arms
+(drake_flex.controllers.design): the slow motion is the reference model
+(2 s + 1)/(s + 1)^2 for any number of modes, with payload and gravity, and
+the closed loop's poles say so.
+
+Checked against Drake, not against the rule's own arithmetic: the poles
+come from Drake's linearisation of the whole built diagram, the responses
+from simulating it, and the reference model's response from Drake's
+LinearSystem driven by the run's own reference signal.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_flex.analysis import (
+    closed_loop_poles,
+    reference_model_deviation,
+    reference_model_response,
+)
+from drake_flex.controllers.design import (
+    closed_loop_matrix,
+    design_dynamic,
+    required_damping,
+    refined,
+)
+from drake_flex.diagram import build_diagram
+from drake_flex.metrics import BAND, settling_time
+from drake_flex.run import run
+from drake_flex.scenario import Scenario
+
+PAYLOAD = 0.251  # kg, flex2's payload (thesis ref. [55])
+
+
+def scenario(plant: str, n_modes: int = 2, K1: float = 100.0,
+             payload: float | None = None, gravity: float = 0.0,
+             duration: float = 7.0) -> Scenario:
+    """A unit step of y on ``plant`` under the default dynamic design."""
+    s = Scenario.for_plant(plant, "dynamic")
+    n = s.num_joints()
+    s.n_modes = n_modes
+    s.duration = duration
+    s.dynamic.K1 = [K1] * n
+    params = s.plant_params()
+    if payload is not None:
+        params.beam.payload_mass = payload
+        params.beam.payload_inertia = 0.0 if payload == 0.0 else \
+            params.beam.payload_inertia
+    params.gravity = gravity
+    if plant == "flex2" and gravity:
+        # 3 mm instead of 0.9 mm: a static sag of 2.8% of the link's length
+        # (horizontal link) instead of 64%, inside a small-deflection model
+        params.beam.thickness = 3.0e-3
+    return s
+
+
+def reference_settling_time(Td=1.0, xi=1.0) -> float:
+    """The 2% settling time of the reference model's unit step from rest
+    (r' = 0 for t > 0), from Drake's simulation of it."""
+    t = np.linspace(0.0, 12.0, 12001)
+    y_m = reference_model_response(t, np.ones_like(t), np.zeros_like(t),
+                                   0.0, 0.0, Td, xi)
+    return settling_time(t, 1.0 - y_m, BAND)
+
+
+def test_reference_settling_time_is_the_closed_form():
+    """1 - (1 + t) e^-t = 0.98 at t = 5.8339 s (the model's own 2% time)."""
+    t_s = reference_settling_time()
+    assert abs(t_s - 5.8339) < 2e-3
+
+
+@pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex2", 2),
+                                           ("flex2", 3)])
+def test_design_loop_matrix_is_drakes_linearisation(plant, n_modes):
+    """The rule's own closed-loop matrix (numpy, used to choose the filter)
+    has the poles of Drake's linearisation of the built diagram."""
+    s = scenario(plant, n_modes)
+    s.reference.target = [0.0] * s.num_joints()  # rest at the origin
+    ours = closed_loop_poles(s)
+    built = build_diagram(s)
+    design = built.controller.design
+    mine = np.linalg.eigvals(closed_loop_matrix(design, built.plant.model))
+    np.testing.assert_allclose(np.sort_complex(mine),
+                               np.sort_complex(ours.poles), rtol=1e-6)
+
+
+CASES = [(plant, n_modes, payload, K1)
+         for plant in ("flex1", "flex2") for n_modes in (1, 2, 3, 5)
+         for payload in (0.0, PAYLOAD) for K1 in (50.0, 100.0, 400.0)]
+
+
+@pytest.mark.parametrize("plant,n_modes,payload,K1", CASES)
+def test_slow_poles_are_the_reference_models(plant, n_modes, payload, K1):
+    """Drake's linearisation about the final equilibrium: stable, and the
+    2n slow poles have the reference model's characteristic polynomial
+    (s^2 + 2 s + 1)^n to 5% per coefficient. (Each double pole splits as
+    the square root of what perturbs it, so single poles are compared
+    through their polynomial.)"""
+    poles = closed_loop_poles(scenario(plant, n_modes, K1, payload))
+    assert poles.stable, poles.poles[np.argmax(poles.poles.real)]
+    assert poles.slow_polynomial_error() < 0.05
+    assert np.all(np.abs(poles.slow.imag) < 0.1)
+
+
+TIME_CASES = ([(p, m, pl, 100.0) for p in ("flex1", "flex2")
+               for m in (1, 2, 3, 5) for pl in (0.0, PAYLOAD)]
+              + [(p, 2, pl, k) for p in ("flex1", "flex2")
+                 for pl in (0.0, PAYLOAD) for k in (50.0, 400.0)])
+
+
+def assert_realises_reference_model(result, bound: float = 1e-3) -> None:
+    assert result.metrics["stable"], result.metrics.get("reason")
+    deviation = reference_model_deviation(result, after=0.5)
+    assert max(deviation) <= bound, deviation
+    t_ref = reference_settling_time()
+    for t_s in result.metrics["settling_time"]:
+        assert abs(t_s - t_ref) <= 0.1 * t_ref, (t_s, t_ref)
+
+
+@pytest.mark.parametrize("plant,n_modes,payload,K1", TIME_CASES)
+def test_output_follows_the_reference_model(plant, n_modes, payload, K1):
+    """With the differentiating filter: after 0.5 s the output stays
+    within 1e-3 rad of the reference model's response to the same r, and
+    its 2% settling time is the reference model's to 10%."""
+    assert_realises_reference_model(
+        run(scenario(plant, n_modes, K1, payload)))
+
+
+@pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex1", 5),
+                                           ("flex2", 2), ("flex2", 5)])
+def test_gravity_needs_no_model_term(plant, n_modes):
+    """In a vertical plane (g = 9.81) the integral action of D0 = 0 holds
+    the static torque: the same design, no gravity term in the law; flex2's
+    link is made stiff enough (3 mm) to sag 2.8% of its length."""
+    s = scenario(plant, n_modes, gravity=9.81)
+    poles = closed_loop_poles(s)
+    assert poles.stable
+    assert poles.slow_polynomial_error() < 0.05
+    assert_realises_reference_model(run(s))
+
+
+@pytest.mark.parametrize("plant", ["flex1", "flex2"])
+@pytest.mark.parametrize("scale", [0.7, 1.3])
+def test_payload_error_of_30_percent(plant, scale):
+    """The controller's model carries 0.7 or 1.3 times the payload (0.251
+    kg) the arm carries: still stable and within 5e-3 rad of the
+    reference model."""
+    s = scenario(plant, payload=PAYLOAD)
+    s.model_error.payload_mass_scale = scale
+    s.model_error.payload_inertia_scale = scale
+    assert_realises_reference_model(run(s), bound=5e-3)
+
+
+def spillover_scenario(plant: str, plant_modes: int, zeta: float,
+                       alpha: float | None = None) -> Scenario:
+    s = scenario(plant, plant_modes)
+    s.model_error.n_modes = 2  # designed on 2 modes
+    s.plant_params().beam.damping_ratios = [zeta]
+    if alpha is not None:
+        s.plant_params().alpha = alpha
+    return s
+
+
+@pytest.mark.parametrize("plant_modes", [3, 4, 5])
+def test_flex2_two_mode_design_survives_spillover_at_1_percent(plant_modes):
+    """flex2: the 2-mode design on a plant with 3-5 modes, every mode
+    damped 1%: Drake's linearisation is stable."""
+    s = spillover_scenario("flex2", plant_modes, 0.01)
+    assert closed_loop_poles(s).stable
+
+
+def test_flex2_spillover_run_at_1_percent():
+    s = spillover_scenario("flex2", 5, 0.01)
+    assert_realises_reference_model(run(s))
+
+
+@pytest.mark.parametrize("plant_modes", [3, 5])
+def test_flex1_at_alpha_07_needs_more_than_1_percent(plant_modes):
+    """flex1 with the thesis's output (alpha = 0.7): from the third mode
+    on, the bending pole lies below its zero (a non-collocated pair), which
+    no gain of this law stabilises without damping; the 2-mode design needs
+    more than 1% on 3-5 modes. ``required_damping`` finds the boundary, and
+    Drake's linearisation agrees on either side of it."""
+    model = spillover_scenario("flex1", plant_modes, 0.01)
+    built = build_diagram(model)
+    design = built.controller.design
+    zeta = required_damping(design, built.plant.model)
+    assert zeta > 0.01
+    assert not closed_loop_poles(
+        spillover_scenario("flex1", plant_modes, 0.98 * zeta)).stable
+    assert closed_loop_poles(
+        spillover_scenario("flex1", plant_modes, 1.02 * zeta)).stable
+
+
+@pytest.mark.parametrize("plant_modes", [3, 4, 5])
+def test_flex1_output_nearer_the_hub_survives_spillover(plant_modes):
+    """The measure for flex1: the output at alpha = 0.45 keeps the pairs
+    in order, and the 2-mode design is stable at 1% damping."""
+    assert closed_loop_poles(
+        spillover_scenario("flex1", plant_modes, 0.01, alpha=0.45)).stable
+
+
+def test_main_command_meets_the_reference_model():
+    """diagrams/main.yaml (flex2, K1 = 100, mu = 0.01): r - y at 10 s at
+    most 1e-3 rad on both joints."""
+    s = Scenario.for_plant("flex2", "dynamic")
+    s.dynamic.K1, s.dynamic.mu = [100.0, 100.0], 0.01
+    result = run(s)
+    assert result.metrics["stable"]
+    assert max(abs(e) for e in result.metrics["final_error"]) <= 1e-3
+
+
+def test_rule_keeps_the_rigid_design():
+    """rigid2: K0 = D(0) = B^-1, filter mu / (2 sqrt(K1)), mu = 0.01."""
+    s = Scenario.for_plant("rigid2", "dynamic")
+    built = build_diagram(s)
+    design = built.controller.design
+    model = built.plant.model
+    np.testing.assert_allclose(
+        design.K0, np.linalg.inv(model.output_gain(np.zeros(2))), rtol=1e-12)
+    assert design.mu == 0.01
+    assert math.isclose(design.filter_mu, 0.01 / (2.0 * math.sqrt(40.0)))
+
+
+def test_filter_rule_covers_the_modes_the_model_lacks():
+    """The filter is chosen on the 12-mode model: the same for a design
+    model of 1 or 5 modes, and the instantaneous gain it covers is the
+    12-mode one (it rises with modes: 45, 234, ... about 578 on flex2)."""
+    designs = [build_diagram(scenario("flex2", m)).controller.design
+               for m in (1, 5)]
+    assert designs[0].filter_mu == designs[1].filter_mu
+    assert designs[0].lam[-1] < designs[1].lam[-1] < \
+        designs[0].lam_refined[-1]
+    model = build_diagram(scenario("flex2", 2)).plant.model
+    assert refined(model).n_modes == 12
+
+
+def test_thesis_k0_is_what_broke_the_slow_motion():
+    """K0 = B(0)^-1 (the previous default) divides the slow loop gain of
+    joint 2 by eig(B M_jj) ~ 234: its slow poles leave the reference
+    model's (about -0.65 and -0.68 +- 1.69i)."""
+    s = scenario("flex2", 2)
+    model = build_diagram(s).plant.model
+    s.dynamic.K0 = np.linalg.inv(model.output_gain(
+        np.zeros(model.n_q))).tolist()
+    s.dynamic.filter_mu = design_dynamic(model, 100.0).filter_mu
+    poles = closed_loop_poles(s)
+    assert poles.slow_polynomial_error() > 0.3
