@@ -253,6 +253,8 @@ def format_summary(metrics: dict, out: Path) -> str:
     ]
     if metrics.get("fast_path_fallback"):
         lines.append(f"note: {metrics['fast_path_fallback']}")
+    for warning in metrics.get("warnings", []):
+        lines.append(f"warning: {warning}")
     if "diverged_at" in metrics:
         lines.append(f"diverged at t = {metrics['diverged_at']:.4g} s: "
                      f"{metrics['reason']}")

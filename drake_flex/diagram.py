@@ -129,13 +129,15 @@ def make_controller(scenario: Scenario, plant):
             K0 = np.asarray(plant.model.mass_matrix(
                 np.zeros(plant.model.n_q)), float)[:n, :n]
             mu, filter_mu = cfg.rigid_design_mu()
+        model = controller_model(scenario, plant)
+        gravity_model = (model if cfg.gravity_compensation
+                         and scenario.plant_params().gravity else None)
         return DynamicController(
             K1=cfg.K1, mu=mu, D1=cfg.D1, D0=cfg.D0, K0=K0,
-            model=controller_model(scenario, plant),
-            nominal_q=cfg.nominal_q, Td=cfg.Td,
+            model=model, nominal_q=cfg.nominal_q, Td=cfg.Td,
             xi=cfg.xi, b1=cfg.b1, b0=cfg.b0, check_fast=scenario.controller
             == "dynamic", filter_mu=filter_mu, filter_d=cfg.filter_d,
-            acceleration=cfg.acceleration,
+            acceleration=cfg.acceleration, gravity_model=gravity_model,
         )
     raise ValueError(f"unknown controller {scenario.controller!r}")
 

@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_flex.controllers.design import damping_warning
 from drake_flex.diagram import BuiltDiagram, build_diagram
 from drake_flex.metrics import compute_metrics
 from drake_flex.scenario import Scenario
@@ -161,6 +162,10 @@ def run(scenario: Scenario, meshcat=None,
         key.removeprefix("integrator_"): value for key, value in
         simulator.get_integrator().GetStatisticsSummary()}
     metrics["backend"] = fast.backend if fast else "python"
+    design = getattr(built.controller, "design", None)
+    warning = design and damping_warning(design, plant.model)
+    if warning:
+        metrics.setdefault("warnings", []).append(warning)
     if fallback:
         metrics["fast_path_fallback"] = fallback
     return RunResult(scenario, built, signals, metrics,

@@ -95,7 +95,9 @@ class DynamicConfig:
     keeps the loop on the 12-mode model stable within a gain margin of
     1.5) or ``exact`` (the plant's ``controlled_acceleration`` port).
     ``D0`` > 0 gives (4.48)'s finite disturbance sensitivity instead of
-    the integral action of D0 = 0.
+    the integral action of D0 = 0. ``gravity_compensation`` adds the
+    model's g(y) to the law where the arm has gravity (else the fast loop's
+    lag leaves tau_f d(K0^-1 g)/dt in the slow motion).
     """
 
     K1: list[float] = _list(40.0, 40.0)
@@ -111,6 +113,8 @@ class DynamicConfig:
     acceleration: str = "filter"
     filter_mu: float | None = None
     filter_d: float = 1.0
+    # add the model's g(y) to u = K0 v when the arm has gravity
+    gravity_compensation: bool = True
 
     def rigid_design_mu(self) -> tuple[float, float]:
         """(mu, filter_mu) of a design on the rigid model (thesis 4.4):

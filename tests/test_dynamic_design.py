@@ -81,8 +81,12 @@ def test_design_loop_matrix_is_drakes_linearisation(plant, n_modes):
     built = build_diagram(s)
     design = built.controller.design
     mine = np.linalg.eigvals(closed_loop_matrix(design, built.plant.model))
-    np.testing.assert_allclose(np.sort_complex(mine),
-                               np.sort_complex(ours.poles), rtol=1e-6)
+    assert mine.size == ours.poles.size
+    # eigenvalues to their backward error: 1e-6 of each pole plus 1e-9 of
+    # the largest (the filter's 5e5 1/s on flex2)
+    scale = np.max(np.abs(mine))
+    for p in mine:
+        assert np.min(np.abs(ours.poles - p)) <= 1e-6 * abs(p) + 1e-9 * scale
 
 
 CASES = [(plant, n_modes, payload, K1)
@@ -129,10 +133,11 @@ def test_output_follows_the_reference_model(plant, n_modes, payload, K1):
 
 @pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex1", 5),
                                            ("flex2", 2), ("flex2", 5)])
-def test_gravity_needs_no_model_term(plant, n_modes):
-    """In a vertical plane (g = 9.81) the integral action of D0 = 0 holds
-    the static torque: the same design, no gravity term in the law; flex2's
-    link is made stiff enough (3 mm) to sag 2.8% of its length."""
+def test_gravity_with_the_model_term(plant, n_modes):
+    """In a vertical plane (g = 9.81), with the law's gravity term g(y)
+    (dynamic.gravity_compensation, on by default): the same design, the
+    reference model to 1e-3; flex2's link is made stiff enough (3 mm) to
+    sag 2.8% of its length."""
     s = scenario(plant, n_modes, gravity=9.81)
     poles = closed_loop_poles(s)
     assert poles.stable
@@ -171,8 +176,22 @@ def test_flex2_two_mode_design_survives_spillover_at_1_percent(plant_modes):
 
 
 def test_flex2_spillover_run_at_1_percent():
+    """The same in time: stable (what spillover asks); the zero dynamics,
+    damped 1% instead of 9-21%, ring longer, so the reference model is
+    followed to 2e-3 instead of 1e-3."""
     s = spillover_scenario("flex2", 5, 0.01)
-    assert_realises_reference_model(run(s))
+    assert_realises_reference_model(run(s), bound=2e-3)
+
+
+def test_gravity_without_the_model_term_lags():
+    """Without it the integral action holds flex1 up, but v follows the
+    gravity torque and the fast loop's lag tau_f leaves about tau_f
+    d(K0^-1 g)/dt: several 1e-3 rad."""
+    s = scenario("flex1", 2, gravity=9.81)
+    s.dynamic.gravity_compensation = False
+    result = run(s)
+    assert result.metrics["stable"]
+    assert max(reference_model_deviation(result)) > 3e-3
 
 
 @pytest.mark.parametrize("plant_modes", [3, 5])
@@ -182,15 +201,18 @@ def test_flex1_at_alpha_07_needs_more_than_1_percent(plant_modes):
     no gain of this law stabilises without damping; the 2-mode design needs
     more than 1% on 3-5 modes. ``required_damping`` finds the boundary, and
     Drake's linearisation agrees on either side of it."""
-    model = spillover_scenario("flex1", plant_modes, 0.01)
-    built = build_diagram(model)
+    built = build_diagram(spillover_scenario("flex1", plant_modes, 0.01))
     design = built.controller.design
     zeta = required_damping(design, built.plant.model)
     assert zeta > 0.01
-    assert not closed_loop_poles(
-        spillover_scenario("flex1", plant_modes, 0.98 * zeta)).stable
-    assert closed_loop_poles(
-        spillover_scenario("flex1", plant_modes, 1.02 * zeta)).stable
+
+    def stable(z):  # the same design on a beam damped z
+        s = spillover_scenario("flex1", plant_modes, z)
+        s.dynamic.filter_mu = design.filter_mu
+        return closed_loop_poles(s).stable
+
+    assert not stable(0.98 * zeta)
+    assert stable(1.02 * zeta)
 
 
 @pytest.mark.parametrize("plant_modes", [3, 4, 5])

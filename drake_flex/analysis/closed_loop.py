@@ -6,8 +6,10 @@ about its final equilibrium (the output at the step's target, the beam at
 its static deflection, the controller holding the static torque) or about
 the initial state. ``closed_loop_poles`` splits the poles into
 
-- slow: the 2n nearest the reference model's (for the dynamic controller
-  the slow subsystem 4.48, which D0 = 0 makes the reference model),
+- slow: for each pole of the target (the reference model of the dynamic
+  and localization laws, the error dynamics of computed torque), the
+  nearest one left (for the dynamic controller the slow subsystem 4.48,
+  which D0 = 0 makes the reference model),
 - fast: the fast subsystem 4.38 and the filter, at least a tenth of the
   fast time scale sqrt(K1) / mu,
 - internal: the rest (the zero dynamics, the prefilter),
@@ -65,11 +67,15 @@ class ClosedLoopPoles:
         poles' characteristic polynomial and the reference model's."""
         ours = np.real(np.poly(self.slow))
         ref = np.real(np.poly(self.reference))
+        if not self.reference.size:
+            return math.nan
         return float(np.max(np.abs(ours - ref) / np.abs(ref)))
 
     def slow_pole_error(self) -> float:
         """Largest relative distance of a slow pole from the reference
         model's pole (sensitive as sqrt for a double pole)."""
+        if not self.reference.size:
+            return math.nan
         ref = self.reference[0]
         return float(np.max(np.abs(self.slow - ref)) / abs(ref))
 
@@ -77,6 +83,20 @@ class ClosedLoopPoles:
 def reference_model_poles(Td: float, xi: float, n: int) -> np.ndarray:
     """Roots of Td^2 s^2 + 2 xi Td s + 1, once per channel."""
     return np.tile(np.roots([Td**2, 2.0 * xi * Td, 1.0]), n)
+
+
+def target_poles(scenario: Scenario, n: int) -> np.ndarray:
+    """The poles a law is designed to give its output: the reference model
+    (dynamic, loc), the error dynamics s^2 + kd s + kp (ct); none for PD."""
+    if scenario.controller in ("dynamic", "rigid-dynamic", "loc"):
+        cfg = (scenario.loc if scenario.controller == "loc"
+               else scenario.dynamic)
+        return reference_model_poles(cfg.Td, cfg.xi, n)
+    if scenario.controller == "ct":
+        return np.concatenate([
+            np.roots([1.0, kd, kp]) for kp, kd in
+            zip(scenario.ct.kp, scenario.ct.kd)])
+    return np.array([], complex)
 
 
 def _static_equilibrium(built: BuiltDiagram, target: np.ndarray):
@@ -121,7 +141,10 @@ def _set_equilibrium(built: BuiltDiagram, scenario: Scenario,
     ctrl = built.controller
     ctrl_context = ctrl.GetMyMutableContextFromRoot(context)
     if ctrl_context.num_continuous_states() == 2 * n and hasattr(ctrl, "K0"):
-        v = np.linalg.solve(ctrl.K0, u)  # K0 v holds the static torque
+        # u = K0 v + (the law's gravity term) holds the static torque
+        ctrl_context.SetContinuousState(np.zeros(2 * n))
+        u0 = ctrl.GetOutputPort("actuation").Eval(ctrl_context)
+        v = np.linalg.solve(ctrl.K0, u - u0)
         ctrl_context.SetContinuousState(np.concatenate([v, np.zeros(n)]))
 
 
@@ -141,6 +164,12 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final"):
     _initialize(built, scenario, context)
     if about == "final":
         _set_equilibrium(built, scenario, context)
+        xdot = built.diagram.EvalTimeDerivatives(context).CopyToVector()
+        if np.max(np.abs(xdot)) > 1e-6:
+            raise ValueError(
+                "the law does not hold the step's target at rest (state "
+                f"derivatives up to {np.max(np.abs(xdot)):.3g}): linearise "
+                "about the start instead")
     linear = FirstOrderTaylorApproximation(
         built.diagram, context, InputPortSelection.kNoInput,
         OutputPortSelection.kNoOutput)
@@ -154,12 +183,17 @@ def closed_loop_poles(scenario: Scenario,
     linear, built = linearize_closed_loop(scenario, about)
     poles = np.linalg.eigvals(linear.A())
     n = built.plant.model.n_u
-    cfg = (scenario.dynamic if scenario.controller in
-           ("dynamic", "rigid-dynamic") else scenario.loc)
-    reference = reference_model_poles(cfg.Td, cfg.xi, n)
-    order = np.argsort(np.abs(poles - reference[0]))
-    slow = poles[order[: 2 * n]]
-    rest = poles[order[2 * n:]]
+    reference = target_poles(scenario, n)
+    slow = np.array([], complex)
+    rest = poles
+    if reference.size:  # each target pole takes the nearest one left
+        free = list(range(poles.size))
+        take = []
+        for p in reference:
+            k = min(free, key=lambda i: abs(poles[i] - p))
+            free.remove(k)
+            take.append(k)
+        slow, rest = poles[take], poles[free]
     ctrl = built.controller
     if hasattr(ctrl, "mu") and hasattr(ctrl, "K1"):
         fast_scale = FAST_FRACTION * math.sqrt(float(np.min(ctrl.K1))) \

@@ -26,7 +26,7 @@ def _poles(p: np.ndarray) -> str:
 
 def design_lines(controller, plant_model) -> list[str]:
     """What the dynamic controller's design chose and why."""
-    d = controller.design
+    d = getattr(controller, "design", None)
     if d is None:
         return []
     lines = [
@@ -58,15 +58,18 @@ def format_poles(scenario: Scenario, about: str = "final") -> str:
     lines = [f"{scenario.plant} + {scenario.controller}: closed loop "
              f"linearised about {where} (Drake), {cl.poles.size} states"]
     lines += design_lines(cl.built.controller, cl.built.plant.model)
+    target = {"ct": "error dynamics s^2 + kd s + kp", "pd": None}.get(
+        scenario.controller, "reference model")
+    if target:
+        lines.append(f"{target} poles [1/s]: {_poles(cl.reference)}")
     lines += [
-        f"reference model poles [1/s]: {_poles(cl.reference[:2])} "
-        f"(x{cl.reference.size // 2})",
         f"slow poles: {_poles(cl.slow)}",
         f"fast poles: {_poles(cl.fast)}",
         f"internal poles: {_poles(cl.internal)}",
         f"stable: {'yes' if cl.stable else 'NO'} (largest real part "
-        f"{np.max(cl.poles.real):.4g}); slow characteristic polynomial "
-        f"within {100 * cl.slow_polynomial_error():.2f}% of the reference "
-        "model's",
+        f"{np.max(cl.poles.real):.4g})" + (
+            f"; slow characteristic polynomial within "
+            f"{100 * cl.slow_polynomial_error():.2f}% of the {target}'s"
+            if target else ""),
     ]
     return "\n".join(lines)

@@ -79,6 +79,7 @@ class DynamicDesign:
     xi: float = 1.0
     lam: np.ndarray | None = None  # eig(B K0), design model
     lam_refined: np.ndarray | None = None  # eig(B K0), refined model
+    filter_on_refined: bool = True  # False: chosen on the design model
 
     @property
     def tau_f(self) -> np.ndarray:
@@ -281,7 +282,12 @@ def design_dynamic(model, K1: float | Sequence[float],
     elif not flexible:
         design.filter_mu = design.mu / (2.0 * math.sqrt(K1v.max()))
     elif acceleration == "filter":
-        design.filter_mu = design_filter_mu(design, fine, q_fine)
+        try:
+            design.filter_mu = design_filter_mu(design, fine, q_fine)
+        except ValueError:  # a beam too lightly damped for any filter:
+            # the design model's own modes (required_damping says more)
+            design.filter_mu = design_filter_mu(design, model, q_nom)
+            design.filter_on_refined = False
     else:
         design.filter_mu = design.mu / (2.0 * math.sqrt(K1v.max()))
     return design
@@ -315,3 +321,23 @@ def modal_damping_ratios(model) -> np.ndarray:
     """zeta_i = E2_ii / (2 omega_i (M_dd)_ii) of a flexible model."""
     link = model.link
     return np.diag(model.E2) / (2.0 * link.omega * np.diag(link.M_dd))
+
+
+def damping_warning(design: DynamicDesign, plant_model) -> str | None:
+    """A one-line warning when the design is unstable on the plant refined
+    to REFINE_MODES modes with the plant's own damping (the modes a
+    truncated plant leaves out would go unstable), with the modal damping
+    ratio it needs; None when it is stable there."""
+    if not is_flexible(plant_model):
+        return None
+    fine = refined(plant_model)
+    if max_real_part(design, fine, at_rest(fine, None)) < 0.0:
+        return None
+    need = required_damping(design, fine)
+    have = float(np.min(modal_damping_ratios(plant_model)))
+    needs = ("no modal damping up to 50% makes it stable" if
+             math.isinf(need) else f"it needs a modal damping ratio of at "
+             f"least {100 * need:.2f}%")
+    return (f"the dynamic design is unstable on this beam refined to "
+            f"{fine.n_modes} modes: {needs} (this beam's smallest: "
+            f"{100 * have:.2f}%); see --poles")

@@ -55,7 +55,12 @@ def DynamicController_(T):
     (``drake_flex.controllers.design.design_dynamic``; ``design`` holds the
     result, including the filter_mu the rule picks for the filter that
     feeds ``yddot``): K0 = M_jj(q_nominal), the joint block of the mass
-    matrix; ``nominal_q`` defaults to the model's zero configuration. ``check_fast=False`` skips the construction check (to
+    matrix; ``nominal_q`` defaults to the model's zero configuration.
+    ``gravity_model`` (a model with ``gravity(q)``) adds the static
+    gravity torque at y (``gravity_torque``) to u = K0 v: without it the integral action still holds the arm, but
+    v must then follow the gravity torque, and the fast loop's lag tau_f
+    makes that a slow-motion error of about tau_f d(K0^-1 g)/dt (8e-3 rad
+    on flex1 in a vertical plane). ``check_fast=False`` skips the construction check (to
     study a deliberately mismatched design such as thesis section 4.4).
     """
 
@@ -78,6 +83,7 @@ def DynamicController_(T):
             filter_mu: float | None = None,
             filter_d: float = 1.0,
             acceleration: str = "filter",
+            gravity_model=None,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
@@ -132,13 +138,17 @@ def DynamicController_(T):
             self.check_fast = check_fast
             if self.B_nominal is not None and check_fast:
                 self.check_fast_subsystem(self.B_nominal)
-            self.DeclareVectorInputPort("controlled_output", 2 * n)
+            self.gravity_model = gravity_model
+            output = self.DeclareVectorInputPort("controlled_output", 2 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
             self.DeclareVectorInputPort("yddot", n)
             self.DeclareContinuousState(n, n, 0)
+            depends = {self.xc_ticket()}
+            if gravity_model is not None:
+                depends.add(self.input_port_ticket(output.get_index()))
             self.DeclareVectorOutputPort(
                 "actuation", BasicVector_[T](n), self._calc_actuation,
-                prerequisites_of_calc={self.xc_ticket()},
+                prerequisites_of_calc=depends,
             )
 
         def _construct_copy(self, other, converter=None):
@@ -148,7 +158,8 @@ def DynamicController_(T):
                 other.b0, other.n, other.check_fast,
                 (other.design.filter_mu if other.design is not None
                  else other.filter_mu),
-                other.filter_d, other.acceleration, converter=converter,
+                other.filter_d, other.acceleration, other.gravity_model,
+                converter=converter,
             )
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
@@ -173,9 +184,28 @@ def DynamicController_(T):
             return (-self.A1d * ydot - self.A0d * y + self.B1d * rdot
                     + self.B0d * r)
 
+        def gravity_torque(self, y):
+            """g_joints at the static configuration whose output is y: the
+            beam's sag delta from K delta = -g_delta(q) and q_joints =
+            y - psi delta (two fixed-point passes from delta = 0, exact to
+            second order in the sag). The rest (the dynamic deflection) is
+            taken up by the integral action of D0 = 0."""
+            m, n = self.gravity_model, self.n
+            q = np.concatenate([y, np.zeros(m.n_q - n)])
+            if m.n_q > n:
+                K_inv, psi = np.linalg.inv(m.K), m.psi()
+                for _ in range(2):
+                    delta = -K_inv @ np.asarray(m.gravity(q))[n:]
+                    q = np.concatenate([y - psi @ delta, delta])
+            return np.asarray(m.gravity(q))[:n]
+
         def _calc_actuation(self, context, output):
             v = context.get_continuous_state_vector().CopyToVector()
-            output.SetFromVector(self.K0 @ v[:self.n])  # (3.34)
+            u = self.K0 @ v[:self.n]  # (3.34)
+            if self.gravity_model is not None:
+                y = self.get_input_port(0).Eval(context)[:self.n]
+                u = u + self.gravity_torque(y)
+            output.SetFromVector(u)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             n, mu = self.n, self.mu
