@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--K", metavar="K", help="loc: the gain pair (K1, K2), "
                    "read as k = D(q) diag(K) (default 100,200)")
     p.add_argument("--K1", metavar="K", help="dynamic: K1, one value or one "
-                   "per joint (default 40)")
+                   "per joint (default 40 on rigid2, 100 on flex1 and flex2)")
     p.add_argument("--mu", type=float, help="dynamic: the fast time scale "
                    "mu (default: the design rule, 0.01 or less on flexible "
                    "arms; see --poles)")

@@ -7,6 +7,7 @@ first-principles prediction where one exists (steady errors under the
 disturbance, peak torques at t = 0).
 """
 
+import copy
 import dataclasses
 import json
 import math
@@ -449,6 +450,30 @@ def chapter4_sections(records: list[dict]) -> list[str]:
     return lines + extra
 
 
+SECTION_4_4_FILTERS = (5e-4, 2e-4, 1e-4, 8e-5, 5e-5, 2e-5)
+
+
+def section_4_4_sweep(K1: float) -> list[tuple[str, float]]:
+    """(acceleration estimate, largest real part of the closed loop's
+    poles) for the rigid design on flex1: the filters of
+    SECTION_4_4_FILTERS and the exact acceleration (Drake's linearisation
+    about the final equilibrium)."""
+    from drake_flex.analysis import closed_loop_poles
+
+    base = load_scenario(filename=str(resolve("section4-4_rigid_design")))
+    base.dynamic.K1 = [float(K1)] * base.num_joints()
+    out = []
+    for fm in (*SECTION_4_4_FILTERS, None):
+        s = copy.deepcopy(base)
+        if fm is None:
+            s.dynamic.acceleration = "exact"
+        else:
+            s.dynamic.filter_mu = fm
+        label = "exact" if fm is None else f"filter_mu = {fm:g} s"
+        out.append((label, float(np.max(closed_loop_poles(s).poles.real))))
+    return out
+
+
 def _section_4_4_and_tracking(records: list[dict]) -> list[str]:
     lines = []
     demo = [r for r in records if r["table"] == "4.4"]
@@ -456,10 +481,29 @@ def _section_4_4_and_tracking(records: list[dict]) -> list[str]:
         m = r["ours"]
         state = ("diverged at t = " + _fmt(m["diverged_at"]) + " s: "
                  + m["reason"]) if not m["stable"] else "stable"
+        from drake_flex.diagram import build_diagram
+
+        base = load_scenario(filename=str(resolve(
+            "section4-4_rigid_design")))
+        mu, fm = base.dynamic.rigid_design_mu()
+        lam = build_diagram(base).controller.design.lam
         lines += ["## Section 4.4: the rigid design on flex1", "",
                   "The dynamic controller designed on the rigid model "
-                  "(y = q, K0 from the rigid inertia), K1 = "
-                  f"{r['gains']}: thesis unstable; ours {state}.", ""]
+                  "(y = q, K0 = M_jj, the rigid filter rule mu / (2 "
+                  f"sqrt(K1)) = {fm:.3g} s), K1 = {r['gains']}: thesis "
+                  f"unstable; ours {state}. K0 is the flexible rule's; "
+                  "what fails is the filter, sized for a fast loop of gain "
+                  "1 while the hub answers with eig(B K0) = "
+                  f"{_fmt(float(lam[-1]))} (hub inertia against hub + "
+                  "link). Drake's linearisation "
+                  "about the final equilibrium, largest real part of the "
+                  "poles [1/s]:", "",
+                  "| acceleration | largest real part | stable |",
+                  "| --- | --- | --- |"]
+        for label, re in section_4_4_sweep(r["gains"]):
+            lines.append(f"| {label} | {re:.4g} | "
+                         f"{'yes' if re < 0 else 'no'} |")
+        lines.append("")
     track = [r for r in records if r["table"] == "tracking-4"]
     if track:
         lines += ["## Chapter 4 tracking: flex2, r = sin(0.1 t)", "",

@@ -22,8 +22,8 @@ from drake_flex.analysis import (
 from drake_flex.controllers.design import (
     closed_loop_matrix,
     design_dynamic,
-    required_damping,
     refined,
+    required_damping,
 )
 from drake_flex.diagram import build_diagram
 from drake_flex.metrics import BAND, settling_time
@@ -269,3 +269,20 @@ def test_thesis_k0_is_what_broke_the_slow_motion():
     s.dynamic.filter_mu = design_dynamic(model, 100.0).filter_mu
     poles = closed_loop_poles(s)
     assert poles.slow_polynomial_error() > 0.3
+
+
+@pytest.mark.parametrize("D0", [0.0, 0.2])
+def test_D0_gives_the_finite_disturbance_sensitivity(D0):
+    """(4.48) with D0 > 0: at rest D0 v = K1 (r - y) / Td^2 and K0 v holds
+    the disturbance, so r - y = -Td^2 K1^-1 D0 K0^-1 tau_d; D0 = 0 (the
+    default) rejects it (rigid2, 10 N m on joint 1, table 3-10's K1 = 40)."""
+    s = Scenario.for_plant("rigid2", "dynamic")
+    s.dynamic.D0 = [D0, D0]
+    s.disturbance.torque = [10.0, 0.0]
+    s.duration = 20.0
+    result = run(s)
+    design = result.built.controller.design
+    predicted = -(s.dynamic.Td**2 * D0 / design.K1) * np.linalg.solve(
+        design.K0, np.array([10.0, 0.0]))
+    np.testing.assert_allclose(result.metrics["final_error"], predicted,
+                               atol=1e-5)

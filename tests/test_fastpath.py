@@ -52,8 +52,13 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     s.simulator_config.accuracy = 1e-8
     if (plant, ctrl) == ("flex2", "dynamic"):
         # its design's filter (about 5e5 rad/s) would take the Python
-        # systems minutes; the exact acceleration compiles the same law
+        # systems minutes: the exact acceleration compiles the same law;
+        # its fast loop (1.5e4 rad/s) makes the Python systems' Drake
+        # integrator fail on a mid-run step of the disturbance at this
+        # accuracy, so the disturbance is on from the start, for 0.1 s
         s.dynamic.acceleration = "exact"
+        s.disturbance.start_time = 0.0
+        s.duration = 0.1
     scenario = s
     scenario.fast_path = False
     slow = run(scenario)

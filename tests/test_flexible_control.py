@@ -73,20 +73,20 @@ def test_cli_refuses_alpha_above_alpha_star(cli, tmp_path):
     assert "alpha*" in res.stderr and len(res.stderr.splitlines()) == 1
 
 
-def test_flex2_dynamic_regulation_k1_100_and_the_gain_trend():
-    """The main command's run: y from 0 to 1 rad on both joints, K1 = 100;
-    raising K1 from 50 shrinks the errors (table 4-4). K1 = 400 (46 s here)
-    is left to reproduce_thesis.py."""
-    m = run(Scenario.for_plant("flex2", "dynamic")).metrics
-    assert m["stable"]
-    assert max(abs(e) for e in m["final_error"]) < 5e-3
-    assert max(abs(e) for e in m["tip_error"]) < 5e-3
-    s = Scenario.for_plant("flex2", "dynamic")
-    s.dynamic.K1 = [50.0, 50.0]
-    m50 = run(s).metrics
-    assert m50["stable"]
-    for key in ("final_error", "tip_error"):
-        assert max(map(abs, m[key])) < max(map(abs, m50[key]))
+def test_flex2_dynamic_regulation_ends_at_the_reference_models_residual():
+    """The main command's run (K1 = 100) and K1 = 50: y from 0 to 1 rad on
+    both joints; at 10 s r - y is the reference model's own residual
+    (1 + t) e^-t = 4.99e-4 to 5% on both joints, for both gains (the
+    design keeps the fast loop's lag at 2 ms for both, so the thesis's
+    fall of the error with K1 is not there)."""
+    residual = 11.0 * math.exp(-10.0)
+    for K1 in (100.0, 50.0):
+        s = Scenario.for_plant("flex2", "dynamic")
+        s.dynamic.K1 = [K1, K1]
+        m = run(s).metrics
+        assert m["stable"]
+        np.testing.assert_allclose(m["final_error"], residual, rtol=0.05)
+        assert max(abs(e) for e in m["tip_error"]) < 1e-3
 
 
 def _flex1_dynamic(**changes):

@@ -35,7 +35,6 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import (
     FirstOrderTaylorApproximation,
     LinearSystem,
-    LogVectorOutput,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
@@ -95,7 +94,7 @@ def target_poles(scenario: Scenario, n: int) -> np.ndarray:
     if scenario.controller == "ct":
         return np.concatenate([
             np.roots([1.0, kd, kp]) for kp, kd in
-            zip(scenario.ct.kp, scenario.ct.kd)])
+            zip(scenario.ct.kp, scenario.ct.kd, strict=True)])
     return np.array([], complex)
 
 

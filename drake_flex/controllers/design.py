@@ -48,10 +48,10 @@ needs on the refined plant.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 import copy
 import dataclasses
 import math
-from collections.abc import Sequence
 
 import numpy as np
 from pydrake.forwarddiff import jacobian

@@ -57,11 +57,12 @@ def DynamicController_(T):
     feeds ``yddot``): K0 = M_jj(q_nominal), the joint block of the mass
     matrix; ``nominal_q`` defaults to the model's zero configuration.
     ``gravity_model`` (a model with ``gravity(q)``) adds the static
-    gravity torque at y (``gravity_torque``) to u = K0 v: without it the integral action still holds the arm, but
-    v must then follow the gravity torque, and the fast loop's lag tau_f
-    makes that a slow-motion error of about tau_f d(K0^-1 g)/dt (8e-3 rad
-    on flex1 in a vertical plane). ``check_fast=False`` skips the construction check (to
-    study a deliberately mismatched design such as thesis section 4.4).
+    gravity torque at y (``gravity_torque``) to u = K0 v: without it the
+    integral action still holds the arm, but v must then follow the
+    gravity torque, and the fast loop's lag tau_f makes that a slow-motion
+    error of about tau_f d(K0^-1 g)/dt (8e-3 rad on flex1 in a vertical
+    plane). ``check_fast=False`` skips the construction check (to study a
+    deliberately mismatched design such as thesis section 4.4).
     """
 
     class Impl(LeafSystem_[T]):
