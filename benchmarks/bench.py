@@ -72,6 +72,15 @@ def loops() -> dict[str, Scenario]:
     ct.reference.kind = "sine"
     ct.initial_condition.q = [0.0, 0.0]
     dyn = Scenario.for_plant("flex2", "dynamic")
+    # the loop this benchmark has always timed: the earlier dynamic design
+    # (K0 = B(0)^-1, filter mu / (2 sqrt(K1))), kept so that its figures
+    # and ratios stay comparable; the design rule's default is stiffer (a
+    # filter near 5e5 rad/s; benchmarks/bench_main.py times it)
+    model = build_diagram(dyn).plant.model
+    dyn.dynamic.K0 = np.linalg.inv(
+        model.output_gain(np.zeros(model.n_q))).tolist()
+    dyn.dynamic.mu = 0.01
+    dyn.dynamic.filter_mu = 0.01 / (2.0 * np.sqrt(100.0))
     fct = load_scenario(filename=str(resolve("table4-2")))
     fct.ct.kp, fct.ct.kd = [100.0, 100.0], [100.0, 100.0]
     return {"rigid2_pd": pd, "rigid2_ct_sine": ct, "flex2_dynamic": dyn,

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Wall time of whole runs: the main command's scenario (flex2 + dynamic,
-K1 = 100, 10 s) beside rigid2 + PD and flex2 + computed torque, in one run.
+K1 = 100, 10 s; also with the exact acceleration instead of the filter)
+beside rigid2 + PD and flex2 + computed torque, in one run.
 
     python benchmarks/bench_main.py [--repeats 3]
 
@@ -16,9 +17,11 @@ from drake_flex.run import run
 from drake_flex.scenario import Scenario
 
 CASES = {
-    "rigid2 + pd": ("rigid2", "pd"),
-    "flex2 + ct": ("flex2", "ct"),
-    "flex2 + dynamic (main)": ("flex2", "dynamic"),
+    "rigid2 + pd": ("rigid2", "pd", {}),
+    "flex2 + ct": ("flex2", "ct", {}),
+    "flex2 + dynamic (main)": ("flex2", "dynamic", {}),
+    "flex2 + dynamic, exact": ("flex2", "dynamic",
+                               {"acceleration": "exact"}),
 }
 
 
@@ -28,11 +31,14 @@ def main() -> None:
     args = ap.parse_args()
     base = None
     print(f"{'case':24} {'median wall [s]':>16} {'ratio':>6}")
-    for name, (plant, ctrl) in CASES.items():
+    for name, (plant, ctrl, dynamic) in CASES.items():
         times = []
         for _ in range(args.repeats):
+            scenario = Scenario.for_plant(plant, ctrl)
+            for key, value in dynamic.items():
+                setattr(scenario.dynamic, key, value)
             start = time.perf_counter()
-            result = run(Scenario.for_plant(plant, ctrl))
+            result = run(scenario)
             times.append(time.perf_counter() - start)
             assert result.metrics["stable"], name
         t = statistics.median(times)

@@ -4,6 +4,7 @@
   of the step size |r(t_f) - y(0)| (for a step reference); 0 if never out;
   ``settling_time_final_value`` uses the same band around y(t_f) instead of
   r (the classical definition; it differs when a steady error remains);
+  ``settling_time_5pct`` uses a 5% band;
 - for tracking (sine): ``tracking_error_bound``, max |r - y| after 5 s;
 - final errors r - y and tip errors r - tip angle at t_final;
 - peak torque: max |actuation| at the actuators (after saturation,
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 BAND = 0.02
+BAND_5 = 0.05  # the band the thesis's computed-torque and dynamic t_s fit
 TRACKING_START = 5.0
 
 
@@ -73,6 +75,9 @@ def compute_metrics(
         step = np.abs(r[:, -1] - y[:, 0])
         metrics["settling_time"] = [
             settling_time(t, e[i], BAND * step[i]) for i in range(n)
+        ]
+        metrics["settling_time_5pct"] = [
+            settling_time(t, e[i], BAND_5 * step[i]) for i in range(n)
         ]
         metrics["settling_time_final_value"] = [
             settling_time(t, y[i] - y[i, -1], BAND * step[i])

@@ -148,6 +148,10 @@ def predictions(row: Row, q_final: np.ndarray) -> dict:
                 model.mass_matrix(q0) @ ((r - q0) / T**2)).tolist()
     elif row.ctrl == "loc":
         out["er"] = (-D_inv_tau / np.asarray(row.gains, float)).tolist()
+        # filter at rest at q0: yhat'' = 0, u(0) = D(q0) diag(K) F(q0, 0, r)
+        Td = scenario_for(row).loc.Td
+        out["max_abs_torque"] = np.abs(model.mass_matrix(q0) @ (
+            np.asarray(row.gains, float) * (r - q0)) / Td**2).tolist()
     elif row.ctrl == "dynamic":
         # the reference model's own residual at 10 s; the disturbance is
         # rejected by the law's integral action (D0 = 0)
@@ -227,15 +231,18 @@ TITLES = {"pd": "PD (3.2)", "ct": "computed torque (3.10-3.14)",
 
 
 def markdown_table(records: list[dict]) -> list[str]:
-    head = ("| gains | tau_d | t_s thesis | t_s ours | t_s ours (final "
-            "value) | er1 thesis | er1 ours | er1 predicted | er2 thesis | "
+    head = ("| gains | tau_d | t_s thesis | t_s ours | t_s ours (5%) | "
+            "t_s ours (final value) | er1 thesis | er1 ours | "
+            "er1 predicted | er2 thesis | "
             "er2 ours | er2 predicted | tau1 thesis | tau1 ours | ratio | "
             "tau2 thesis | tau2 ours | ratio |")
-    lines = [head, "|" + " --- |" * 17]
+    lines = [head, "|" + " --- |" * 18]
     for rec in records:
         th, ours, pred = rec["thesis"], rec["ours"], rec["predicted"]
         cells = [gains_text(rec), _fmt(rec["tau_d"]), _fmt(th["t_s"])]
         cells.append(", ".join(_fmt(v) for v in ours["settling_time"]))
+        cells.append(", ".join(
+            _fmt(v) for v in ours.get("settling_time_5pct", [])))
         cells.append(", ".join(
             _fmt(v) for v in ours.get("settling_time_final_value", [])))
         for i in range(2):
@@ -251,6 +258,71 @@ def markdown_table(records: list[dict]) -> list[str]:
 def _max_rel(pairs) -> float:
     vals = [abs(a - b) / abs(b) for a, b in pairs if abs(b) > 0]
     return max(vals) if vals else float("nan")
+
+
+def _ts_fit(rs, key: str) -> float:
+    """Mean |ours / thesis - 1| of the undisturbed settling times (the
+    slower joint) against the thesis's t_s column."""
+    vals = [abs(max(r["ours"][key]) / r["thesis"]["t_s"] - 1.0)
+            for r in rs if not r["tau_d"] and r["thesis"].get("t_s")
+            and r["ours"].get(key)]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def loc_er_text(rs) -> str:
+    """The thesis's disturbed joint-1 errors against K1: K1 er is constant
+    for any law linear in the error, the thesis's is not."""
+    first = {}
+    for r in rs:  # one row per gain pair (the sets agree)
+        if r["tau_d"]:
+            first.setdefault(r["gains"][0], r)
+    rows = sorted((k, abs(r["thesis"]["er"][0]), abs(r["predicted"]["er"][0]))
+                  for k, r in first.items())
+    if not rows:
+        return "no disturbed rows"
+    thesis = ", ".join(f"{k * e:.2g}" for k, e, _ in rows)
+    ours = ", ".join(f"{k * p:.3g}" for k, _, p in rows)
+    return (f"K1 |er1| is {thesis} in the thesis for K1 = "
+            f"{', '.join(f'{k:g}' for k, _, _ in rows)}, against {ours} "
+            "predicted (constant up to D(q_f)); no reading of a law linear "
+            "in the error gives the thesis's, and we found none that does")
+
+
+def loc_torque_text(rs) -> str:
+    """Peak torques against the t = 0 value D(q0) diag(K) (r - q0)/Td^2
+    (the filter at rest at q0, so yhat'' = 0)."""
+    pairs = [(r["ours"]["max_abs_torque"][i],
+              r["predicted"]["max_abs_torque"][i])
+             for r in rs if not r["tau_d"] for i in range(2)]
+    hit = [r for r in rs if not r["tau_d"] and _max_rel([
+        (r["ours"]["max_abs_torque"][i], r["predicted"]["max_abs_torque"][i])
+        for i in range(2)]) < 1e-3]
+    sets = sorted({r["ic"] for r in hit})
+    return ("Undisturbed peak torques equal the t = 0 value "
+            "D(q0) diag(K) (r - q0) / Td^2 (the filter at rest at q0) for "
+            f"set(s) {', '.join(sets) or 'none'} (the 'predicted' columns); "
+            "elsewhere the filter's transient exceeds it (largest ratio "
+            f"ours/t=0 {max(a / b for a, b in pairs if b):.2f}).")
+
+
+def settling_finding(by: dict) -> str:
+    """Which band (2% or 5% of the step) each law's thesis t_s fits."""
+    parts = []
+    for ctrl, rs in by.items():
+        if not rs:
+            continue
+        two, five = _ts_fit(rs, "settling_time"), _ts_fit(
+            rs, "settling_time_5pct")
+        best = "5%" if five < two else "2%"
+        verdict = (f"fits the {best} band" if min(two, five) < 0.15
+                   else "fits neither band")
+        parts.append(f"{ctrl} {verdict} (mean deviation {two:.0%} with 2%, "
+                     f"{five:.0%} with 5%)")
+    return ("- **Settling time.** `settling_time` is the design's: the last "
+            "time |r - y| leaves a band of 2% of the step; the tables also "
+            "show a 5% band and the classical band around y(t_f). Against "
+            "the thesis's undisturbed t_s: " + "; ".join(parts) + ". With a "
+            "steady disturbance error larger than the band, t_s = t_final.")
 
 
 def findings(records: list[dict]) -> list[str]:
@@ -336,15 +408,13 @@ def findings(records: list[dict]) -> list[str]:
             "- **Localization.** Reading the gain pair as k = D(q) diag(K1, "
             "K2), the disturbed errors equal -Td^2 K^-1 D(q_f)^-1 tau_d "
             f"(relative {_max_rel(er_pairs(rs, 'predicted')):.1e}) and "
-            "match the thesis's (-0.07, 0.035) for (100, 200); its later "
-            "rows print rounded values (largest |ratio - 1| "
-            f"{_max_rel([(abs(t), abs(o)) for o, t in er_pairs(rs, 'thesis')]):.0%}"  # noqa: E501
-            "). Settling times (2% band) are "
+            "match the thesis's (-0.07, 0.035) for (100, 200). Its "
+            "later rows are not that prediction rounded: " +
+            loc_er_text(rs) + ". Settling times (2% band) are "
             f"{min(min(r['ours']['settling_time']) for r in rs if not r['tau_d']):.2f}"  # noqa: E501
             "-"
             f"{max(max(r['ours']['settling_time']) for r in rs if not r['tau_d']):.2f}"  # noqa: E501
-            " s undisturbed, the thesis's 3 s. Peak torques come from the "
-            "filter transient and have no closed form.")
+            " s undisturbed, the thesis's 3 s. " + loc_torque_text(rs))
     if by["dynamic"]:
         rs = by["dynamic"]
         errs = [abs(e) for r in rs for e in r["ours"]["final_error"]]
@@ -375,12 +445,7 @@ def findings(records: list[dict]) -> list[str]:
             "of magnitude above its own sets I and III and above ours.")
     if not steps:
         return out
-    out.append(
-        "- **Settling time.** Ours follows the design's definition: the "
-        "last time |r - y| leaves a band of 2% of the step. A steady "
-        "disturbance error larger than that band gives t_s = t_final; the "
-        "'final value' column uses the band around y(t_f), the classical "
-        "definition, which is what the thesis's disturbed t_s resemble.")
+    out.append(settling_finding(by))
     out.append(
         "- **Residuals.** Undisturbed final errors of 1e-5 to 1e-8 in the "
         "thesis are its integrator's residue; ours are smaller. Ratios are "
@@ -424,8 +489,14 @@ def chapter4_sections(records: list[dict]) -> list[str]:
         "Computed torque steps through the prefilter with T = 1, d = 0.9 "
         "(the thesis's t_s = 5 s fits it; it gives no prefilter for "
         "chapter 4). er is the last link's value at 10 s; tau max over "
-        "both joints. The dynamic controller's mu, D1, K0 and filter are "
-        "ours (the thesis gives none), so its transients, hence peak "
+        "both joints. The dynamic controller's mu, D1, K0 and filter "
+        "follow our design rule (the thesis gives none; README, 'the "
+        "design rule'): K0 = M_jj, mu = 0.01 or less so that the fast loop "
+        "lags at most 2 ms, the filter chosen on the 12-mode model; its "
+        "errors at 10 s are then the reference model's own residual "
+        f"(1 + t) e^-t = {step_residual(10.0, 1.0, 1.0):.3g} for every K1, "
+        "so the thesis's fall of the "
+        "error with K1 is not reproduced, and its transients, hence peak "
         "torques, differ. With the prefilter the computed-torque output "
         "follows it exactly (the linearization is exact on the model), so "
         "our errors (the prefilter's residual at 10 s) and torques do not "
@@ -447,7 +518,31 @@ def chapter4_sections(records: list[dict]) -> list[str]:
                       f"control ({recs[0]['plant']})", "", CH4_HEAD,
                       "|" + " --- |" * 10,
                       *[_ch4_line(r, f"{r['ctrl']}: ") for r in recs], ""]
+            lines += [ranking_text(), ""]
     return lines + extra
+
+
+def step_residual(t: float, T: float, d: float) -> float:
+    """1 - x(t) of T^2 x'' + 2 T d x' + x = 1 from rest at 0 (d <= 1)."""
+    a = t / T
+    if d >= 1.0:
+        return (1.0 + a) * math.exp(-a)
+    w = math.sqrt(1.0 - d * d)
+    return math.exp(-d * a) * (math.cos(w * a) + d / w * math.sin(w * a))
+
+
+def ranking_text() -> str:
+    """Why computed torque ends closer than the dynamic controller: both
+    follow their second-order targets, so their 10 s errors are those
+    targets' own residuals."""
+    ct, ct1 = step_residual(10.0, 1.0, 0.9), step_residual(10.0, 1.0, 1.0)
+    dyn = step_residual(10.0, 1.0, 1.0)
+    return ("Both laws realise a second-order target, so their errors at "
+            "10 s are that target's own residual: computed torque's "
+            f"prefilter (T = 1, d = 0.9) leaves {ct:.3g}, the dynamic "
+            f"controller's reference model (Td = 1, xi = 1) {dyn:.3g}. The "
+            "ranking comes from d = 0.9 against xi = 1: with d = 1 the "
+            f"prefilter leaves {ct1:.3g}, the same as the reference model.")
 
 
 SECTION_4_4_FILTERS = (5e-4, 2e-4, 1e-4, 8e-5, 5e-5, 2e-5)

@@ -286,3 +286,39 @@ def test_D0_gives_the_finite_disturbance_sensitivity(D0):
         design.K0, np.array([10.0, 0.0]))
     np.testing.assert_allclose(result.metrics["final_error"], predicted,
                                atol=1e-5)
+
+
+def test_poles_option_prints_the_design_and_writes_nothing(cli, tmp_path):
+    out = tmp_path / "out"
+    done = cli("--plant", "flex2", "--ctrl", "dynamic", "--poles", "--out",
+               str(out))
+    assert done.returncode == 0, done.stderr
+    text = done.stdout
+    assert "linearised about the final equilibrium" in text
+    assert "filter_mu = 1.96e-06" in text and "slow poles:" in text
+    assert "stable: yes" in text
+    assert not out.exists()
+    bad = cli("--plant", "flex2", "--ctrl", "dynamic", "--reference", "sine",
+              "--poles")
+    assert bad.returncode == 2
+    assert len(bad.stderr.strip().splitlines()) == 1
+    assert "--poles" in bad.stderr and "start" in bad.stderr
+
+
+def test_a_beam_damped_below_the_designs_need_gets_a_warning(cli, tmp_path):
+    """flex1 at alpha = 0.7 with 1% modal damping: the design is unstable
+    on the 12-mode beam; the run says so (summary and metrics.json)."""
+    import json
+
+    out = tmp_path / "out"
+    done = cli("--plant", "flex1", "--ctrl", "dynamic", "--duration", "0.2",
+               "--no-plots", "--set", "flex1.beam.damping_ratios=[0.01]",
+               "--out", str(out))
+    assert done.returncode in (0, 3), done.stderr
+    assert "warning: the dynamic design is unstable on this beam refined " \
+        "to 12 modes" in done.stdout
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert any("at least" in w for w in metrics["warnings"])
+    quiet = cli("--plant", "flex1", "--ctrl", "dynamic", "--duration", "0.2",
+                "--no-plots", "--out", str(tmp_path / "ok"))
+    assert "warning" not in quiet.stdout

@@ -173,4 +173,4 @@ def test_every_shipped_sweep_file_loads():
         counts[path.stem] = len(jobs)
         assert len({job.key for job in jobs}) == len(jobs), path.name
     assert counts["flex2_payload"] == 200
-    assert counts["table4-4_gains"] == 4 * 2
+    assert counts["table4-4_gains"] == 5
