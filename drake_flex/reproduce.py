@@ -74,11 +74,13 @@ def chapter3_rows(tables: set[str] | None = None, tracking: bool = True):
         rows.append(Row("4.4", "rigid-dynamic", "-", 100, 0.0, "step",
                         {"stable": False}, "flex1"))
     if not tables or "tracking" in tables:
-        # chapter 4 tracking r = sin(0.1 t) on flex2 (thesis: errors about
-        # 0.17 for both laws, independent of the gain)
-        for ctrl, gains in (("ct", (100, 100)), ("dynamic", 100)):
+        # chapter 4 tracking r = sin(0.1 t) on flex2 (thesis 4.3.2: about
+        # 0.004 and 23 N m for computed torque, about 0.17, independent of
+        # the gain, and 0.2 N m for the dynamic controller)
+        for ctrl, gains, er in (("ct", (100, 100), 0.004),
+                                ("dynamic", 100, 0.17)):
             rows.append(Row("tracking-4", ctrl, "-", gains, 0.0, "sine",
-                            {"er": 0.17}, "flex2"))
+                            {"er": er}, "flex2"))
     if tracking and (not tables or "tracking" in tables):
         defaults = {"pd": (100, 20), "ct": 0.5, "loc": (100, 200),
                     "dynamic": 40}
@@ -518,7 +520,8 @@ def chapter4_sections(records: list[dict]) -> list[str]:
                       f"control ({recs[0]['plant']})", "", CH4_HEAD,
                       "|" + " --- |" * 10,
                       *[_ch4_line(r, f"{r['ctrl']}: ") for r in recs], ""]
-            lines += [ranking_text(), ""]
+            if table == "5-2":
+                lines += [ranking_text(), ""]
     return lines + extra
 
 
@@ -610,8 +613,35 @@ def _section_4_4_and_tracking(records: list[dict]) -> list[str]:
                 f"| {r['ctrl']} | {_fmt(r['thesis']['er'])} | "
                 + ", ".join(_fmt(v) for v in m["tracking_error_bound"])
                 + f" | {_fmt(max(m['max_abs_torque']))} |")
-        lines.append("")
+        lines += ["", tracking_reading_text(), ""]
     return lines
+
+
+def tracking_amplitude(b1: float, w: float = 0.1, Td: float = 1.0,
+                       xi: float = 1.0, b0: float = 1.0) -> float:
+    """|1 - H(jw)| of the reference model H = (b1 s + b0)/(Td^2 s^2 +
+    2 xi Td s + 1): the steady tracking error per unit of r = sin(w t)."""
+    s = 1j * w
+    return float(abs(1.0 - (b1 * s + b0) / (Td**2 * s * s + 2 * xi * Td * s
+                                             + 1.0)))
+
+
+def tracking_reading_text() -> str:
+    """Which reading of the reference model gives the thesis's 0.17: the
+    steady amplitudes, and a run with b1 = 0 (exact acceleration: the
+    bound is the reference model's, not the filter's)."""
+    from drake_flex.run import run
+
+    s = load_scenario(filename=str(resolve("tracking4_dynamic")))
+    s.dynamic.b1, s.dynamic.acceleration = 0.0, "exact"
+    bound = max(run(s).metrics["tracking_error_bound"])
+    return ("The dynamic controller tracks its reference model, whose "
+            "steady error per unit of r = sin(0.1 t) is |1 - H(0.1 j)|: "
+            f"{tracking_amplitude(2.0):.3g} with b1 = 2 (ours, and what the "
+            f"thesis's chapter 3 model says) and {tracking_amplitude(0.0):.3g}"
+            " with b1 = 0 (the r' term left out); a run with b1 = 0 gives "
+            f"an error bound after 5 s of {bound:.3g}. The thesis's 0.17, "
+            "independent of the gain, is the b1 = 0 reading.")
 
 
 def write_report(records: list[dict], out: Path, wall: float) -> None:
