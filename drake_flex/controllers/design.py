@@ -8,7 +8,7 @@ the first one, where the deflections follow the joints quasi-statically.
 For the rigid arm the two are the same, D^-1. For a flexible link with a
 light hub they are not: eig(B M_jj) is 4.2 for flex1 and grows from 45
 (1 mode) to about 580 (12 modes) for flex2, whose joint 2 drives a link
-786 times its own hub inertia.
+of 0.116 kg m^2 from a hub of 1.1e-4 kg m^2 (J1, at the elbow).
 
 The rule, from the two time scales:
 
