@@ -10,6 +10,7 @@ LinearSystem driven by the run's own reference signal.
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -107,7 +108,11 @@ def test_slow_poles_are_the_reference_models(plant, n_modes, payload, K1):
     assert np.all(np.abs(poles.slow.imag) < 0.1)
 
 
-TIME_CASES = ([(p, m, pl, 100.0) for p in ("flex1", "flex2")
+# every axis of CASES in time (all modes and payloads at K1 = 100, every
+# K1 at 2 modes); DRAKE_FLEX_FULL_GRID=1 runs all 48 (flex2 at K1 = 400
+# takes about 40 s a run: its filter is near 1.3e6 rad/s)
+TIME_CASES = (CASES if os.environ.get("DRAKE_FLEX_FULL_GRID") else
+              [(p, m, pl, 100.0) for p in ("flex1", "flex2")
                for m in (1, 2, 3, 5) for pl in (0.0, PAYLOAD)]
               + [(p, 2, pl, k) for p in ("flex1", "flex2")
                  for pl in (0.0, PAYLOAD) for k in (50.0, 400.0)])

@@ -1,0 +1,29 @@
+"""The public contract's names (design section 2) import from drake_flex,
+and the plants they build have the contract's state sizes."""
+
+import drake_flex
+
+
+def test_contract_names_import_from_the_package():
+    from drake_flex import (  # noqa: F401
+        FlexibleLinkParams,
+        FlexibleLinkPlant,
+        RigidFlexibleParams,
+        RigidFlexibleTwoLinkPlant,
+        RigidTwoLinkParams,
+        RigidTwoLinkPlant,
+    )
+
+    for name in drake_flex.__all__:
+        assert hasattr(drake_flex, name), name
+
+
+def test_plants_from_the_package_have_the_contract_states():
+    # x = [q, delta, qdot, deltadot]: 2 (2 + 0), 2 (1 + 2), 2 (2 + 2)
+    assert drake_flex.RigidTwoLinkPlant().num_continuous_states() == 4
+    flex1 = drake_flex.FlexibleLinkPlant(drake_flex.FlexibleLinkParams(), 2)
+    assert flex1.num_continuous_states() == 6
+    flex2 = drake_flex.RigidFlexibleTwoLinkPlant(
+        drake_flex.RigidFlexibleParams(), 2)
+    assert flex2.num_continuous_states() == 8
+    assert flex2.GetInputPort("actuation").size() == 2
