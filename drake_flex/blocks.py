@@ -25,6 +25,8 @@ from pydrake.systems.primitives import (
 )
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.documented import documented
+
 
 def StepReference(target: Sequence[float]) -> ConstantVectorSource:
     """A constant set point r with rdot = rddot = 0 (output ``reference``)."""
@@ -101,6 +103,7 @@ class SecondOrderPrefilter(Diagram):
 
 
 @TemplateSystem.define("StepDisturbance_")
+@documented
 def StepDisturbance_(T):
     """A constant torque switched on at ``start_time`` (zero before), output
     port ``disturbance``; sum it into the plant's input with Drake's

@@ -13,8 +13,11 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.documented import documented
+
 
 @TemplateSystem.define("DifferentiatingFilter_")
+@documented
 def DifferentiatingFilter_(T):
     """Estimates y, ydot and yddot of an n-vector signal ``y``.
 

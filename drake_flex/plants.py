@@ -21,6 +21,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.documented import documented
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
 from drake_flex.models.rigid2 import RigidTwoLinkModel
@@ -126,6 +127,7 @@ class _ModelPlant:
 
 
 @TemplateSystem.define("RigidTwoLinkPlant_")
+@documented
 def RigidTwoLinkPlant_(T):
     """Rigid two-link arm, thesis (2.27): D qdd + C qd + g = tau."""
 
@@ -176,11 +178,11 @@ def _define_flexible_plant(name: str, Model, Params, doc: str):
                                 payload_change=other.payload_change,
                                 converter=converter)
 
-        Impl.__doc__ = doc
         return Impl
 
     instantiate.__name__ = name
-    return TemplateSystem.define(name)(instantiate)
+    instantiate.__doc__ = doc
+    return TemplateSystem.define(name)(documented(instantiate))
 
 
 FlexibleLinkPlant_ = _define_flexible_plant(

@@ -27,3 +27,24 @@ def test_plants_from_the_package_have_the_contract_states():
         drake_flex.RigidFlexibleParams(), 2)
     assert flex2.num_continuous_states() == 8
     assert flex2.GetInputPort("actuation").size() == 2
+
+
+def test_help_and_signature_list_the_constructor_arguments():
+    import inspect
+    import pydoc
+
+    sig = inspect.signature(drake_flex.DynamicController)
+    assert {"K1", "mu", "D1", "D0", "K0", "model", "gravity_model"} <= set(
+        sig.parameters)
+    assert "converter" not in sig.parameters
+    text = pydoc.render_doc(drake_flex.DynamicController,
+                            renderer=pydoc.plaintext)
+    assert "K1" in text and "Dynamic controller" in text
+    for cls in (drake_flex.RigidFlexibleTwoLinkPlant,
+                drake_flex.FlexibleLinkPlant, drake_flex.PdController,
+                drake_flex.ComputedTorqueController,
+                drake_flex.LocalizationController,
+                drake_flex.DifferentiatingFilter,
+                drake_flex.RigidTwoLinkPlant):
+        assert cls.__doc__, cls
+        assert "args" not in inspect.signature(cls).parameters, cls

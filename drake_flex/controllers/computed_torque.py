@@ -20,6 +20,7 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector
+from drake_flex.documented import documented
 from drake_flex.linalg import solve_small
 
 
@@ -41,6 +42,7 @@ def check_minimum_phase(model) -> None:
 
 
 @TemplateSystem.define("ComputedTorqueController_")
+@documented
 def ComputedTorqueController_(T):
     """Computed torque on a model's controlled output.
 

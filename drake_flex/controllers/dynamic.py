@@ -31,6 +31,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.design import design_dynamic
 from drake_flex.controllers.gains import as_gain_vector
+from drake_flex.documented import documented
 
 
 def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
@@ -42,6 +43,7 @@ def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
 
 
 @TemplateSystem.define("DynamicController_")
+@documented
 def DynamicController_(T):
     """Dynamic controller with continuous state [v, v'] (2n).
 

@@ -23,11 +23,13 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector
+from drake_flex.documented import documented
 
 ACCORDANCE = ("mass_matrix", "identity")
 
 
 @TemplateSystem.define("LocalizationController_")
+@documented
 def LocalizationController_(T):
     """Localization law on the filter's estimates.
 

@@ -15,9 +15,11 @@ from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector, infer_size
+from drake_flex.documented import documented
 
 
 @TemplateSystem.define("PdController_")
+@documented
 def PdController_(T):
     """Joint PD controller on ``estimated_state`` = [q, qdot] (size 2n).
 
