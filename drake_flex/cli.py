@@ -104,6 +104,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-modes", type=int, help="flex1, flex2: assumed "
                    "modes of the flexible link (default 2)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    p.add_argument("--meshcat-host", default="localhost", metavar="HOST",
+                   help="the address Meshcat listens on with --meshcat or "
+                   "--html (default localhost; 0.0.0.0 opens it on every "
+                   "interface, as a container needs)")
     p.add_argument("--poles", nargs="?", const="final",
                    choices=("final", "start"), help="print the closed "
                    "loop linearised by Drake about the step's final "
@@ -342,7 +346,7 @@ def _meshcat(args):
     try:
         from drake_flex.visualization import start_meshcat
 
-        return start_meshcat()
+        return start_meshcat(args.meshcat_host)
     except Exception as err:  # e.g. DRAKE_ALLOW_NETWORK forbids it
         flag = "--meshcat" if args.meshcat else "--html"
         raise BadInput(f"{flag}: Meshcat cannot start here: "

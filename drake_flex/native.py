@@ -22,9 +22,11 @@ p is the parameter vector drake_flex.codegen returned with the source
 (loops that differ only in their numbers share a module). Arguments are
 float64 buffers (numpy arrays, Drake's state views). The
 cache folder is ``$DRAKE_FLEX_CACHE``, else ``$XDG_CACHE_HOME/drake_flex``,
-else ``~/.cache/drake_flex``. ``CompileError`` (a RuntimeError) says why
-a module could not be built: no compiler, no Python headers, a compiler
-error.
+else ``~/.cache/drake_flex``; a module is only loaded from a folder owned
+by this user with mode 0700 (``module_folder``), and only when its SHA-256
+matches the record written beside it when it was built.
+``CompileError`` (a RuntimeError) says why a module could not be built: no
+compiler, no Python headers, a compiler error.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import importlib.util
 import os
 from pathlib import Path
 import shutil
+import stat
 import subprocess
 import sys
 import sysconfig
@@ -270,23 +273,89 @@ def module_name(functions: str, n: int, m: int, n_p: int) -> str:
     return "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
 
 
+NOTES: list[str] = []  # why a cache folder was passed over (run metrics)
+
+
+def _not_private(folder: Path) -> str | None:
+    """Why ``folder`` may not hold modules this process loads, or None: it
+    must be a real folder (no symbolic link), owned by this user, that
+    nobody else could write to; it is then made 0700."""
+    try:
+        st = os.lstat(folder)
+    except OSError as err:
+        return err.strerror or str(err)
+    if stat.S_ISLNK(st.st_mode):
+        return "it is a symbolic link"
+    if not stat.S_ISDIR(st.st_mode):
+        return "it is not a folder"
+    if st.st_uid != os.getuid():
+        return f"it is owned by uid {st.st_uid}, not {os.getuid()}"
+    if st.st_mode & 0o022:  # others could have written into it
+        return (f"its mode is {stat.S_IMODE(st.st_mode):04o}: group or "
+                "others may write to it (delete it, or chmod 700 it)")
+    if st.st_mode & 0o077:  # readable by others only: nobody else wrote
+        os.chmod(folder, 0o700)
+    return None
+
+
+def _private(folder: Path) -> str | None:
+    """Create ``folder`` (0700) if missing; why it cannot be used, or
+    None."""
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700)
+    except FileExistsError:
+        pass
+    except OSError as err:
+        return err.strerror or str(err)
+    reason = _not_private(folder)
+    if reason is None and not os.access(folder, os.W_OK | os.X_OK):
+        reason = "it is not writable"
+    return reason
+
+
+def module_folder() -> Path:
+    """The folder modules are built into and loaded from: the cache folder
+    (module doc) if it is private to this user, else
+    ``drake_flex_<uid>`` under the system's temporary folder if that is,
+    else a new private temporary folder (this process only). Each folder
+    passed over is named, with the reason, in ``NOTES``."""
+    shared = Path(tempfile.gettempdir()) / f"drake_flex_{os.getuid()}"
+    for folder in (cache_dir(), shared):
+        reason = _private(folder)
+        if reason is None:
+            return folder
+        note = f"module cache {folder} not used: {reason}"
+        if note not in NOTES:
+            NOTES.append(note)
+    return Path(tempfile.mkdtemp(prefix="drake_flex_"))
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _intact(library: Path) -> bool:
+    """Whether ``library`` is the file this process's build wrote: its
+    SHA-256 is the one recorded beside it (a damaged, truncated or
+    replaced library is not loaded)."""
+    record = library.with_name(library.name + ".sha256")
+    try:
+        return record.read_text().strip() == _digest(library)
+    except OSError:
+        return False
+
+
 def build(functions: str, n: int, m: int, n_p: int):
     """The extension module for ``functions`` (C defining ``rhs`` with n
     outputs and ``signals`` with m outputs, both reading n_p parameters),
-    compiled or from the cache."""
+    compiled or from the cache (a private folder, the library checked
+    against its recorded hash before it is loaded, rebuilt otherwise)."""
     name = module_name(functions, n, m, n_p)
     if name in sys.modules:
         return sys.modules[name]
-    folder = cache_dir()
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=folder)
-        probe.close()
-    except OSError:
-        folder = Path(tempfile.gettempdir()) / f"drake_flex_{os.getuid()}"
-        folder.mkdir(parents=True, exist_ok=True)
-    library = folder / f"{name}{SUFFIX}"
-    if not library.exists():
+    library = module_folder() / f"{name}{SUFFIX}"
+    if not (library.exists() and _intact(library)):
         _compile(_TEMPLATE % {"functions": functions + _INTEGRATOR,
                               "n": n, "m": m,
                               "np": n_p, "name": name}, library)
@@ -318,4 +387,11 @@ def _compile(source: str, library: Path) -> None:
         if result.returncode != 0:
             first = (result.stderr.strip().splitlines() or ["?"])[0]
             raise CompileError(f"{cc} failed: {first}")
-        os.replace(out, library)  # atomic: concurrent builders agree
+        os.chmod(out, 0o700)
+        record = Path(tmp) / (library.name + ".sha256")
+        record.write_text(_digest(out) + "\n")
+        os.chmod(record, 0o600)
+        # the record first: a library is only ever loaded beside its own
+        # record (a concurrent builder writes the same bytes)
+        os.replace(record, library.with_name(record.name))
+        os.replace(out, library)

@@ -6,6 +6,7 @@ file by file at the end, so a failure leaves nothing half-written.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -111,9 +112,27 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True) -> list:
 
 
 def write_text(filename: Path, text: str) -> None:
-    """Write ``text`` to ``filename`` atomically (temporary file, then
-    moved into place)."""
+    """Write ``text`` to ``filename`` atomically: a temporary file of a
+    unique name created exclusively beside it (``mkstemp``: O_EXCL, no
+    symlink followed, so neither a planted link nor a second writer can
+    redirect it), then renamed over ``filename`` (a link there is replaced,
+    not followed)."""
     filename = Path(filename)
-    tmp = filename.with_name(f".{filename.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, filename)
+    fd, tmp = tempfile.mkstemp(dir=filename.parent,
+                               prefix=f".{filename.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, filename)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _umask() -> int:
+    """The process's umask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

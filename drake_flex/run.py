@@ -162,6 +162,12 @@ def run(scenario: Scenario, meshcat=None,
         key.removeprefix("integrator_"): value for key, value in
         simulator.get_integrator().GetStatisticsSummary()}
     metrics["backend"] = fast.backend if fast else "python"
+    if fast is not None and fast.backend == "native":
+        from drake_flex import native
+
+        metrics.setdefault("warnings", []).extend(native.NOTES)
+        if not metrics["warnings"]:
+            del metrics["warnings"]
     design = getattr(built.controller, "design", None)
     warning = design and damping_warning(design, plant.model)
     if warning:

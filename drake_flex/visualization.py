@@ -10,7 +10,7 @@ this module.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Box, Meshcat, Rgba, Sphere
+from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
@@ -81,7 +81,12 @@ class ArmVisualizer(LeafSystem):
                                   RigidTransform([tip[0], 0.0, tip[1]]), t)
 
 
-def start_meshcat() -> Meshcat:
-    """A Meshcat server (ports 7000-7099); raises RuntimeError where the
-    network policy forbids one (``DRAKE_ALLOW_NETWORK``)."""
-    return Meshcat()
+def start_meshcat(host: str = "localhost") -> Meshcat:
+    """A Meshcat server (ports 7000-7099) listening on ``host`` only:
+    localhost by default (Drake's own default, ``*``, answers on every
+    interface); "0.0.0.0" opens it deliberately (a container). Raises
+    RuntimeError where the network policy forbids one
+    (``DRAKE_ALLOW_NETWORK``)."""
+    params = MeshcatParams()
+    params.host = host
+    return Meshcat(params)

@@ -129,7 +129,7 @@ def test_loops_differing_only_in_numbers_share_one_source(cache):
 def test_a_built_module_is_loaded_from_the_cache(cache, monkeypatch):
     exprs = [x + 2 * y + 3 * z + 0.125]  # a source no other test builds
     _build(exprs)
-    (library,) = cache.glob("drake_flex_loop_*")
+    (library,) = cache.glob(f"drake_flex_loop_*{native.SUFFIX}")
     stamp = library.stat().st_mtime_ns
     import sys
     del sys.modules[library.name.split(".")[0]]
@@ -166,13 +166,35 @@ def test_hermite_interpolation_is_exact_for_cubics():
                                atol=1e-13)
 
 
-def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache):
+def test_a_damaged_library_is_rebuilt_not_loaded(cache):
+    """A file in the cache that is not the library this build recorded
+    (here: text) is never loaded: it is rebuilt, and its record matches."""
     exprs = [x * 0.8125 - y]  # a source no other test builds
     source, p = codegen.c_source(t, [x, y, z], [], {
         "rhs": [x, y, z], "signals": exprs})
-    cache.mkdir(parents=True, exist_ok=True)
+    native.module_folder()  # the private cache folder
     module_name = native.module_name(source, 3, 1, len(p))
-    (cache / f"{module_name}{native.SUFFIX}").write_text("not a library")
+    library = cache / f"{module_name}{native.SUFFIX}"
+    library.write_text("not a library")
+    module = native.build(source, 3, 1, len(p))
+    out = np.empty((1, 1))
+    module.signals(np.zeros(1), np.array([[1.0, 0.5, 0.0]]), np.array(p),
+                   out)
+    assert out[0, 0] == 0.3125
+    assert native._intact(library)
+
+
+def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache,
+                                                            monkeypatch):
+    exprs = [x * z - y * y * z]  # a structure no other test builds
+    source, p = codegen.c_source(t, [x, y, z], [], {
+        "rhs": [x, y, z], "signals": exprs})
+
+    def refuse(*args, **kwargs):
+        raise ImportError("cannot map the library (noexec?)")
+
+    monkeypatch.setattr(native.importlib.util, "spec_from_file_location",
+                        refuse)
     with pytest.raises(native.CompileError, match="cannot load"):
         native.build(source, 3, 1, len(p))
 

@@ -1,0 +1,204 @@
+"""Faults and hostile surroundings: nothing is loaded from where others
+can write, no temporary name can be planted, Meshcat listens on localhost
+only, and error messages never echo a file's content."""
+
+import os
+from pathlib import Path
+import sys
+
+from conftest import ROOT, run_cli
+import numpy as np
+from pydrake.symbolic import Variable
+import pytest
+
+from drake_flex import codegen, native
+from drake_flex.outputs import write_text
+
+x, t = Variable("x"), Variable("t")
+
+
+@pytest.fixture
+def notes(monkeypatch):
+    monkeypatch.setattr(native, "NOTES", [])
+    return native.NOTES
+
+
+def _source(scale: float):
+    return codegen.c_source(t, [x], [], {"rhs": [scale * x * x],
+                                         "signals": [x]})
+
+
+@pytest.mark.parametrize("mode", [0o777, 0o770, 0o722])
+def test_a_cache_others_can_write_is_not_used(tmp_path, monkeypatch, notes,
+                                              mode):
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    os.chmod(cache, mode)
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(cache))
+    folder = native.module_folder()
+    assert folder != cache
+    assert os.stat(folder).st_mode & 0o777 == 0o700
+    assert any(str(cache) in n and "may write" in n for n in notes)
+
+
+def test_a_cache_owned_by_another_user_is_not_used(tmp_path, monkeypatch,
+                                                   notes):
+    if os.getuid() != 0:
+        pytest.skip("giving a folder away needs root")
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o700)
+    os.chown(cache, 12345, 12345)
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(cache))
+    assert native.module_folder() != cache
+    assert any("owned by uid 12345" in n for n in notes)
+
+
+def test_a_symlinked_cache_is_not_used(tmp_path, monkeypatch, notes):
+    target = tmp_path / "elsewhere"
+    target.mkdir(mode=0o700)
+    (tmp_path / "cache").symlink_to(target)
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "cache"))
+    assert native.module_folder() not in (tmp_path / "cache", target)
+    assert any("symbolic link" in n for n in notes)
+
+
+def test_a_new_cache_is_private_and_a_readable_one_is_made_private(
+        tmp_path, monkeypatch, notes):
+    old = os.umask(0)  # the worst case: files world-writable by default
+    try:
+        monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "new"))
+        assert native.module_folder() == tmp_path / "new"
+        assert os.stat(tmp_path / "new").st_mode & 0o777 == 0o700
+        readable = tmp_path / "readable"
+        readable.mkdir()
+        os.chmod(readable, 0o755)  # nobody else could write: kept
+        monkeypatch.setenv("DRAKE_FLEX_CACHE", str(readable))
+        assert native.module_folder() == readable
+        assert os.stat(readable).st_mode & 0o777 == 0o700
+    finally:
+        os.umask(old)
+    assert notes == []
+
+
+def test_a_planted_module_never_runs(tmp_path, monkeypatch, notes):
+    """A library under the expected name in a cache others can write, and
+    one without its build record in a private cache: neither is loaded."""
+    source, p = _source(1.5)
+    name = native.module_name(source, 1, 1, len(p))
+    # a "module" whose loading would leave a marker file
+    marker = tmp_path / "ran"
+    planted = tmp_path / "planted.c"
+    planted.write_text(
+        "#include <stdio.h>\n__attribute__((constructor)) static void "
+        f'f(void) {{ FILE *m = fopen("{marker}", "w"); if (m) fclose(m); }}\n')
+    open_cache = tmp_path / "open"
+    open_cache.mkdir()
+    os.chmod(open_cache, 0o777)
+    private = tmp_path / "private"
+    private.mkdir(mode=0o700)
+    for cache in (open_cache, private):
+        library = cache / f"{name}{native.SUFFIX}"
+        assert os.system(f"cc -shared -fPIC {planted} -o {library}") == 0
+        monkeypatch.setenv("DRAKE_FLEX_CACHE", str(cache))
+        sys.modules.pop(name, None)
+        module = native.build(source, 1, 1, len(p))
+        out = np.empty(1)
+        module.rhs(0.0, np.array([2.0]), np.array(p, float), out)
+        assert out[0] == pytest.approx(6.0)
+        assert not marker.exists()
+    sys.modules.pop(name, None)
+
+
+def test_built_files_are_private(tmp_path, monkeypatch, notes):
+    old = os.umask(0)
+    try:
+        monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "cache"))
+        source, p = _source(2.25)
+        name = native.module_name(source, 1, 1, len(p))
+        sys.modules.pop(name, None)
+        native.build(source, 1, 1, len(p))
+    finally:
+        os.umask(old)
+    library = tmp_path / "cache" / f"{name}{native.SUFFIX}"
+    record = library.with_name(library.name + ".sha256")
+    assert os.stat(library).st_mode & 0o777 == 0o700
+    assert os.stat(record).st_mode & 0o777 == 0o600
+    sys.modules.pop(name, None)
+
+
+def test_a_planted_temporary_name_is_not_followed(tmp_path):
+    """The old fixed name ``.NAME.tmp`` planted as a link to a victim: the
+    victim is untouched, the target gets the text."""
+    victim = tmp_path / "victim"
+    victim.write_text("keep me")
+    (tmp_path / ".rec.html.tmp").symlink_to(victim)
+    write_text(tmp_path / "rec.html", "<html></html>")
+    assert victim.read_text() == "keep me"
+    assert (tmp_path / "rec.html").read_text() == "<html></html>"
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] \
+        == [".rec.html.tmp"]  # no temporary file of ours left
+
+
+def test_a_target_that_is_a_link_is_replaced_not_followed(tmp_path):
+    victim = tmp_path / "victim"
+    victim.write_text("keep me")
+    (tmp_path / "metrics.json").symlink_to(victim)
+    write_text(tmp_path / "metrics.json", "{}")
+    assert victim.read_text() == "keep me"
+    assert not (tmp_path / "metrics.json").is_symlink()
+
+
+def _listening_addresses(port: int) -> set[str]:
+    """Local addresses listening on ``port`` (/proc/net/tcp, IPv4)."""
+    found = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        if not Path(table).exists():
+            continue
+        for line in Path(table).read_text().splitlines()[1:]:
+            local, state = line.split()[1], line.split()[3]
+            address, port_hex = local.split(":")
+            if state == "0A" and int(port_hex, 16) == port:
+                found.add(address)
+    return found
+
+
+def test_meshcat_listens_on_localhost_only():
+    try:
+        from drake_flex.visualization import start_meshcat
+
+        meshcat = start_meshcat()
+    except RuntimeError as err:
+        pytest.skip(f"Meshcat cannot start here: {err}")
+    addresses = _listening_addresses(meshcat.port())
+    assert addresses == {"0100007F"}, addresses  # 127.0.0.1
+    assert "localhost" in meshcat.web_url()
+
+
+SECRET = "s3cr3t-token-0123456789abcdefghijklmnopqrstuvwxyz"
+
+
+@pytest.mark.parametrize("content", [
+    f"{SECRET}:x:0:0:root:/root:/bin/sh 1\n",
+    f"{SECRET}: 1\nother_{SECRET}: 2\n",
+    f"plant: flex2\n{SECRET}:\n  nested: [{SECRET}]\n",
+])
+def test_an_error_never_echoes_a_files_content(tmp_path, content):
+    data = tmp_path / "data"
+    data.write_text(content)
+    link = tmp_path / "scenario.yaml"
+    link.symlink_to(data)
+    done = run_cli("--scenario", str(link), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert SECRET not in done.stderr and SECRET[:21] not in done.stderr
+    assert "scenario.yaml" in done.stderr  # it names the file
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: {link}\ngrid: {{duration: [1.0]}}\n")
+    import subprocess
+
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(tmp_path / "sweep_out")],
+        capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    assert SECRET not in done.stderr and SECRET[:21] not in done.stderr
