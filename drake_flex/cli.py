@@ -30,13 +30,14 @@ class BadInput(Exception):
     """Invalid user input; the message is one line."""
 
 
-def require_writable(folder: Path, what: str) -> None:
-    """Create ``folder`` if needed; BadInput naming ``what`` when files
-    cannot be written there."""
+def require_writable(folder: Path, what: str, create: bool = False) -> None:
+    """BadInput naming ``what`` when files cannot be written in ``folder``
+    (created only with ``create``: a command refused later leaves no empty
+    folder)."""
     from drake_flex.outputs import check_writable
 
     try:
-        check_writable(folder)
+        check_writable(folder, create)
     except OSError as err:
         raise BadInput(f"{what} is not writable: "
                        f"{err.strerror or err}") from None
@@ -295,6 +296,9 @@ def main(argv: list[str] | None = None) -> int:
             return _print_poles(scenario, args.poles, prog)
         out = Path(args.out or f"results/{scenario.plant}_"
                    f"{scenario.controller}")
+        if args.html and Path(args.html).is_dir():
+            raise BadInput(f"--html {args.html} is a folder; name the file "
+                           "to write")
         if args.html:
             require_writable(Path(args.html).resolve().parent,
                              f"--html {args.html}: the folder")

@@ -7,6 +7,7 @@ file by file at the end, so a failure leaves nothing half-written.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 from pathlib import Path
@@ -41,15 +42,30 @@ def signal_columns(name: str, size: int, model) -> list[str]:
     return [f"{prefix}{i + 1}" for i in range(size)]
 
 
-def check_writable(out: str | os.PathLike) -> Path:
-    """Create ``out`` if needed and make sure files can be written there.
+def check_writable(out: str | os.PathLike, create: bool = False) -> Path:
+    """Make sure files can be written in ``out``: an existing folder takes
+    a probe file; a missing one must be creatable (its nearest existing
+    parent a writable folder), and is created only with ``create``, so
+    that an input refused later leaves nothing behind.
 
     Raises OSError with the reason when not.
     """
     path = Path(out)
-    path.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile(dir=path, prefix=".probe-"):
-        pass
+    if create:
+        path.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        if not path.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(path))
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".probe-"):
+            pass
+        return path
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(parent))
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, "Permission denied", str(parent))
     return path
 
 
@@ -84,7 +100,7 @@ def _write_diagram(result, folder: Path) -> list[str]:
 
 def write_outputs(result, out: str | os.PathLike, plots: bool = True) -> list:
     """Write the contract's files under ``out``; return their paths."""
-    out = check_writable(out)
+    out = check_writable(out, create=True)
     tmp = Path(tempfile.mkdtemp(dir=out, prefix=".partial-"))
     try:
         (tmp / "metrics.json").write_text(

@@ -34,7 +34,7 @@ def _claim(out: Path, jobs) -> None:
     another sweep's runs."""
     from drake_flex.outputs import write_text
 
-    require_writable(out, f"--out {out}")
+    require_writable(out, f"--out {out}", create=True)
     manifest = out / "sweep.json"
     keys = [job.key for job in jobs]
     if manifest.exists():

@@ -202,3 +202,30 @@ def test_an_error_never_echoes_a_files_content(tmp_path, content):
         capture_output=True, text=True, timeout=300)
     assert done.returncode == 2
     assert SECRET not in done.stderr and SECRET[:21] not in done.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["--set", "log_period=1e-300"],
+    ["--plant", "flex2", "--set", "flex2.beam.thickness=1e-100"],
+    ["--plant", "flex2", "--ctrl", "dynamic", "--set",
+     "dynamic.K0=[[0,0],[0,0]]"],
+    ["--plant", "flex2", "--set", "payload_change.time=1", "--set",
+     "payload_change.mass=1e300"],
+    ["--plant", "flex1", "--ctrl", "ct", "--set", "flex1.alpha=0.99"],
+])
+def test_bad_input_creates_no_output_folder(tmp_path, args):
+    out = tmp_path / "deep" / "out"
+    done = run_cli(*args, "--no-plots", "--out", str(out))
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert not (tmp_path / "deep").exists()
+
+
+def test_html_naming_a_folder_is_refused_before_the_run(tmp_path):
+    folder = tmp_path / "rec"
+    folder.mkdir()
+    done = run_cli("--html", str(folder), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert "is a folder" in done.stderr
+    assert not (tmp_path / "out").exists()
+    assert list(tmp_path.iterdir()) == [folder]

@@ -125,10 +125,18 @@ def at_rest(model, q) -> np.ndarray:
 
 
 def gain_eigenvalues(model, K0: np.ndarray, q=None) -> np.ndarray:
-    """eig(B(q) K0), sorted: the fast subsystem's channel gains (4.38)."""
+    """eig(B(q) K0), sorted by real part: the fast subsystem's channel
+    gains (4.38). Raises ValueError unless all have a positive real part
+    (Remark 4.2: K0 nonsingular with K0 B positive definite)."""
     q = np.zeros(model.n_q) if q is None else np.asarray(q, float)
     B = np.asarray(model.output_gain(q), float)
-    return np.sort(np.linalg.eigvals(B @ K0).real)
+    lam = np.linalg.eigvals(B @ K0)
+    if not np.all(np.isfinite(lam)) or np.min(lam.real) <= 0.0:
+        raise ValueError(
+            "DynamicController.K0: eig(B K0) must have positive real parts "
+            "(Remark 4.2: K0 nonsingular, K0 ~ B^-1 or M_jj), got "
+            f"{np.round(np.sort_complex(lam), 4).tolist()}")
+    return np.sort(lam.real)
 
 
 def linear_plant(model, q=None):
