@@ -67,8 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "pd.kp=[400,400] (repeatable)")
     p.add_argument("--duration", type=float, help="simulated time [s] "
                    "(default 10)")
-    p.add_argument("--out", metavar="DIR", help="output folder "
-                   "(default results/<plant>_<ctrl>)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default "
+                   "results/<scenario name>, or results/<plant>_<ctrl>); "
+                   "new, empty, or an earlier run of the same scenario")
     p.add_argument("--ic", choices=sorted(INITIAL_CONDITIONS),
                    help="thesis initial condition set (default I)")
     p.add_argument("--reference", choices=("step", "sine"),
@@ -294,8 +295,8 @@ def main(argv: list[str] | None = None) -> int:
         scenario = scenario_from_args(args)
         if args.poles:
             return _print_poles(scenario, args.poles, prog)
-        out = Path(args.out or f"results/{scenario.plant}_"
-                   f"{scenario.controller}")
+        name = run_name(args, scenario)
+        out = Path(args.out or f"results/{name}")
         if args.html and Path(args.html).is_dir():
             raise BadInput(f"--html {args.html} is a folder; name the file "
                            "to write")
@@ -304,6 +305,7 @@ def main(argv: list[str] | None = None) -> int:
                              f"--html {args.html}: the folder")
         meshcat = _meshcat(args)
         require_writable(out, f"--out {out}")
+        _claim(out, name)
     except BadInput as err:
         print(f"{prog}: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -317,7 +319,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    write_outputs(result, out, plots=not args.no_plots)
+    write_outputs(result, out, plots=not args.no_plots, name=name)
     print(format_summary(result.metrics, out))
     if args.html:
         from drake_flex.outputs import write_text
@@ -330,6 +332,32 @@ def main(argv: list[str] | None = None) -> int:
         if sys.stdin.isatty():
             input("press Enter to quit ")
     return EXIT_DIVERGED if result.diverged else EXIT_OK
+
+
+def run_name(args, scenario: Scenario) -> str:
+    """A run's name (its default folder, results/NAME): the scenario
+    file's name, the name of the run whose saved ``scenario.yaml`` it is,
+    or plant_ctrl."""
+    if args.scenario:
+        path = Path(args.scenario)
+        if path.name == "scenario.yaml":
+            from drake_flex.outputs import run_marker
+
+            marker = run_marker(path.parent)
+            if marker is not None:
+                return str(marker["name"])
+        return path.stem
+    return f"{scenario.plant}_{scenario.controller}"
+
+
+def _claim(out: Path, name: str) -> None:
+    """BadInput unless ``out`` may take the run called ``name``."""
+    from drake_flex.outputs import OutputConflict, claim_folder
+
+    try:
+        claim_folder(out, name)
+    except OutputConflict as err:
+        raise BadInput(f"--out: {err}") from None
 
 
 def _print_poles(scenario: Scenario, about: str, prog: str) -> int:

@@ -46,6 +46,11 @@ def _claim(out: Path, jobs) -> None:
             raise BadInput(f"--out {out} holds another sweep's runs; use a "
                            "new folder")
         return
+    others = sorted(p.name for p in out.iterdir())
+    if others:
+        shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
+        raise BadInput(f"--out {out} holds files that are not this sweep's "
+                       f"({shown}); use a new or empty folder")
     write_text(manifest, json.dumps({"keys": keys}))
 
 

@@ -229,3 +229,91 @@ def test_html_naming_a_folder_is_refused_before_the_run(tmp_path):
     assert "is a folder" in done.stderr
     assert not (tmp_path / "out").exists()
     assert list(tmp_path.iterdir()) == [folder]
+
+
+def test_a_folder_of_the_users_files_is_never_written_into(tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    for name in ("log.csv", "metrics.json", "notes.txt"):
+        (out / name).write_text(f"my {name}")
+    done = run_cli("--no-plots", "--duration", "0.1", "--out", str(out))
+    assert done.returncode == 2 and "not a run's" in done.stderr
+    for name in ("log.csv", "metrics.json", "notes.txt"):
+        assert (out / name).read_text() == f"my {name}"
+    assert sorted(p.name for p in out.iterdir()) == [
+        "log.csv", "metrics.json", "notes.txt"]
+
+
+def test_a_sweep_never_writes_into_a_folder_of_other_files(tmp_path):
+    import subprocess
+
+    out = tmp_path / "mine"
+    (out / "runs").mkdir(parents=True)
+    (out / "table.csv").write_text("mine")
+    (out / "runs" / "00003.json").write_text("mine")
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"),
+         str(ROOT / "diagrams" / "sweeps" / "table4-4_gains.yaml"),
+         "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "not this sweep's" in done.stderr
+    assert (out / "table.csv").read_text() == "mine"
+    assert (out / "runs" / "00003.json").read_text() == "mine"
+
+
+def test_runs_of_different_scenarios_keep_their_own_folders(tmp_path):
+    """The default --out names the scenario: two scenarios, two folders;
+    another scenario's run folder is refused; the same scenario's earlier
+    run is replaced as a whole (no stale file of it stays)."""
+    for name in ("table3-1", "table3-4"):
+        done = run_cli("--scenario", name, "--duration", "0.1",
+                       "--no-plots", cwd=tmp_path)
+        assert done.returncode == 0, done.stderr
+    metrics = {n: (tmp_path / "results" / n / "metrics.json").read_text()
+               for n in ("table3-1", "table3-4")}
+    assert '"ctrl": "pd"' in metrics["table3-1"]
+    assert '"ctrl": "ct"' in metrics["table3-4"]
+    clash = run_cli("--scenario", "table3-4", "--duration", "0.1",
+                    "--no-plots", "--out", "results/table3-1", cwd=tmp_path)
+    assert clash.returncode == 2 and "table3-1" in clash.stderr
+    first = tmp_path / "results" / "table3-1"
+    with_plots = run_cli("--scenario", "table3-1", "--duration", "0.1",
+                         cwd=tmp_path)
+    assert with_plots.returncode == 0
+    plots = {p.name for p in first.iterdir() if p.suffix == ".png"
+             and not p.name.startswith("diagram")}
+    assert plots
+    again = run_cli("--scenario", "table3-1", "--duration", "0.1",
+                    "--no-plots", cwd=tmp_path)
+    assert again.returncode == 0
+    names = {p.name for p in first.iterdir()}
+    assert not any(n.endswith(".png") and not n.startswith("diagram")
+                   for n in names), names  # the plots of the earlier run
+
+
+def test_a_run_repeats_from_its_saved_scenario(tmp_path):
+    import json
+
+    out = tmp_path / "a"
+    done = run_cli("--plant", "flex1", "--ctrl", "ct", "--duration", "1",
+                   "--set", "ct.kp=[144.0]", "--no-plots", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    again = run_cli("--scenario", str(out / "scenario.yaml"), "--no-plots",
+                    "--out", str(tmp_path / "b"))
+    assert again.returncode == 0, again.stderr
+    a = json.loads((out / "metrics.json").read_text())
+    b = json.loads((tmp_path / "b" / "metrics.json").read_text())
+    assert a == b
+    assert a["scenario"] == "flex1_ct" and a["units"]["final_error"] == "rad"
+    assert a["versions"]["drake"]
+
+
+def test_a_killed_runs_partial_folder_is_cleaned_by_the_next_run(tmp_path):
+    out = tmp_path / "out"
+    assert run_cli("--duration", "0.1", "--no-plots", "--out",
+                   str(out)).returncode == 0
+    dead = out / ".partial-999999-abc"  # no such process
+    dead.mkdir()
+    (dead / "log.npz").write_bytes(b"0" * 1000)
+    assert run_cli("--duration", "0.1", "--no-plots", "--out",
+                   str(out)).returncode == 0
+    assert not dead.exists()
