@@ -34,7 +34,10 @@ def test_pd_run_writes_the_contract_outputs(cli, tmp_path):
     assert header[0] == "time"
     assert {"q1", "q2", "qdot1", "qdot2", "tau1", "tau2", "r1"} <= set(header)
     assert "rigid2 + pd: stable" in res.stdout
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]
+    # no temporary file left; the one hidden file is the run's marker
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [
+        ".drake_flex_run.json"]
+    assert (out / "scenario.yaml").is_file()
 
 
 def test_ct_run_with_saturation_and_initial_condition(cli, tmp_path):

@@ -104,7 +104,9 @@ def test_dynamic_with_disturbance_follows_the_reference_model_after_kick():
 
 def test_dynamic_controller_rejects_an_unstable_fast_subsystem():
     model = RigidTwoLinkModel()
-    with pytest.raises(ValueError, match="fast subsystem"):
+    # K0 = -I: eig(B K0) negative, refused as Remark 4.2 asks, before the
+    # fast subsystem (4.38) is even formed
+    with pytest.raises(ValueError, match="Remark 4.2"):
         DynamicController(K1=40, model=model, K0=-np.eye(2))
     c = DynamicController(K1=40, model=model)
     eig = c.fast_subsystem_eigenvalues(model.output_gain(np.zeros(2)))
