@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
+import re
 import sys
 
 from pydrake.common.yaml import yaml_load_typed
@@ -136,13 +137,45 @@ def _gains(text: str, n: int, flag: str) -> list[float]:
     return values
 
 
+def _one_value(text: str, item: str) -> str:
+    """``text`` as exactly one YAML value, re-emitted in flow style with
+    every scalar quoted (null and booleans plain), so that no value can
+    add keys to the scenario (``--set "duration=0.2, plant: flex2"``)."""
+    import json
+
+    import yaml
+
+    if not text:
+        return '""'
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as err:
+        raise BadInput(f"--set {item}: the value must be one YAML value "
+                       f"({str(err).splitlines()[0]})") from None
+
+    def emit(n) -> str:
+        if isinstance(n, yaml.SequenceNode):
+            return "[" + ", ".join(emit(v) for v in n.value) + "]"
+        if isinstance(n, yaml.MappingNode):
+            return "{" + ", ".join(f"{emit(k)}: {emit(v)}"
+                                   for k, v in n.value) + "}"
+        if n.tag.endswith((":null", ":bool")):
+            return n.value or "null"
+        return json.dumps(n.value)
+
+    return emit(node)
+
+
 def apply_override(scenario: Scenario, item: str) -> Scenario:
     """Apply one ``dotted.key=value`` (value in YAML) to the scenario."""
     key, sep, value = item.partition("=")
     if not sep or not key.strip():
         raise BadInput(f"--set takes KEY=VALUE, got {item!r}")
     parts = key.strip().split(".")
-    text = value.strip() or "''"
+    if not all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", p) for p in parts):
+        raise BadInput(f"--set {key.strip()!r}: a key is dotted names "
+                       "(letters, digits, _)")
+    text = _one_value(value.strip(), item)
     for part in reversed(parts):
         text = f"{{{part}: {text}}}"
     try:

@@ -317,3 +317,21 @@ def test_a_killed_runs_partial_folder_is_cleaned_by_the_next_run(tmp_path):
     assert run_cli("--duration", "0.1", "--no-plots", "--out",
                    str(out)).returncode == 0
     assert not dead.exists()
+
+
+def test_a_set_value_cannot_add_keys(tmp_path):
+    """``--set "duration=0.2, plant: flex2"`` must not switch the plant: a
+    value is one YAML value."""
+    done = run_cli("--set", "duration=0.2, plant: flex2", "--no-plots",
+                   "--out", str(tmp_path / "out"))
+    assert done.returncode == 2, done.stdout
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+    for bad in ("duration=0.2}\n{plant: flex2", "duration=a, b",
+                "plant: flex2=1"):
+        done = run_cli("--set", bad, "--no-plots", "--out",
+                       str(tmp_path / "out"))
+        assert done.returncode == 2, (bad, done.stdout)
+    ok = run_cli("--set", "duration=0.2", "--set", "pd.kp=[400, 400]",
+                 "--no-plots", "--out", str(tmp_path / "ok"))
+    assert ok.returncode == 0 and "rigid2 + pd" in ok.stdout
