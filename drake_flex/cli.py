@@ -139,8 +139,9 @@ def _gains(text: str, n: int, flag: str) -> list[float]:
 
 def _one_value(text: str, item: str) -> str:
     """``text`` as exactly one YAML value, re-emitted in flow style with
-    every scalar quoted (null and booleans plain), so that no value can
-    add keys to the scenario (``--set "duration=0.2, plant: flex2"``)."""
+    every string quoted (null, booleans and numbers plain), so that no
+    value can add keys to the scenario
+    (``--set "duration=0.2, plant: flex2"``)."""
     import json
 
     import yaml
@@ -159,8 +160,8 @@ def _one_value(text: str, item: str) -> str:
         if isinstance(n, yaml.MappingNode):
             return "{" + ", ".join(f"{emit(k)}: {emit(v)}"
                                    for k, v in n.value) + "}"
-        if n.tag.endswith((":null", ":bool")):
-            return n.value or "null"
+        if n.tag.endswith((":null", ":bool", ":int", ":float")):
+            return n.value or "null"  # plain: no ',' or ': ' in them
         return json.dumps(n.value)
 
     return emit(node)

@@ -155,6 +155,7 @@ def run(scenario: Scenario, meshcat=None,
         diverged_at=failure.get("time"),
         reason=failure.get("reason"),
     )
+    _flag_large_deflection(metrics, plant.model, signals)
     metrics["fast_path"] = fast is not None
     # Drake's own counters: steps, evaluations, Newton iterations, ...
     own = fast.integrator_statistics() if fast else None
@@ -177,6 +178,31 @@ def run(scenario: Scenario, meshcat=None,
     return RunResult(scenario, built, signals, metrics,
                      derivative_evaluations=metrics["integrator"][
                          "num_derivative_evaluations"])
+
+
+MAX_DEFLECTION = 0.1  # of the link's length: the small-deflection model's
+
+
+def _flag_large_deflection(metrics: dict, model, signals: dict) -> None:
+    """``max_tip_deflection`` (the largest |w(L)| / L over the run) for a
+    flexible arm; beyond MAX_DEFLECTION the assumed-modes model no longer
+    describes the beam, so the run is not ``stable`` whatever its error
+    did."""
+    if model.n_q == model.n_u or "state" not in signals:
+        return
+    x = signals["state"][1]
+    delta = x[model.n_u:model.n_q]
+    if delta.size == 0:
+        return
+    w = np.abs(model.link.phi_tip @ delta) / model.link.length
+    peak = float(np.max(w)) if np.all(np.isfinite(w)) else float("inf")
+    metrics["max_tip_deflection"] = peak
+    if peak > MAX_DEFLECTION and metrics.get("stable"):
+        metrics["stable"] = False
+        metrics["reason"] = (
+            f"the tip deflection reached {100 * peak:.0f}% of the link's "
+            f"length, beyond the {100 * MAX_DEFLECTION:.0f}% a "
+            "small-deflection (assumed modes) model describes")
 
 
 def _log_times(t_end: float, period: float) -> np.ndarray:

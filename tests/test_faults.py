@@ -335,3 +335,26 @@ def test_a_set_value_cannot_add_keys(tmp_path):
     ok = run_cli("--set", "duration=0.2", "--set", "pd.kp=[400, 400]",
                  "--no-plots", "--out", str(tmp_path / "ok"))
     assert ok.returncode == 0 and "rigid2 + pd" in ok.stdout
+
+
+def test_a_run_beyond_the_small_deflection_model_is_not_stable(tmp_path):
+    """The rigid design on flex1 with no divergence limits runs to the end;
+    its tip swings to several link lengths: not stable, and why."""
+    import json
+
+    out = tmp_path / "out"
+    done = run_cli("--plant", "flex1", "--ctrl", "rigid-dynamic",
+                   "--duration", "0.5", "--set",
+                   "divergence.max_abs_state=.inf", "--set",
+                   "divergence.max_abs_internal_state=.inf", "--no-plots",
+                   "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["stable"] is False
+    assert m["max_tip_deflection"] > 0.1
+    assert "small-deflection" in m["reason"]
+    ok = run_cli("--plant", "flex1", "--ctrl", "ct", "--duration", "1",
+                 "--no-plots", "--out", str(tmp_path / "ok"))
+    assert ok.returncode == 0, ok.stderr
+    m = json.loads((tmp_path / "ok" / "metrics.json").read_text())
+    assert m["stable"] and m["max_tip_deflection"] < 0.1
