@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 import sys
 
@@ -29,12 +30,39 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+_LOCKS: list = []  # the open lock files of the folders this process claimed
+
+
+def _lock(out: Path) -> None:
+    """Hold an exclusive lock on ``out`` for this process's life (released
+    by the system when it ends, however it ends); BadInput when another
+    sweep holds it."""
+    import fcntl
+
+    handle = open(out / ".sweep.lock", "a+")  # noqa: SIM115 (held open)
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        handle.seek(0)
+        holder = handle.read().strip() or "another process"
+        handle.close()
+        raise BadInput(f"--out {out} is being written by another sweep "
+                       f"(pid {holder}); wait for it or use another "
+                       "folder") from None
+    handle.seek(0)
+    handle.truncate()
+    handle.write(str(os.getpid()))
+    handle.flush()
+    _LOCKS.append(handle)
+
+
 def _claim(out: Path, jobs) -> None:
     """Record the sweep's run keys in ``out``; refuse a folder that holds
-    another sweep's runs."""
+    another sweep's runs, or that another sweep is writing."""
     from drake_flex.outputs import write_text
 
     require_writable(out, f"--out {out}", create=True)
+    _lock(out)
     manifest = out / "sweep.json"
     keys = [job.key for job in jobs]
     if manifest.exists():
@@ -46,7 +74,7 @@ def _claim(out: Path, jobs) -> None:
             raise BadInput(f"--out {out} holds another sweep's runs; use a "
                            "new folder")
         return
-    others = sorted(p.name for p in out.iterdir())
+    others = sorted(p.name for p in out.iterdir() if p.name != ".sweep.lock")
     if others:
         shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
         raise BadInput(f"--out {out} holds files that are not this sweep's "

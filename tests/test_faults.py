@@ -337,9 +337,10 @@ def test_a_set_value_cannot_add_keys(tmp_path):
     assert ok.returncode == 0 and "rigid2 + pd" in ok.stdout
 
 
-def test_a_run_beyond_the_small_deflection_model_is_not_stable(tmp_path):
+def test_a_run_beyond_the_small_deflection_model_is_flagged(tmp_path):
     """The rigid design on flex1 with no divergence limits runs to the end;
-    its tip swings to several link lengths: not stable, and why."""
+    its tip swings to several link lengths: not stable, and why. Beyond
+    10% of the length a run is stable but warned about."""
     import json
 
     out = tmp_path / "out"
@@ -351,10 +352,38 @@ def test_a_run_beyond_the_small_deflection_model_is_not_stable(tmp_path):
     assert done.returncode == 0, done.stderr
     m = json.loads((out / "metrics.json").read_text())
     assert m["stable"] is False
-    assert m["max_tip_deflection"] > 0.1
-    assert "small-deflection" in m["reason"]
+    assert m["max_tip_deflection"] > 1.0
+    assert "no beam's state" in m["reason"]
     ok = run_cli("--plant", "flex1", "--ctrl", "ct", "--duration", "1",
                  "--no-plots", "--out", str(tmp_path / "ok"))
     assert ok.returncode == 0, ok.stderr
     m = json.loads((tmp_path / "ok" / "metrics.json").read_text())
     assert m["stable"] and m["max_tip_deflection"] < 0.1
+    assert "warnings" not in m
+    # flex2's thin link under a raw step: 55% of its length, a warning
+    big = run_cli("--plant", "flex2", "--ctrl", "ct", "--duration", "1",
+                  "--no-plots", "--out", str(tmp_path / "big"))
+    assert big.returncode == 0, big.stderr
+    m = json.loads((tmp_path / "big" / "metrics.json").read_text())
+    assert m["stable"] and 0.1 < m["max_tip_deflection"] < 1.0
+    assert any("small-deflection" in w for w in m["warnings"])
+    assert "warning: the tip deflection reached" in big.stdout
+
+
+def test_a_second_sweep_into_a_folder_being_written_is_refused(tmp_path):
+    import fcntl
+    import subprocess
+
+    out = tmp_path / "sweep"
+    out.mkdir()
+    with open(out / ".sweep.lock", "a+") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        held.write("4242")
+        held.flush()
+        done = subprocess.run(
+            [sys.executable, str(ROOT / "scripts" / "sweep.py"),
+             str(ROOT / "diagrams" / "sweeps" / "table4-4_gains.yaml"),
+             "--out", str(out)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2
+    assert "another sweep (pid 4242)" in done.stderr
+    assert sorted(p.name for p in out.iterdir()) == [".sweep.lock"]
