@@ -269,19 +269,62 @@ def run_sweep(jobs: list[Job], executor: str = "processes",
         for job in todo:
             finished(run_job(job))
     elif executor == "processes":
-        context = multiprocessing.get_context("spawn")
-        with _one_thread_per_worker(), \
-                concurrent.futures.ProcessPoolExecutor(
-                    workers, mp_context=context) as pool:
-            futures = [pool.submit(run_job, job) for job in todo]
-            for future in concurrent.futures.as_completed(futures):
-                finished(future.result())
+        _run_processes(todo, workers, finished)
     else:
         _run_dask(todo, workers, scheduler, finished)
     ordered = [records[job.index] for job in jobs]
     if store:
         write_table(ordered, store.folder)
     return ordered
+
+
+def _die_with_parent(parent: int) -> None:
+    """Worker initializer: end this worker when the sweep's process ends,
+    however it ends (Linux's PR_SET_PDEATHSIG; elsewhere nothing)."""
+    try:
+        import ctypes
+        import signal
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent:  # the parent died before the call
+        os._exit(1)
+
+
+def _run_processes(todo: list, workers: int, finished,
+                   function=None) -> None:
+    """``todo`` on a pool of spawned workers. A worker that dies (a signal,
+    the OOM killer) breaks the pool and every run still in it: those are
+    run again, each on a pool of its own, so that only the run that kills
+    its worker is recorded as an error, and the sweep completes."""
+    context = multiprocessing.get_context("spawn")
+    function = function or run_job
+
+    def pool(n: int):
+        return concurrent.futures.ProcessPoolExecutor(
+            n, mp_context=context, initializer=_die_with_parent,
+            initargs=(os.getpid(),))
+
+    broken = []
+    with _one_thread_per_worker():
+        with pool(workers) as executor:
+            futures = {executor.submit(function, job): job for job in todo}
+            for future in concurrent.futures.as_completed(futures):
+                try:
+                    finished(future.result())
+                except concurrent.futures.process.BrokenProcessPool:
+                    broken.append(futures[future])
+        for job in sorted(broken, key=lambda j: j.index):
+            try:
+                with pool(1) as alone:
+                    finished(alone.submit(function, job).result())
+            except concurrent.futures.process.BrokenProcessPool:
+                finished({"index": job.index, "key": job.key,
+                          "params": job.params, "status": "error",
+                          "error": "its worker process died",
+                          "metrics": {}, "wall_time": 0.0})
 
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",

@@ -387,3 +387,84 @@ def test_a_second_sweep_into_a_folder_being_written_is_refused(tmp_path):
     assert done.returncode == 2
     assert "another sweep (pid 4242)" in done.stderr
     assert sorted(p.name for p in out.iterdir()) == [".sweep.lock"]
+
+
+def kill_job_3(job):
+    """A sweep job that kills its own worker for index 3 (a segfault, an
+    OOM kill), and returns a record otherwise."""
+    import signal
+
+    if job.index == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return {"index": job.index, "key": job.key, "params": job.params,
+            "status": "ok", "metrics": {}, "wall_time": 0.0}
+
+
+def test_a_sweep_whose_worker_dies_completes_with_an_error_row():
+    from drake_flex import sweep
+
+    sys.path.insert(0, str(Path(__file__).parent))  # for the workers
+    jobs = [sweep.Job(index=i, params={}, scenario_yaml=f"duration: {i}")
+            for i in range(6)]
+    records = {}
+    sweep._run_processes(jobs, 2, lambda r: records.update({r["index"]: r}),
+                         function=kill_job_3)
+    assert sorted(records) == list(range(6))
+    assert records[3]["status"] == "error"
+    assert "worker process died" in records[3]["error"]
+    assert all(records[i]["status"] == "ok" for i in (0, 1, 2, 4, 5))
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def test_sweep_workers_end_with_their_parent(tmp_path):
+    import signal
+    import subprocess
+    import time
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import time\n"
+        "from drake_flex import sweep\n"
+        "def slow(job):\n"
+        "    time.sleep(60)\n"
+        "jobs = [sweep.Job(index=i, params={}, scenario_yaml=str(i))"
+        " for i in range(2)]\n"
+        "if __name__ == '__main__':\n"
+        "    import parent\n"
+        "    sweep._run_processes(jobs, 2, print, function=parent.slow)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], cwd=tmp_path)
+    try:
+        deadline = time.time() + 60
+        workers = []
+        while time.time() < deadline and len(workers) < 2:
+            time.sleep(0.5)
+            workers = [c for c in _children(parent.pid)
+                       if "spawn_main" in Path(f"/proc/{c}/cmdline")
+                       .read_bytes().decode(errors="replace")]
+        assert len(workers) == 2, "the workers did not start"
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(10)
+        deadline = time.time() + 20
+        while time.time() < deadline and any(
+                Path(f"/proc/{w}").exists() and "Z" not in
+                Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)[1][:3]
+                for w in workers):
+            time.sleep(0.2)
+        alive = [w for w in workers if Path(f"/proc/{w}").exists() and "Z"
+                 not in Path(f"/proc/{w}/stat").read_text().rsplit(")", 1)
+                 [1][:3]]
+        assert not alive, alive
+    finally:
+        if parent.poll() is None:
+            parent.kill()
