@@ -190,6 +190,9 @@ def apply_override(scenario: Scenario, item: str) -> Scenario:
 
 def scenario_from_args(args) -> Scenario:
     """The scenario a command line asks for (file, then flags, then --set)."""
+    if args.scenario is not None and not args.scenario.strip():
+        raise BadInput("--scenario is empty: name a scenario file or a "
+                       "shipped scenario (see --list)")
     if args.scenario:
         from drake_flex.catalog import load_named
 
@@ -258,7 +261,31 @@ def scenario_from_args(args) -> Scenario:
         scenario.validate()
     except ValueError as err:
         raise BadInput(str(err)) from None
+    _check_log_memory(scenario)
     return scenario
+
+
+def _check_log_memory(scenario: Scenario) -> None:
+    """BadInput when the run's logs could not fit in half of this machine's
+    memory (every logged channel, 8 bytes per sample)."""
+    import os
+
+    samples = scenario.duration / scenario.log_period + 1.0
+    n = scenario.num_joints()
+    n_q = n + (scenario.n_modes if scenario.plant != "rigid2" else 0)
+    channels = 4 * n_q + 10 * n + 8  # state, outputs, tip, torques, ...
+    need = samples * channels * 8.0
+    try:
+        have = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError):
+        return
+    if need > 0.5 * have:
+        raise BadInput(
+            f"the logs of {samples:.3g} samples (duration / log_period = "
+            f"{scenario.duration:g} / {scenario.log_period:g} s) would need "
+            f"about {need / 2**30:.3g} GiB, more than half of this "
+            f"machine's {have / 2**30:.3g} GiB: raise log_period or shorten "
+            "the run")
 
 
 def _apply_ct_design(scenario: Scenario, args, n: int) -> None:
@@ -269,7 +296,14 @@ def _apply_ct_design(scenario: Scenario, args, n: int) -> None:
     if args.design_T is not None:
         if not (math.isfinite(args.design_T) and args.design_T > 0):
             raise BadInput(f"--T must be > 0 s, got {args.design_T}")
-        kp, kd = thesis_ct_gains(args.design_T)
+        try:
+            kp, kd = thesis_ct_gains(args.design_T)
+        except OverflowError:
+            kp = math.inf
+        if not math.isfinite(kp):
+            raise BadInput(f"--T {args.design_T:g} s gives gains (Kp = "
+                           "(10/T)^2) beyond floating point; take T >= "
+                           "1e-150 s")
         scenario.ct.kp, scenario.ct.kd = [kp] * n, [kd] * n
         prefilter.T = args.design_T
         prefilter.enabled = True

@@ -26,6 +26,19 @@ def main(argv=None) -> int:
     p.add_argument("--dask", action="store_true", help="run on a Dask "
                    "LocalCluster on 127.0.0.1 instead of processes")
     args = p.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        print(f"reproduce_thesis.py: error: --workers must be >= 1, got "
+              f"{args.workers}", file=sys.stderr)
+        return 2
+    if args.tables is not None and not args.tables.strip(","):
+        print("reproduce_thesis.py: error: --tables is empty: name tables "
+              "such as 3-1,4-4 (or leave it out for all)", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        print(f"reproduce_thesis.py: error: --out {out} is a file, not a "
+              "folder", file=sys.stderr)
+        return 2
     tables = set(args.tables.split(",")) if args.tables else None
     rows = chapter3_rows(tables)
     if not rows:

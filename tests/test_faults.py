@@ -468,3 +468,35 @@ def test_sweep_workers_end_with_their_parent(tmp_path):
     finally:
         if parent.poll() is None:
             parent.kill()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--ctrl", "ct", "--T", "1e-300"], "beyond floating point"),
+    (["--duration", "1e9"], "GiB"),
+    (["--duration", "1e7"], "raise log_period"),
+    (["--scenario", ""], "--scenario is empty"),
+])
+def test_more_bad_input_is_one_line_without_traceback(tmp_path, args, words):
+    done = run_cli(*args, "--no-plots", "--out", str(tmp_path / "out"))
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert words in done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--workers", "-2"], "--workers must be >= 1"),
+    (["--tables", ""], "--tables is empty"),
+    (["--out", "FILE"], "is a file"),
+])
+def test_reproduce_refuses_bad_input_in_one_line(tmp_path, args, words):
+    import subprocess
+
+    (tmp_path / "FILE").write_text("mine")
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "reproduce_thesis.py"),
+         *args], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert words in done.stderr
+    assert (tmp_path / "FILE").read_text() == "mine"
