@@ -10,9 +10,11 @@ field (``pd.kp``, ``rigid2.m2``, ``simulator_config.accuracy``).
 
 import dataclasses
 import math
+from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
+import yaml
 
 from drake_flex.params import (
     FlexibleLinkParams,
@@ -310,6 +312,13 @@ class Scenario:
                 f"{self.fast_path_integrator!r}"
             )
         sc = self.simulator_config
+        from pydrake.systems.analysis import GetIntegrationSchemes
+
+        schemes = GetIntegrationSchemes()
+        if sc.integration_scheme not in schemes:
+            raise ValueError(
+                "simulator_config.integration_scheme must be one of "
+                f"{', '.join(schemes)}, got {sc.integration_scheme!r}")
         if self.fast_path and self.fast_path_integrator == "dopri5" and (
                 sc.integration_scheme != "runge_kutta3"
                 or not sc.use_error_control):
@@ -500,6 +509,34 @@ def _check_vector(
             raise ValueError(f"{name} entries must be >= 0, got {values}")
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader refusing a mapping that repeats a key (Drake's
+    loader keeps the last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ValueError(
+                    f"the key {str(key)[:20]!r} appears twice (line "
+                    f"{key_node.start_mark.line + 1})")
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def refuse_duplicate_keys(text: str) -> None:
+    """ValueError naming the first repeated key of ``text`` (YAML)."""
+    for tag in ("!Uniform", "!Gaussian", "!UniformDiscrete", "!Deterministic",
+                "!UniformVector", "!GaussianVector"):
+        _UniqueKeyLoader.add_constructor(
+            tag, lambda loader, node: loader.construct_mapping(node))
+    try:
+        yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (safe)
+    except yaml.YAMLError:
+        return  # Drake's own parser reports syntax errors
+
+
 def load_scenario(
     filename: str | None = None, data: str | None = None
 ) -> Scenario:
@@ -508,6 +545,8 @@ def load_scenario(
     Unknown keys raise (Drake's yaml_load_typed); values are validated.
     """
     kwargs = {"filename": filename} if filename else {"data": data or "{}"}
+    refuse_duplicate_keys(Path(filename).read_text(encoding="utf-8")
+                           if filename else (data or "{}"))
     # read plant and controller first, then load onto that plant's defaults
     first = yaml_load_typed(
         schema=Scenario, retain_map_defaults=True, **kwargs

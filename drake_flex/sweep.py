@@ -171,9 +171,11 @@ def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
     """A sweep file's configuration and its jobs (ValueError on bad
     input, naming what is wrong)."""
     from drake_flex.catalog import load_named
+    from drake_flex.scenario import refuse_duplicate_keys
 
     filename = Path(filename)
     try:
+        refuse_duplicate_keys(filename.read_text(encoding="utf-8"))
         config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
     except Exception as err:  # Drake raises RuntimeError on schema errors
         raise ValueError(first_line(err)) from None

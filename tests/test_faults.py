@@ -500,3 +500,26 @@ def test_reproduce_refuses_bad_input_in_one_line(tmp_path, args, words):
     assert len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert words in done.stderr
     assert (tmp_path / "FILE").read_text() == "mine"
+
+
+def test_a_repeated_key_or_an_unknown_scheme_is_refused(tmp_path):
+    import subprocess
+
+    dup = tmp_path / "dup.yaml"
+    dup.write_text("plant: rigid2\nplant: flex2\n")
+    done = run_cli("--scenario", str(dup), "--out", str(tmp_path / "o"))
+    assert done.returncode == 2 and "appears twice (line 2)" in done.stderr
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("base: table3-1\ngrid: {duration: [1.0]}\n"
+                     "grid: {duration: [2.0]}\n")
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(tmp_path / "s")], capture_output=True, text=True,
+        timeout=300)
+    assert done.returncode == 2 and "appears twice" in done.stderr
+    done = run_cli("--set", "fast_path_integrator=drake", "--set",
+                   "simulator_config.integration_scheme=bogus", "--out",
+                   str(tmp_path / "o"))
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert "runge_kutta3" in done.stderr and not (tmp_path / "o").exists()
