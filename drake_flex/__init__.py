@@ -4,6 +4,8 @@ Plants, controllers and blocks are pydrake LeafSystems with named ports, so
 each can be dropped into any Drake diagram.
 """
 
+from importlib import metadata as _metadata
+
 from drake_flex.controllers import (
     ComputedTorqueController,
     ComputedTorqueController_,
@@ -32,6 +34,11 @@ from drake_flex.plants import (
     RigidTwoLinkPlant,
     RigidTwoLinkPlant_,
 )
+
+try:
+    __version__ = _metadata.version("drake-flex")
+except _metadata.PackageNotFoundError:  # a source tree not installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "BeamParams",

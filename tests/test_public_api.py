@@ -48,3 +48,18 @@ def test_help_and_signature_list_the_constructor_arguments():
                 drake_flex.RigidTwoLinkPlant):
         assert cls.__doc__, cls
         assert "args" not in inspect.signature(cls).parameters, cls
+
+
+def test_version_license_and_citation():
+    import tomllib
+
+    from conftest import ROOT
+    import yaml
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert drake_flex.__version__ == project["version"]
+    assert "BSD 3-Clause" in (ROOT / "LICENSE").read_text()
+    citation = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert citation["version"] == project["version"]
+    assert citation["license"] == project["license"]
+    assert (ROOT / "CHANGELOG.md").read_text().startswith("# Changelog")
