@@ -26,7 +26,8 @@ enum {
 };
 
 /* advance()'s outcome */
-enum { DP_REACHED = 0, DP_LIMIT = 1, DP_TOO_SMALL = 2, DP_NOT_FINITE = 3 };
+enum { DP_REACHED = 0, DP_LIMIT = 1, DP_TOO_SMALL = 2, DP_NOT_FINITE = 3,
+       DP_BUDGET = 4 };
 
 static const double DP_C[7] = {0.0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9,
                                1.0, 1.0};
@@ -105,8 +106,10 @@ static double first_step(const double* w, const double* p, double t_bound,
 }
 
 /* Integrate w (see above) until its time reaches t_to; x_to = y(t_to).
-   opts = [rtol, atol, max_step, t_bound]: steps end exactly at t_bound
-   (as scipy's do) and go freely past it. Each grid time passed (grid[j]
+   opts = [rtol, atol, max_step, t_bound, max_tries]: steps end exactly at
+   t_bound (as scipy's do) and go freely past it; once the step attempts
+   (accepted and rejected, counted over all calls) reach max_tries the
+   integration stops with DP_BUDGET. Each grid time passed (grid[j]
    for j from stats[3] on, ascending) gets its state in samples[j] from
    the dense output. A step whose error is not finite is rejected (and
    shrunk 5x), as by scipy; when the step size falls below its minimum
@@ -121,7 +124,7 @@ static int advance(double t_to, double* w, const double* p,
                    const double* grid, long n_grid, double* samples,
                    double* stats, double* x_to) {
   double rtol = opts[0], atol = opts[1], max_step = opts[2],
-         t_bound = opts[3];
+         t_bound = opts[3], max_tries = opts[4];
   long evals = 0, steps = 0, rejected = 0, next = (long)stats[3];
   double K[7][N_STATES], y_new[N_STATES], ys[N_STATES], scale[N_STATES],
       err[N_STATES];
@@ -151,6 +154,10 @@ static int advance(double t_to, double* w, const double* p,
     int accepted = 0, was_rejected = 0, not_finite = 0;
     double t_new = t, h = 0.0;
     while (!accepted) {
+      if (stats[1] + steps + stats[2] + rejected >= max_tries) {
+        status = DP_BUDGET;
+        goto done;
+      }
       if (h_abs < min_step) {
         status = not_finite ? DP_NOT_FINITE : DP_TOO_SMALL;
         goto done;

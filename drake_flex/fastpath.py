@@ -334,10 +334,16 @@ class NativeSampledLoop(LeafSystem):
 
     _CODES = {2: "the step size fell below its minimum",
               3: "the derivatives are not finite (the step size fell "
-                 "below its minimum)"}
+                 "below its minimum)",
+              4: "it needed more than max_steps = {budget:.3g} step "
+                 "attempts by t = {t:.4g} s: the loop is too stiff for an "
+                 "explicit method at this accuracy (raise max_steps, "
+                 "loosen simulator_config.accuracy, or use a slower "
+                 "filter or acceleration: exact)"}
 
     def __init__(self, module, p: np.ndarray, name: str, period: float,
-                 accuracy: float, max_step: float) -> None:
+                 accuracy: float, max_step: float,
+                 max_steps: float = 1e9) -> None:
         LeafSystem.__init__(self)
         self.set_name(name)
         self._n = n = module.n
@@ -347,7 +353,7 @@ class NativeSampledLoop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self._advance, self._p, self._period = module.advance, p, period
         self._opts = np.array([accuracy, accuracy, min(max_step, period),
-                               np.inf])
+                               np.inf, max_steps])
         self.limits = np.full(n, np.inf)
         self.begin(np.empty(0))
 
@@ -389,7 +395,10 @@ class NativeSampledLoop(LeafSystem):
         if status == 0:
             self._last = (t_to, x.copy())
         else:  # stopped at w's time, x there
-            self.stop = (float(w[1]), x.copy(), self._CODES.get(status))
+            why = self._CODES.get(status)
+            if why is not None:
+                why = why.format(budget=self._opts[4], t=float(w[1]))
+            self.stop = (float(w[1]), x.copy(), why)
         return EventStatus.Succeeded()
 
     def samples(self) -> tuple[np.ndarray, np.ndarray]:
@@ -448,12 +457,14 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
 def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
                     backend: str = "native", integrator: str = "drake",
                     accuracy: float = 1e-6,
-                    max_step_size: float = 0.01) -> FastDiagram:
+                    max_step_size: float = 0.01,
+                    max_steps: float = 1e9) -> FastDiagram:
     """The closed ``diagram``'s fast equivalent computing the signals of
     ``loggers``, by ``backend`` (see the module doc). With the native
     backend, ``integrator`` "dopri5" makes the loop integrate itself
     (NativeSampledLoop, updates every ``max_step_size`` s, tolerances
-    ``accuracy``); "drake" leaves it to the Simulator's integrator (the
+    ``accuracy``, at most ``max_steps`` step attempts); "drake" leaves it
+    to the Simulator's integrator (the
     symbolic backend always does). Raises RuntimeError when a system has
     no symbolic form, and native.CompileError (a RuntimeError) when the
     native module cannot be built here."""
@@ -466,12 +477,13 @@ def compile_diagram(diagram: Diagram, loggers: dict[str, VectorLogSink],
     traced = trace(diagram, loggers)
     name = f"{diagram.get_name()}_compiled"
     if backend == "native":
-        return _native(traced, name, integrator, accuracy, max_step_size)
+        return _native(traced, name, integrator, accuracy, max_step_size,
+                       max_steps)
     return _symbolic(traced, name)
 
 
 def _native(traced: Trace, name: str, integrator: str, accuracy: float,
-            max_step_size: float) -> FastDiagram:
+            max_step_size: float, max_steps: float = 1e9) -> FastDiagram:
     signals = traced.stacked_signals
     source, p = codegen.c_source(traced.t, traced.x, traced.levels,
                                  {"rhs": traced.f, "signals": signals})
@@ -484,7 +496,7 @@ def _native(traced: Trace, name: str, integrator: str, accuracy: float,
         for v in e.GetVariables())
     if integrator == "dopri5":
         loop = NativeSampledLoop(module, p, name, max_step_size, accuracy,
-                                 max_step_size)
+                                 max_step_size, max_steps)
     else:
         loop = NativeLoop(module, p, name, uses_time)
 

@@ -188,7 +188,7 @@ static PyObject* py_advance(PyObject* self, PyObject* const* args,
   static const char* const names[] = {"w", "p", "opts", "limits", "grid",
                                       "samples", "stats", "x_to"};
   Py_buffer v[8];
-  Py_ssize_t first[] = {W_SIZE, %(np)d, 4, %(n)d, -1};
+  Py_ssize_t first[] = {W_SIZE, %(np)d, 5, %(n)d, -1};
   if (get_buffers(args + 1, v, 5, first, writable, names) != 0) return NULL;
   Py_ssize_t k = v[4].len / (Py_ssize_t)sizeof(double);
   Py_ssize_t rest[] = {k * %(n)d, 4, %(n)d};

@@ -231,7 +231,7 @@ def _compile(built: BuiltDiagram, scenario: Scenario):
         return compile_diagram(
             built.diagram, built.loggers, scenario.fast_path_backend,
             scenario.fast_path_integrator, config.accuracy,
-            config.max_step_size), None
+            config.max_step_size, scenario.max_steps), None
     except CompileError as err:
         reason = f"native backend unavailable ({err}); ran symbolic"
         try:

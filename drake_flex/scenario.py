@@ -213,6 +213,10 @@ class DivergenceConfig:
     max_abs_internal_state: float = 1.0e6
 
 
+MIN_ACCURACY = 100.0 * 2.220446049250313e-16  # 100 eps, scipy's rtol floor
+MAX_STEPS = 1e9  # duration / max_step_size: a run that long is a mistake
+
+
 def _default_simulator_config() -> SimulatorConfig:
     return SimulatorConfig(
         integration_scheme="runge_kutta3",
@@ -284,6 +288,11 @@ class Scenario:
     # up to simulator_config.max_step_size; Drake's Simulator steps its
     # updates), or drake, the Simulator's integrator per simulator_config
     fast_path_integrator: str = "dopri5"
+    # the work budget of the loop integrating itself (dopri5): at most this
+    # many step attempts, then the run stops as diverged, saying so (the
+    # stiffest shipped run, flex2 + dynamic at K1 = 400, takes 1.0e8, about
+    # 45 s; 1e9 is several minutes of C)
+    max_steps: float = 1.0e9
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
@@ -406,11 +415,25 @@ class Scenario:
             raise ValueError(
                 f"simulator_config.accuracy must be > 0, got {sc.accuracy!r}"
             )
+        if not (math.isfinite(self.max_steps) and self.max_steps >= 1):
+            raise ValueError(f"max_steps must be >= 1, got "
+                             f"{self.max_steps!r}")
+        if sc.accuracy < MIN_ACCURACY:
+            raise ValueError(
+                f"simulator_config.accuracy must be >= {MIN_ACCURACY:.3g} "
+                "(100 machine epsilons, the floor scipy also applies: a "
+                f"tighter one cannot be honoured), got {sc.accuracy!r}")
         if not (math.isfinite(sc.max_step_size) and sc.max_step_size > 0):
             raise ValueError(
                 "simulator_config.max_step_size must be > 0, "
                 f"got {sc.max_step_size!r}"
             )
+        if self.duration / sc.max_step_size > MAX_STEPS:
+            raise ValueError(
+                "simulator_config.max_step_size must allow the run in at "
+                f"most {MAX_STEPS:.0e} steps (duration / max_step_size = "
+                f"{self.duration / sc.max_step_size:.3g}), got "
+                f"{sc.max_step_size!r}")
 
     def _validate_loc(self, n: int) -> None:
         loc = self.loc

@@ -523,3 +523,31 @@ def test_a_repeated_key_or_an_unknown_scheme_is_refused(tmp_path):
     assert done.returncode == 2
     assert len(done.stderr.strip().splitlines()) == 1
     assert "runge_kutta3" in done.stderr and not (tmp_path / "o").exists()
+
+
+def test_a_run_past_its_work_budget_stops_and_says_why(tmp_path):
+    import json
+
+    out = tmp_path / "out"
+    done = run_cli("--plant", "flex2", "--ctrl", "dynamic", "--set",
+                   "max_steps=1e5", "--no-plots", "--out", str(out))
+    assert done.returncode == 3, done.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert not m["stable"] and 0 < m["diverged_at"] < 10
+    assert "max_steps = 1e+05 step attempts" in m["reason"]
+    steps = m["integrator"]["num_steps_taken"] + m["integrator"][
+        "num_step_rejections"]
+    assert steps == 100000
+
+
+@pytest.mark.parametrize("setting,words", [
+    ("simulator_config.accuracy=1e-25", "100 machine epsilons"),
+    ("simulator_config.max_step_size=1e-300", "at most 1e+09 steps"),
+    ("max_steps=0", "max_steps must be >= 1"),
+])
+def test_unworkable_integration_settings_are_refused(tmp_path, setting,
+                                                     words):
+    done = run_cli("--set", setting, "--no-plots", "--out",
+                   str(tmp_path / "out"))
+    assert done.returncode == 2 and words in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
