@@ -43,7 +43,7 @@ def _integrate(module, p, x0, t_end, rtol, max_step=np.inf, grid=None,
     w = _start(module, x0)
     grid = np.array([t_end]) if grid is None else grid
     samples, stats, x = np.zeros((grid.size, n)), np.zeros(4), np.zeros(n)
-    opts = np.array([rtol, rtol, max_step, t_end])
+    opts = np.array([rtol, rtol, max_step, t_end, np.inf])  # no budget
     limits = np.full(n, np.inf) if limits is None else limits
     ends = [t_end] if hand_over is None else \
         list(np.arange(hand_over, t_end, hand_over)) + [t_end]
