@@ -472,7 +472,8 @@ def test_sweep_workers_end_with_their_parent(tmp_path):
 
 @pytest.mark.parametrize("args,words", [
     (["--ctrl", "ct", "--T", "1e-300"], "beyond floating point"),
-    (["--duration", "1e9"], "GiB"),
+    (["--duration", "1e9"], "at most 1e+09 steps"),
+    (["--duration", "1e6", "--set", "log_period=1e-4"], "GiB"),
     (["--duration", "1e7"], "raise log_period"),
     (["--scenario", ""], "--scenario is empty"),
 ])
