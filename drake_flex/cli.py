@@ -332,16 +332,19 @@ def format_summary(metrics: dict, out: Path) -> str:
     if "diverged_at" in metrics:
         lines.append(f"diverged at t = {metrics['diverged_at']:.4g} s: "
                      f"{metrics['reason']}")
-    lines.append(f"{'output':>8} {'t_s [s]':>9} {'r - y':>12} "
-                 f"{'tip err':>12} {'|tau|max':>10}")
+    lines.append(f"{'output':>8} {'t_s [s]':>11} {'r - y [rad]':>12} "
+                 f"{'r - tip [rad]':>13} {'|tau| [N m]':>11}")
     track = metrics.get("tracking_error_bound")
+    settled = metrics.get("settled")
     for i, err in enumerate(metrics["final_error"]):
         ts = metrics["settling_time"][i]
-        ts_text = f"{ts:9.3f}" if ts is not None else f"{'-':>9}"
+        ts_text = f"{ts:11.3f}" if ts is not None else f"{'-':>11}"
+        if ts is not None and settled is not None and not settled[i]:
+            ts_text = f"{'not settled':>11}"
         lines.append(
             f"{i + 1:>8} {ts_text} {err:12.4e} "
-            f"{metrics['tip_error'][i]:12.4e} "
-            f"{metrics['max_abs_torque'][i]:10.3f}"
+            f"{metrics['tip_error'][i]:13.4e} "
+            f"{metrics['max_abs_torque'][i]:11.3f}"
         )
     if track:
         lines.append("tracking error bound after 5 s: " + ", ".join(

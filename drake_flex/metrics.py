@@ -76,6 +76,11 @@ def compute_metrics(
         metrics["settling_time"] = [
             settling_time(t, e[i], BAND * step[i]) for i in range(n)
         ]
+        # settled: inside the band at t_final (else settling_time is the
+        # final time only because the run ended there)
+        metrics["settled"] = [
+            bool(abs(e[i, -1]) <= BAND * step[i]) for i in range(n)
+        ]
         metrics["settling_time_5pct"] = [
             settling_time(t, e[i], BAND_5 * step[i]) for i in range(n)
         ]

@@ -27,6 +27,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import math
 import multiprocessing
 import os
 from pathlib import Path
@@ -138,6 +139,9 @@ def _cast(current, value: float, key: str):
                      f"({type(current).__name__})")
 
 
+MAX_RUNS = 1e6  # runs in one sweep: more is a typo, not a study
+
+
 def make_jobs(base: Scenario, grid: dict | None = None,
               random: dict | None = None, samples: int = 0,
               seed: int = 0, fixed: dict | None = None) -> list[Job]:
@@ -150,6 +154,17 @@ def make_jobs(base: Scenario, grid: dict | None = None,
     for key, values in grid.items():
         if not values:
             raise ValueError(f"grid key {key!r} has no values")
+    if not 0 <= seed < 2**32:
+        raise ValueError(f"seed must be in [0, 2^32), got {seed}")
+    count = max(samples, 1) * math.prod(len(v) for v in grid.values())
+    if count > MAX_RUNS:
+        raise ValueError(f"the sweep has {count:.3g} runs, more than "
+                         f"{MAX_RUNS:g}: split it")
+    for key, dist in random.items():
+        low, high = getattr(dist, "min", None), getattr(dist, "max", None)
+        if isinstance(dist, Uniform) and not low <= high:
+            raise ValueError(f"random {key!r}: !Uniform needs min <= max, "
+                             f"got min {low!r}, max {high!r}")
     generator = RandomGenerator(seed)
     keys = list(grid)
     jobs = []

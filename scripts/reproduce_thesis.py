@@ -34,6 +34,14 @@ def main(argv=None) -> int:
         print("reproduce_thesis.py: error: --tables is empty: name tables "
               "such as 3-1,4-4 (or leave it out for all)", file=sys.stderr)
         return 2
+    if args.dask:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            print("reproduce_thesis.py: error: --dask needs "
+                  "dask.distributed: pip install 'dask[distributed]'",
+                  file=sys.stderr)
+            return 2
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         print(f"reproduce_thesis.py: error: --out {out} is a file, not a "

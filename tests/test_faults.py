@@ -552,3 +552,43 @@ def test_unworkable_integration_settings_are_refused(tmp_path, setting,
                    str(tmp_path / "out"))
     assert done.returncode == 2 and words in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_summary_has_units_and_says_not_settled(tmp_path):
+    """PD with the 10 N m disturbance keeps joint 1 off by tau_d/kp = 0.4
+    rad: never inside its 2% band, which the summary says."""
+    import json
+
+    out = tmp_path / "out"
+    done = run_cli("--disturbance", "10", "--kp", "25", "--kd", "10",
+                   "--no-plots", "--out", str(out))
+    assert done.returncode == 0
+    assert "r - y [rad]" in done.stdout and "[N m]" in done.stdout
+    rows = [line.split() for line in done.stdout.splitlines()
+            if line.strip().startswith(("1 ", "2 "))]
+    assert "not settled" in " ".join(rows[0]) and "not" not in rows[1]
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["settled"] == [False, True]
+
+
+@pytest.mark.parametrize("body,words", [
+    ("samples: 2\nseed: -1\nrandom: {duration: !Uniform {min: 1, max: 2}}",
+     "seed must be in"),
+    ("samples: 20000000\nrandom: {duration: !Uniform {min: 1, max: 2}}",
+     "split it"),
+    ("samples: 2\nrandom: {duration: !Uniform {min: 1.0, max: 0.5}}",
+     "min <= max"),
+])
+def test_a_bad_sweep_is_refused_in_one_line(tmp_path, body, words):
+    import subprocess
+
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"base: table3-1\n{body}\n")
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(tmp_path / "out")], capture_output=True, text=True,
+        timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert words in done.stderr
+    assert not (tmp_path / "out").exists()
