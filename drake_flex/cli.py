@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 from pathlib import Path
 import re
 import sys
@@ -268,8 +269,6 @@ def scenario_from_args(args) -> Scenario:
 def _check_log_memory(scenario: Scenario) -> None:
     """BadInput when the run's logs could not fit in half of this machine's
     memory (every logged channel, 8 bytes per sample)."""
-    import os
-
     samples = scenario.duration / scenario.log_period + 1.0
     n = scenario.num_joints()
     n_q = n + (scenario.n_modes if scenario.plant != "rigid2" else 0)

@@ -13,7 +13,7 @@ import math
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 import yaml
 
 from drake_flex.params import (
@@ -321,8 +321,6 @@ class Scenario:
                 f"{self.fast_path_integrator!r}"
             )
         sc = self.simulator_config
-        from pydrake.systems.analysis import GetIntegrationSchemes
-
         schemes = GetIntegrationSchemes()
         if sc.integration_scheme not in schemes:
             raise ValueError(

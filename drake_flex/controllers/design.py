@@ -166,12 +166,12 @@ def linear_plant(model, q=None):
 
 def closed_loop_matrix(design: DynamicDesign, model, q=None,
                        acceleration: str = "filter",
-                       gain: float = 1.0) -> np.ndarray:
+                       gain: float = 1.0, plant=None) -> np.ndarray:
     """State matrix of plant + dynamic controller (+ filter), linearised at
     rest at q, with the reference held; ``gain`` scales K0 (a gain
-    margin). States: plant [q, v], controller [v, v'], filter
-    [y_hat, y_hat']."""
-    A, Bu, S = linear_plant(model, q)
+    margin); ``plant`` is ``linear_plant(model, q)`` when already at hand.
+    States: plant [q, v], controller [v, v'], filter [y_hat, y_hat']."""
+    A, Bu, S = plant if plant is not None else linear_plant(model, q)
     nq, n = model.n_q, model.n_u
     mu, K1, D1, D0 = design.mu, design.K1, design.D1, design.D0
     K0 = gain * design.K0
@@ -212,14 +212,15 @@ def closed_loop_matrix(design: DynamicDesign, model, q=None,
 
 
 def max_real_part(design: DynamicDesign, model, q=None,
-                  acceleration: str = "filter", gain: float = 1.0) -> float:
+                  acceleration: str = "filter", gain: float = 1.0,
+                  plant=None) -> float:
     """The largest real part of the linearised closed loop's poles."""
-    Acl = closed_loop_matrix(design, model, q, acceleration, gain)
+    Acl = closed_loop_matrix(design, model, q, acceleration, gain, plant)
     return float(np.max(np.linalg.eigvals(Acl).real))
 
 
-def _stable_with_margin(design, model, q) -> bool:
-    return all(max_real_part(design, model, q, "filter", g) < 0.0
+def _stable_with_margin(design, model, q, plant) -> bool:
+    return all(max_real_part(design, model, q, "filter", g, plant) < 0.0
                for g in (1.0 / GAIN_MARGIN, 1.0, GAIN_MARGIN))
 
 
@@ -230,10 +231,11 @@ def design_filter_mu(design: DynamicDesign, model, q=None,
     GAIN_MARGIN: halving from ``hi`` to the first stable value, then
     bisection on log(filter_mu) to 2%."""
     trial = dataclasses.replace(design)
+    plant = linear_plant(model, q)  # the same for every filter tried
 
     def ok(fm: float) -> bool:
         trial.filter_mu = fm
-        return _stable_with_margin(trial, model, q)
+        return _stable_with_margin(trial, model, q, plant)
 
     upper = hi
     while not ok(upper / 2.0):
@@ -252,6 +254,17 @@ def design_filter_mu(design: DynamicDesign, model, q=None,
     return lower
 
 
+def law_gains(K1, D1, D0, n: int):
+    """(K1, D1, D0) of the law as vectors of size n, validated; D1 None is
+    2 sqrt(K1), critical damping of the unit-gain fast channel."""
+    K1v = as_gain_vector(K1, n, "K1")
+    if np.any(K1v <= 0.0):
+        raise ValueError(f"DynamicController.K1 must be > 0, got "
+                         f"{K1v.tolist()}")
+    D1v = 2.0 * np.sqrt(K1v) if D1 is None else as_gain_vector(D1, n, "D1")
+    return K1v, D1v, as_gain_vector(D0, n, "D0")
+
+
 def design_dynamic(model, K1: float | Sequence[float],
                    mu: float | None = None,
                    D1: float | Sequence[float] | None = None,
@@ -261,10 +274,7 @@ def design_dynamic(model, K1: float | Sequence[float],
                    acceleration: str = "filter") -> DynamicDesign:
     """The rule of the module docstring; every argument given is kept."""
     n = model.n_u
-    K1v = as_gain_vector(K1, n, "K1")
-    if np.any(K1v <= 0.0):
-        raise ValueError(f"DynamicController.K1 must be > 0, got "
-                         f"{K1v.tolist()}")
+    K1v, D1v, D0v = law_gains(K1, D1, D0, n)
     q_nom = (np.zeros(model.n_q) if nominal_q is None
              else np.asarray(nominal_q, float))
     flexible = is_flexible(model)
@@ -272,14 +282,13 @@ def design_dynamic(model, K1: float | Sequence[float],
         mu = MU_THESIS
         if flexible:
             mu = min(mu, TAU_F_MAX * Td * math.sqrt(K1v.min()) / 2.0)
-    D1v = 2.0 * np.sqrt(K1v) if D1 is None else as_gain_vector(D1, n, "D1")
     K0m = (joint_inertia(model, q_nom) if K0 is None
            else np.array(np.atleast_2d(K0), dtype=float))
     if K0m.shape != (n, n):
         raise ValueError(f"DynamicController.K0 must be {n} x {n}, "
                          f"got {K0m.shape}")
     design = DynamicDesign(
-        K1=K1v, mu=float(mu), D1=D1v, D0=as_gain_vector(D0, n, "D0"),
+        K1=K1v, mu=float(mu), D1=D1v, D0=D0v,
         K0=K0m, filter_mu=math.nan, filter_d=float(filter_d), Td=Td, xi=xi,
         lam=gain_eigenvalues(model, K0m, q_nom))
     fine = refined(model)

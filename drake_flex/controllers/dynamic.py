@@ -29,8 +29,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_flex.controllers.design import design_dynamic
-from drake_flex.controllers.gains import as_gain_vector
+from drake_flex.controllers.design import design_dynamic, law_gains
 from drake_flex.documented import documented
 
 
@@ -119,13 +118,7 @@ def DynamicController_(T):
                                  "to design K0 from")
             mu = 0.01 if mu is None else mu
             self.n, self.mu, self.model = n, float(mu), model
-            self.K1 = as_gain_vector(K1, n, "K1")
-            if np.any(self.K1 <= 0.0):
-                raise ValueError(f"DynamicController.K1 must be > 0, got "
-                                 f"{self.K1.tolist()}")
-            self.D1 = (2.0 * np.sqrt(self.K1) if D1 is None
-                       else as_gain_vector(D1, n, "D1"))
-            self.D0 = as_gain_vector(D0, n, "D0")
+            self.K1, self.D1, self.D0 = law_gains(K1, D1, D0, n)
             self.Td, self.xi, self.b1, self.b0 = Td, xi, b1, b0
             self.A1d = np.full(n, 2.0 * xi / Td)
             self.A0d = np.full(n, 1.0 / Td**2)
@@ -142,6 +135,10 @@ def DynamicController_(T):
             if self.B_nominal is not None and check_fast:
                 self.check_fast_subsystem(self.B_nominal)
             self.gravity_model = gravity_model
+            if gravity_model is not None and gravity_model.n_q > n:
+                # K^-1 and psi of gravity_torque, once (not per evaluation)
+                self._sag_constants = (np.linalg.inv(gravity_model.K),
+                                       gravity_model.psi())
             output = self.DeclareVectorInputPort("controlled_output", 2 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
             self.DeclareVectorInputPort("yddot", n)
@@ -196,7 +193,7 @@ def DynamicController_(T):
             m, n = self.gravity_model, self.n
             q = np.concatenate([y, np.zeros(m.n_q - n)])
             if m.n_q > n:
-                K_inv, psi = np.linalg.inv(m.K), m.psi()
+                K_inv, psi = self._sag_constants
                 for _ in range(2):
                     delta = -K_inv @ np.asarray(m.gravity(q))[n:]
                     q = np.concatenate([y - psi @ delta, delta])
