@@ -1,11 +1,19 @@
 """drake_flex: Drake systems for rigid and flexible-link planar manipulators.
 
 Plants, controllers and blocks are pydrake LeafSystems with named ports, so
-each can be dropped into any Drake diagram.
+each can be dropped into any Drake diagram. Arms and laws are registered
+kinds (drake_flex.kinds): ``register_plant`` and ``register_law`` add
+one.
 """
 
 from importlib import metadata as _metadata
 
+from drake_flex.blocks import (
+    SecondOrderPrefilter,
+    SineReference,
+    StepDisturbance,
+    StepReference,
+)
 from drake_flex.controllers import (
     ComputedTorqueController,
     ComputedTorqueController_,
@@ -17,6 +25,13 @@ from drake_flex.controllers import (
     PdController_,
 )
 from drake_flex.filters import DifferentiatingFilter, DifferentiatingFilter_
+from drake_flex.kinds import (
+    LawKind,
+    LawSystems,
+    PlantKind,
+    register_law,
+    register_plant,
+)
 from drake_flex.models import RigidTwoLinkModel
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
@@ -52,10 +67,13 @@ __all__ = [
     "FlexibleLinkParams",
     "FlexibleLinkPlant",
     "FlexibleLinkPlant_",
+    "LawKind",
+    "LawSystems",
     "LocalizationController",
     "LocalizationController_",
     "PdController",
     "PdController_",
+    "PlantKind",
     "RigidFlexibleParams",
     "RigidFlexibleTwoLinkModel",
     "RigidFlexibleTwoLinkPlant",
@@ -64,4 +82,10 @@ __all__ = [
     "RigidTwoLinkParams",
     "RigidTwoLinkPlant",
     "RigidTwoLinkPlant_",
+    "SecondOrderPrefilter",
+    "SineReference",
+    "StepDisturbance",
+    "StepReference",
+    "register_law",
+    "register_plant",
 ]

@@ -96,10 +96,6 @@ class ModeShapes:
         """d^2 Phi_i/dxi^2."""
         return self._terms(xi, 2)
 
-    def dddphi(self, xi) -> np.ndarray:
-        """d^3 Phi_i/dxi^3."""
-        return self._terms(xi, 3)
-
 
 @functools.lru_cache(maxsize=8)
 def _legendre_nodes(n: int) -> tuple[np.ndarray, np.ndarray]:

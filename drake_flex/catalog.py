@@ -70,5 +70,5 @@ def load_named(name_or_path: str, relative_to: Path | None = None):
         path = near if near is not None and near.is_file() \
             else resolve(name_or_path)
         return load_scenario(filename=str(path))
-    except Exception as err:  # Drake raises RuntimeError on schema errors
+    except (OSError, ValueError) as err:  # unreadable, or bad content
         raise ValueError(first_line(err)) from None

@@ -31,18 +31,8 @@ from drake_flex.blocks import (
     StepDisturbance,
     StepReference,
 )
-from drake_flex.controllers import (
-    ComputedTorqueController,
-    DynamicController,
-    LocalizationController,
-    PdController,
-)
 from drake_flex.filters import DifferentiatingFilter
-from drake_flex.plants import (
-    FlexibleLinkPlant,
-    RigidFlexibleTwoLinkPlant,
-    RigidTwoLinkPlant,
-)
+from drake_flex.kinds import LawSystems
 from drake_flex.scenario import Scenario
 
 
@@ -59,26 +49,19 @@ class BuiltDiagram:
 
 
 def make_plant(scenario: Scenario):
-    """The plant system the scenario selects.
-
-    For ``rigid-dynamic`` (thesis 4.4) the controlled output is the joint
-    angle, y = q: the plant's alpha is set to 0.
-    """
+    """The plant system the scenario selects (its parameters as the law
+    needs them: the dynamic law's rigid design, thesis 4.4, controls the
+    joint angle, y = q)."""
+    arm, law = scenario.plant_kind(), scenario.law_kind()
     params = copy.deepcopy(scenario.plant_params())
-    if scenario.controller == "rigid-dynamic":
-        params.alpha = 0.0 if scenario.plant == "flex1" else [0.0, 0.0]
-    if scenario.plant == "rigid2":
-        return RigidTwoLinkPlant(params)
-    Plant = {"flex1": FlexibleLinkPlant,
-             "flex2": RigidFlexibleTwoLinkPlant}.get(scenario.plant)
-    if Plant is not None:
-        plant = Plant(params, scenario.n_modes)
-        change = scenario.payload_change
-        if change.time is not None:  # kept by scalar conversion's copies
-            plant.payload_change = (change.time, plant.model.with_payload(
-                change.mass, change.inertia))
-        return plant
-    raise ValueError(f"unknown plant {scenario.plant!r}")
+    if law.adjust_plant is not None:
+        params = law.adjust_plant(scenario.law_config(), params)
+    plant = arm.make_plant(params, scenario.n_modes)
+    change = scenario.payload_change
+    if change.time is not None:  # kept by scalar conversion's copies
+        plant.payload_change = (change.time, plant.model.with_payload(
+            change.mass, change.inertia))
+    return plant
 
 
 def controller_model(scenario: Scenario, plant):
@@ -96,80 +79,34 @@ def controller_model(scenario: Scenario, plant):
     return type(plant.model)(params, n_modes)
 
 
+def make_law(scenario: Scenario, plant) -> LawSystems:
+    """The controller (and filter) of the scenario's law, using the
+    plant's model or the deliberately wrong one of
+    ``scenario.model_error``."""
+    return scenario.law_kind().make(
+        scenario.law_config(), plant, controller_model(scenario, plant),
+        scenario)
+
+
 def make_controller(scenario: Scenario, plant):
-    """The controller system the scenario selects, using the plant's model
-    (or the deliberately wrong one of ``scenario.model_error``)."""
-    if scenario.controller == "pd":
-        cfg = scenario.pd
-        gravity_model = plant.model if cfg.gravity_compensation else None
-        return PdController(
-            kp=cfg.kp, kd=cfg.kd, gravity_model=gravity_model,
-            num_joints=plant.model.n_u,
-        )
-    if scenario.controller == "ct":
-        return ComputedTorqueController(
-            controller_model(scenario, plant), kp=scenario.ct.kp,
-            kd=scenario.ct.kd,
-        )
-    if scenario.controller == "loc":
-        cfg = scenario.loc
-        return LocalizationController(
-            plant.model, K=cfg.K, Td=cfg.Td, xi=cfg.xi,
-            accordance=cfg.accordance,
-        )
-    if scenario.controller in ("dynamic", "rigid-dynamic"):
-        cfg = scenario.dynamic
-        mu, K0, filter_mu = cfg.mu, cfg.K0, cfg.filter_mu
-        if scenario.controller == "rigid-dynamic":
-            # designed on the rigid model: deflections frozen (delta = 0),
-            # K0 = B_rigid^-1 = the joint block of M at the zero
-            # configuration (for flex2 this is rigid2 with the same masses),
-            # and the rigid arm's filter rule
-            n = plant.model.n_u
-            K0 = np.asarray(plant.model.mass_matrix(
-                np.zeros(plant.model.n_q)), float)[:n, :n]
-            mu, filter_mu = cfg.rigid_design_mu()
-        model = controller_model(scenario, plant)
-        gravity_model = (model if cfg.gravity_compensation
-                         and scenario.plant_params().gravity else None)
-        return DynamicController(
-            K1=cfg.K1, mu=mu, D1=cfg.D1, D0=cfg.D0, K0=K0,
-            model=model, nominal_q=cfg.nominal_q, Td=cfg.Td,
-            xi=cfg.xi, b1=cfg.b1, b0=cfg.b0, check_fast=scenario.controller
-            == "dynamic", filter_mu=filter_mu, filter_d=cfg.filter_d,
-            acceleration=cfg.acceleration, gravity_model=gravity_model,
-        )
-    raise ValueError(f"unknown controller {scenario.controller!r}")
+    """The controller system the scenario's law makes for ``plant``."""
+    return make_law(scenario, plant).controller
 
 
 def _joint_state(builder: DiagramBuilder, plant, scenario: Scenario):
-    """The state a joint-space law needs: the full state for rigid arms and
-    model-based laws; [q_joints, qd_joints] (a MatrixGain) for PD on the
-    hub angles of a flexible arm."""
+    """The state a law reads at ``estimated_state``: the full state, or
+    for a law of ``state`` "joints" on a flexible arm [q_joints,
+    qd_joints] (a MatrixGain)."""
     model = plant.model
-    if model.n_q == model.n_u or scenario.controller != "pd":
+    if model.n_q == model.n_u or scenario.law_kind().state == "full":
         return plant.GetOutputPort("state")
     n, nq = model.n_u, model.n_q
     P = np.zeros((2 * n, 2 * nq))
     P[:n, :n] = np.eye(n)
     P[n:, nq:nq + n] = np.eye(n)
     proj = builder.AddNamedSystem("joint_state", MatrixGain(P))
-    builder.Connect(plant.GetOutputPort("state"), proj.get_input_port(0))
-    return proj.get_output_port(0)
-
-
-def make_filter(scenario: Scenario, n: int,
-                controller=None) -> DifferentiatingFilter | None:
-    """The differentiating filter the controller needs, if any (for the
-    dynamic controller, with the filter_mu of its design)."""
-    if scenario.controller == "loc":
-        return DifferentiatingFilter(n, scenario.loc.filter_mu,
-                                     scenario.loc.filter_d)
-    if (scenario.controller in ("dynamic", "rigid-dynamic")
-            and scenario.dynamic.acceleration == "filter"):
-        return DifferentiatingFilter(n, controller.design.filter_mu,
-                                     scenario.dynamic.filter_d)
-    return None
+    builder.Connect(plant.GetOutputPort("state"), proj.get_input_port())
+    return proj.get_output_port()
 
 
 def _add_reference(
@@ -179,10 +116,10 @@ def _add_reference(
     n = scenario.num_joints()
     if ref.kind == "sine":
         source = builder.AddSystem(SineReference(ref.amplitude, ref.frequency))
-        return source.get_output_port(0), None
+        return source.get_output_port(), None
     if not ref.prefilter.enabled:
         source = builder.AddSystem(StepReference(ref.target))
-        return source.get_output_port(0), None
+        return source.get_output_port(), None
     target = builder.AddNamedSystem(
         "target", ConstantVectorSource(np.asarray(ref.target, float))
     )
@@ -190,11 +127,11 @@ def _add_reference(
         "prefilter",
         SecondOrderPrefilter(ref.prefilter.T, ref.prefilter.d, n),
     )
-    builder.Connect(target.get_output_port(0), prefilter.get_input_port(0))
+    builder.Connect(target.get_output_port(), prefilter.get_input_port())
     loggers["command"] = LogVectorOutput(
-        target.get_output_port(0), builder, period
+        target.get_output_port(), builder, period
     )
-    return prefilter.get_output_port(0), prefilter
+    return prefilter.get_output_port(), prefilter
 
 
 def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
@@ -204,12 +141,11 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
     builder = DiagramBuilder()
     loggers: dict[str, VectorLogSink] = {}
     plant = builder.AddNamedSystem("plant", make_plant(scenario))
-    controller = builder.AddNamedSystem(
-        "controller", make_controller(scenario, plant)
-    )
+    law = make_law(scenario, plant)
+    controller = builder.AddNamedSystem("controller", law.controller)
     n = plant.model.n_u
     reference, prefilter = _add_reference(builder, scenario, loggers, period)
-    diff_filter = make_filter(scenario, n, controller)
+    diff_filter = law.filter
     sources = {
         "reference": reference,
         "estimated_state": _joint_state(builder, plant, scenario),
@@ -220,7 +156,7 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         builder.AddNamedSystem("differentiating_filter", diff_filter)
         split = builder.AddNamedSystem("output_split", Demultiplexer([n, n]))
         builder.Connect(plant.GetOutputPort("controlled_output"),
-                        split.get_input_port(0))
+                        split.get_input_port())
         builder.Connect(split.get_output_port(0),
                         diff_filter.GetInputPort("y"))
         sources["estimate"] = diff_filter.GetOutputPort("estimate")
@@ -230,6 +166,11 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         )
     for i in range(controller.num_input_ports()):
         port = controller.get_input_port(i)
+        if port.get_name() not in sources:
+            raise ValueError(
+                f"the {scenario.controller} controller's input "
+                f"{port.get_name()!r} is none of the signals a diagram "
+                f"offers ({', '.join(sources)})")
         builder.Connect(sources[port.get_name()], port)
 
     torque = controller.GetOutputPort("actuation")
@@ -238,8 +179,8 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         saturation = builder.AddNamedSystem(
             "saturation", Saturation(-limit, limit)
         )
-        builder.Connect(torque, saturation.get_input_port(0))
-        torque = saturation.get_output_port(0)
+        builder.Connect(torque, saturation.get_input_port())
+        torque = saturation.get_output_port()
 
     if any(scenario.disturbance.torque):
         disturbance = builder.AddSystem(
@@ -250,13 +191,13 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         adder = builder.AddNamedSystem("actuation_adder", Adder(2, n))
         builder.Connect(torque, adder.get_input_port(0))
         builder.Connect(
-            disturbance.get_output_port(0), adder.get_input_port(1)
+            disturbance.get_output_port(), adder.get_input_port(1)
         )
         builder.Connect(
-            adder.get_output_port(0), plant.GetInputPort("actuation")
+            adder.get_output_port(), plant.GetInputPort("actuation")
         )
         loggers["disturbance"] = LogVectorOutput(
-            disturbance.get_output_port(0), builder, period
+            disturbance.get_output_port(), builder, period
         )
     else:
         builder.Connect(torque, plant.GetInputPort("actuation"))
@@ -275,8 +216,8 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         visualizer = builder.AddNamedSystem(
             "visualizer", ArmVisualizer(meshcat, plant.model))
         builder.Connect(plant.GetOutputPort("state"),
-                        visualizer.get_input_port(0))
+                        visualizer.get_input_port())
     diagram = builder.Build()
-    diagram.set_name(f"{scenario.plant}_{scenario.controller}")
+    diagram.set_name(f"{scenario.plant}_{scenario.law_label()}")
     return BuiltDiagram(diagram, plant, controller, prefilter, loggers,
                         diff_filter)

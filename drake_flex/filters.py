@@ -25,6 +25,11 @@ def DifferentiatingFilter_(T):
     ``yddot_hat`` and ``estimate`` = [y_hat, ydot_hat, yddot_hat] (3n).
     Thesis values: mu = 0.2, d = 3. The state starts at rest at zero; use
     ``set_initial_output(context, y0)`` to start it at rest at y0.
+
+    Args:
+        n: the size of ``y``.
+        mu: the filter's time scale [s] (3.23).
+        d: its damping (3.24).
     """
 
     class Impl(LeafSystem_[T]):

@@ -189,7 +189,7 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
     from drake_flex.scenario import Scenario
 
     scenario = result.scenario
-    name = name or f"{scenario.plant}_{scenario.controller}"
+    name = name or f"{scenario.plant}_{scenario.law_label()}"
     claim_folder(out, name)
     out = check_writable(out, create=True)
     _clean_partials(out)

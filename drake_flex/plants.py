@@ -35,7 +35,7 @@ from drake_flex.params import (
 def _declare_plant_ports(system, T, model) -> None:
     """Ports shared by every plant; ``model`` supplies the output maps."""
     nq, nu = model.n_q, model.n_u
-    system._actuation = system.DeclareVectorInputPort("actuation", nu)
+    system.DeclareVectorInputPort("actuation", nu)
     system.DeclareContinuousState(nq, nq, 0)
     system.DeclareStateOutputPort("state", ContinuousStateIndex(0))
     state_only = {system.xc_ticket()}
@@ -181,7 +181,15 @@ def _define_flexible_plant(name: str, Model, Params, doc: str):
         return Impl
 
     instantiate.__name__ = name
-    instantiate.__doc__ = doc
+    instantiate.__doc__ = doc + """
+
+    Args:
+        params: the arm's parameters (null: the thesis's).
+        n_modes: assumed modes of the flexible link.
+        model: a model object to share instead of params (scalar
+            conversion shares the beam's modes so).
+        payload_change: (time, model with the new payload), or None.
+    """
     return TemplateSystem.define(name)(documented(instantiate))
 
 

@@ -16,16 +16,12 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_flex.arms.rigid2 import INITIAL_CONDITIONS
 from drake_flex.catalog import resolve
+from drake_flex.laws.ct import thesis_ct_gains
 from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.progress import Progress
-from drake_flex.scenario import (
-    INITIAL_CONDITIONS,
-    RIGID_TARGET,
-    Scenario,
-    load_scenario,
-    thesis_ct_gains,
-)
+from drake_flex.scenario import RIGID_TARGET, Scenario, load_scenario
 from drake_flex.thesis_tables import CHAPTER3, CHAPTER4, CHAPTER5
 
 # relative cost of a 10 s run, to start the slow ones first

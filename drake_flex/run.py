@@ -148,7 +148,7 @@ def run(scenario: Scenario, meshcat=None,
             signals[name] = (log.sample_times().copy(), log.data().copy())
     metrics = compute_metrics(
         scenario.plant,
-        scenario.controller,
+        scenario.law_label(),
         scenario.reference.kind,
         signals,
         plant.model.n_u,

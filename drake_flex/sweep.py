@@ -4,8 +4,10 @@ A sweep is a base ``Scenario`` plus a grid over scenario keys and/or
 random draws from Drake's ``pydrake.common.schema`` distributions, with a
 seed. Keys are dotted scenario fields (``flex2.beam.payload_mass``); a
 vector field takes an index (``disturbance.torque[0]``) or ``[*]`` for
-every entry (``pd.kp[*]``). The grid is a full product; with ``samples``
-> 0 every grid point gets that many random draws.
+every entry (``pd.kp[*]``), and a number given for a vector is
+broadcast (drake_flex.overrides, the rules of ``--set``). The grid is a
+full product; with ``samples`` > 0 every grid point gets that many random
+draws.
 
 Every run is a plain, picklable ``Job`` holding the scenario as YAML text:
 Python systems do not pickle, so each worker builds its own diagram from
@@ -22,7 +24,6 @@ sweep goes on.
 
 import concurrent.futures
 import contextlib
-import copy
 import dataclasses
 import hashlib
 import itertools
@@ -31,7 +32,6 @@ import math
 import multiprocessing
 import os
 from pathlib import Path
-import re
 import time
 import typing
 
@@ -47,6 +47,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_flex.errors import first_line
 from drake_flex.outputs import write_text
+from drake_flex.overrides import apply
 from drake_flex.scenario import Scenario
 
 # no ``from __future__ import annotations`` here: yaml_load_typed reads the
@@ -86,59 +87,6 @@ class Job:
         return hashlib.sha1(self.scenario_yaml.encode()).hexdigest()[:16]
 
 
-_KEY = re.compile(r"^([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)(?:\[(\d+|\*)\])?$")
-
-
-def set_key(scenario: Scenario, key: str, value: float) -> None:
-    """Set one dotted scenario key (with an optional [i] or [*]) in place;
-    the value is cast to the field's type. Raises ValueError naming the
-    key when it does not exist."""
-    match = _KEY.match(key)
-    if not match:
-        raise ValueError(f"sweep key {key!r} is not dotted.field, "
-                         "dotted.field[i] or dotted.field[*]")
-    path, index = match.group(1).split("."), match.group(2)
-    obj = scenario
-    for part in path[:-1]:
-        if not hasattr(obj, part):
-            raise ValueError(f"sweep key {key!r}: no field {part!r}")
-        obj = getattr(obj, part)
-    name = path[-1]
-    if not hasattr(obj, name):
-        raise ValueError(f"sweep key {key!r}: no field {name!r}")
-    current = getattr(obj, name)
-    if index is None:
-        if isinstance(current, list):
-            raise ValueError(f"sweep key {key!r} is a vector: use "
-                             f"{key}[i] or {key}[*]")
-        setattr(obj, name, _cast(current, value, key))
-        return
-    if not isinstance(current, list):
-        raise ValueError(f"sweep key {key!r}: {match.group(1)} is not a "
-                         "vector")
-    values = list(current)
-    targets = range(len(values)) if index == "*" else [int(index)]
-    for i in targets:
-        if i >= len(values):
-            raise ValueError(f"sweep key {key!r}: index out of range "
-                             f"(size {len(values)})")
-        values[i] = _cast(values[i], value, key)
-    setattr(obj, name, values)
-
-
-def _cast(current, value: float, key: str):
-    if isinstance(current, bool):
-        return bool(value)
-    if isinstance(current, int):
-        if float(value) != int(value):
-            raise ValueError(f"sweep key {key!r} takes integers, got {value}")
-        return int(value)
-    if current is None or isinstance(current, float):
-        return float(value)
-    raise ValueError(f"sweep key {key!r} is not numeric "
-                     f"({type(current).__name__})")
-
-
 MAX_RUNS = 1e6  # runs in one sweep: more is a typo, not a study
 
 
@@ -173,9 +121,10 @@ def make_jobs(base: Scenario, grid: dict | None = None,
             params = dict(zip(keys, point, strict=True))
             params.update({k: float(Sample(d, generator))
                            for k, d in random.items()})
-            scenario = copy.deepcopy(base)
-            for key, value in {**fixed, **params}.items():
-                set_key(scenario, key, value)
+            try:
+                scenario = apply(base, {**fixed, **params})
+            except ValueError as err:
+                raise ValueError(f"sweep key {err}") from None
             scenario.validate()
             jobs.append(Job(len(jobs), params,
                             yaml_dump_typed(scenario, schema=Scenario)))
@@ -186,13 +135,13 @@ def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
     """A sweep file's configuration and its jobs (ValueError on bad
     input, naming what is wrong)."""
     from drake_flex.catalog import load_named
-    from drake_flex.scenario import refuse_duplicate_keys
+    from drake_flex.yaml_text import refuse_duplicate_keys
 
     filename = Path(filename)
     try:
         refuse_duplicate_keys(filename.read_text(encoding="utf-8"))
         config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
-    except Exception as err:  # Drake raises RuntimeError on schema errors
+    except (OSError, RuntimeError, ValueError) as err:  # Drake: RuntimeError
         raise ValueError(first_line(err)) from None
     try:
         base = load_named(config.base, relative_to=filename.parent)

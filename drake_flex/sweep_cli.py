@@ -8,12 +8,13 @@ import os
 from pathlib import Path
 import sys
 
-from drake_flex.cli import BadInput, _Parser, require_writable
+from drake_flex.cli import require_writable
 from drake_flex.errors import first_line
+from drake_flex.flags import BadInput, Parser
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="sweep.py", description="Run a sweep file and write "
+    p = Parser(prog="sweep.py", description="Run a sweep file and write "
                 "one table of metrics (CSV and JSON).")
     p.add_argument("sweep", help="sweep YAML file (see diagrams/sweeps/)")
     p.add_argument("--out", required=True, metavar="DIR",

@@ -17,8 +17,9 @@ from drake_flex import (
     RigidTwoLinkParams,
     RigidTwoLinkPlant,
 )
+from drake_flex.arms.rigid2 import INITIAL_CONDITIONS
 from drake_flex.run import run
-from drake_flex.scenario import INITIAL_CONDITIONS, RIGID_TARGET, Scenario
+from drake_flex.scenario import RIGID_TARGET, Scenario
 
 PD_ROWS = [(25, 10), (100, 20), (400, 40), (900, 60)]
 # Thesis table 3-1 (set I): |tau|max for each PD row (both joints).

@@ -6,12 +6,12 @@ disturbance and saturation; it falls back where it cannot apply."""
 import numpy as np
 import pytest
 
-from drake_flex import native
+from drake_flex import kinds, native
 from drake_flex.run import run, use_fast_path
-from drake_flex.scenario import AVAILABLE, Scenario
+from drake_flex.scenario import Scenario
 
-CASES = [(p, c) for p, laws in AVAILABLE.items() for c in laws
-         if c != "rigid-dynamic"]
+CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
+         if law.supports(p)]
 
 
 def _pair(scenario: Scenario, backend: str = "native"):

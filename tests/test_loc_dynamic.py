@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from drake_flex import DynamicController, RigidTwoLinkModel
+from drake_flex.arms.rigid2 import INITIAL_CONDITIONS
 from drake_flex.run import run
-from drake_flex.scenario import INITIAL_CONDITIONS, RIGID_TARGET, Scenario
+from drake_flex.scenario import RIGID_TARGET, Scenario
 
 LOC_PAIRS = [(100, 200), (200, 400), (400, 800), (1000, 1000)]
 TAU_D = 10.0

@@ -63,3 +63,17 @@ def test_version_license_and_citation():
     assert citation["version"] == project["version"]
     assert citation["license"] == project["license"]
     assert (ROOT / "CHANGELOG.md").read_text().startswith("# Changelog")
+
+
+def test_every_plant_params_controller_and_block_is_exported():
+    import inspect
+
+    from drake_flex import blocks, controllers, filters, params, plants
+
+    for module in (blocks, controllers, filters, params, plants):
+        for name, value in vars(module).items():
+            public = not name.startswith("_") and (
+                inspect.isclass(value) or callable(value)) and getattr(
+                value, "__module__", "").startswith(module.__name__)
+            if public and name[0].isupper() and name.isascii():
+                assert name in drake_flex.__all__, f"{module.__name__}.{name}"

@@ -2,6 +2,7 @@
 numbers beside ours, on two worker processes."""
 
 import json
+import math
 import os
 from pathlib import Path
 import subprocess
@@ -34,6 +35,43 @@ def test_reproduce_tables_3_1_3_7_and_4_1(tmp_path):
     flex = [r for r in records if r["plant"] == "flex1"]
     assert len(flex) == 3 and all(r["ours"]["stable"] for r in flex)
     assert "Where and why ours differ" in text
+    _same_as_recorded(records)
+
+
+RECORDED = ROOT / "tests" / "data" / "thesis_records.json"
+
+
+def _identity(rec: dict) -> tuple:
+    return (rec["table"], rec["ctrl"], rec["ic"], rec["plant"],
+            json.dumps(rec["gains"]), rec["tau_d"], rec["reference"])
+
+
+def _close(a, b, path: str) -> None:
+    if isinstance(a, dict):
+        for key in a:
+            if key not in ("integrator", "backend", "fast_path", "versions"):
+                _close(a[key], b[key], f"{path}.{key}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            _close(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and not (math.isnan(a) and math.isnan(b)):
+        assert abs(a - b) <= 1e-9 * max(1.0, abs(a)), (path, a, b)
+    else:
+        assert a == b, (path, a, b)
+
+
+def _same_as_recorded(records: list[dict]) -> None:
+    """The runs give the metrics recorded by the reproduction (all 103
+    runs, ``tests/data/thesis_records.json``) to 1e-9: a change of the
+    package's shape changes no result. A change that is meant to change
+    results rewrites that file from a full ``reproduce_thesis.py`` run."""
+    recorded = {_identity(r): r for r in json.loads(RECORDED.read_text())}
+    assert len(recorded) == 103
+    for rec in records:
+        old = recorded[_identity(rec)]
+        _close(old["ours"], rec["ours"], "/".join(map(str, _identity(rec))))
+        _close(old["predicted"], rec["predicted"], "predicted")
 
 
 def test_reproduce_rejects_unknown_tables(tmp_path):

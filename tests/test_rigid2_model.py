@@ -74,6 +74,25 @@ def test_mass_bias_gravity_match_multibody_plant(trial):
                                rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("trial", range(5))
+def test_inverse_dynamics_matches_multibody_plant(trial):
+    params = random_params(RNG)
+    model = RigidTwoLinkModel(params)
+    mbp = make_multibody_rigid2(params)
+    context = mbp.CreateDefaultContext()
+    q, v = RNG.uniform(-np.pi, np.pi, 2), RNG.uniform(-3, 3, 2)
+    qdd = RNG.uniform(-10, 10, 2)
+    mbp.SetPositions(context, q)
+    mbp.SetVelocities(context, v)
+    from pydrake.multibody.tree import MultibodyForces
+
+    forces = MultibodyForces(mbp)  # gravity, Drake's force element
+    mbp.CalcForceElementsContribution(context, forces)
+    theirs = mbp.CalcInverseDynamics(context, qdd, forces)
+    np.testing.assert_allclose(model.inverse_dynamics(q, v, qdd), theirs,
+                               rtol=1e-9, atol=1e-9 * np.max(np.abs(theirs)))
+
+
 @pytest.mark.parametrize("trial", range(10))
 def test_ddot_minus_2c_is_skew_symmetric(trial):
     model = RigidTwoLinkModel(random_params(RNG))

@@ -13,7 +13,7 @@ from pydrake.common.schema import Gaussian, Uniform
 import pytest
 
 from drake_flex.scenario import Scenario
-from drake_flex.sweep import make_jobs, run_sweep, set_key
+from drake_flex.sweep import make_jobs, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,22 +22,6 @@ def _base(duration: float = 0.3) -> Scenario:
     s = Scenario.for_plant("flex1", "pd")
     s.duration = duration
     return s
-
-
-def test_set_key_handles_fields_indices_and_refuses_unknown_keys():
-    s = Scenario()
-    set_key(s, "pd.kp[*]", 400)
-    set_key(s, "disturbance.torque[0]", 10)
-    set_key(s, "rigid2.m2", 2)
-    set_key(s, "saturation.enabled", 1)
-    assert s.pd.kp == [400.0, 400.0] and s.disturbance.torque == [10.0, 0.0]
-    assert s.rigid2.m2 == 2.0 and s.saturation.enabled is True
-    for key, match in (("pd.kq", "no field"), ("pd.kp", "vector"),
-                       ("pd.kp[5]", "out of range"), ("controller",
-                                                      "not numeric"),
-                       ("n_modes", "integers")):
-        with pytest.raises(ValueError, match=match):
-            set_key(Scenario(), key, 1.5)
 
 
 def test_grid_is_a_product_and_draws_follow_the_seed():

@@ -13,7 +13,6 @@ from drake_flex.analysis.closed_loop import (
     closed_loop_poles,
     linearize_closed_loop,
     reference_model_deviation,
-    reference_model_poles,
     reference_model_response,
 )
 from drake_flex.analysis.zero_dynamics import (
@@ -24,6 +23,7 @@ from drake_flex.analysis.zero_dynamics import (
     zero_dynamics_eigenvalues,
     zero_dynamics_matrices,
 )
+from drake_flex.controllers.reference_model import reference_model_poles
 
 __all__ = [
     "ClosedLoopPoles",

@@ -79,23 +79,14 @@ class ClosedLoopPoles:
         return float(np.max(np.abs(self.slow - ref)) / abs(ref))
 
 
-def reference_model_poles(Td: float, xi: float, n: int) -> np.ndarray:
-    """Roots of Td^2 s^2 + 2 xi Td s + 1, once per channel."""
-    return np.tile(np.roots([Td**2, 2.0 * xi * Td, 1.0]), n)
-
-
 def target_poles(scenario: Scenario, n: int) -> np.ndarray:
-    """The poles a law is designed to give its output: the reference model
-    (dynamic, loc), the error dynamics s^2 + kd s + kp (ct); none for PD."""
-    if scenario.controller in ("dynamic", "rigid-dynamic", "loc"):
-        cfg = (scenario.loc if scenario.controller == "loc"
-               else scenario.dynamic)
-        return reference_model_poles(cfg.Td, cfg.xi, n)
-    if scenario.controller == "ct":
-        return np.concatenate([
-            np.roots([1.0, kd, kp]) for kp, kd in
-            zip(scenario.ct.kp, scenario.ct.kd, strict=True)])
-    return np.array([], complex)
+    """The poles a law is designed to give its output (its kind's
+    ``target_poles``: the reference model of dynamic and loc, the error
+    dynamics s^2 + kd s + kp of ct); none for a law without (PD)."""
+    kind = scenario.law_kind()
+    if kind.target_poles is None:
+        return np.array([], complex)
+    return np.asarray(kind.target_poles(scenario.law_config(), n), complex)
 
 
 def _static_equilibrium(built: BuiltDiagram, target: np.ndarray):

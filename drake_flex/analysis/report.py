@@ -55,11 +55,11 @@ def format_poles(scenario: Scenario, about: str = "final") -> str:
     cl = closed_loop_poles(scenario, about)
     where = ("the final equilibrium" if about == "final"
              else "the initial state")
-    lines = [f"{scenario.plant} + {scenario.controller}: closed loop "
+    lines = [f"{scenario.plant} + {scenario.law_label()}: closed loop "
              f"linearised about {where} (Drake), {cl.poles.size} states"]
     lines += design_lines(cl.built.controller, cl.built.plant.model)
-    target = {"ct": "error dynamics s^2 + kd s + kp", "pd": None}.get(
-        scenario.controller, "reference model")
+    kind = scenario.law_kind()
+    target = kind.target_name if kind.target_poles is not None else None
     if target:
         lines.append(f"{target} poles [1/s]: {_poles(cl.reference)}")
     lines += [

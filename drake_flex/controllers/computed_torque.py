@@ -50,6 +50,12 @@ def ComputedTorqueController_(T):
     robustness studies). Inputs: ``estimated_state`` (the model's full
     state, 2 n_q), ``reference`` = [r, rdot, rddot] (3n). Output:
     ``actuation`` (n).
+
+    Args:
+        model: the model of the law (``output_dynamics``); a flexible
+            model's alpha must lie below alpha* (ValueError otherwise).
+        kp: error-dynamics stiffness [1/s^2], a scalar or one per joint.
+        kd: error-dynamics damping [1/s], likewise.
     """
 
     class Impl(LeafSystem_[T]):

@@ -23,14 +23,18 @@ positive real part).
 """
 
 from collections.abc import Sequence
-import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_flex.checks import check_positive
 from drake_flex.controllers.design import design_dynamic, law_gains
 from drake_flex.documented import documented
+
+# how the law gets ydd: a differentiating filter on y, or the plant's
+# controlled_acceleration port
+ACCELERATIONS = ("filter", "exact")
 
 
 def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
@@ -64,6 +68,26 @@ def DynamicController_(T):
     error of about tau_f d(K0^-1 g)/dt (8e-3 rad on flex1 in a vertical
     plane). ``check_fast=False`` skips the construction check (to study a
     deliberately mismatched design such as thesis section 4.4).
+
+    Args:
+        K1: slow-loop gain, a scalar or one per joint (4.48).
+        mu: fast time scale [s] (null: the design rule).
+        D1: fast-loop damping (null: 2 sqrt(K1)).
+        D0: fast-loop stiffness (0: integral action; > 0 a finite
+            disturbance sensitivity).
+        K0: n x n input matrix, u = K0 v (null: M_jj(nominal_q)).
+        model: the model the design uses (its ``output_gain``,
+            ``mass_matrix``); required unless K0 is given.
+        nominal_q: configuration of the design (null: zero).
+        Td, xi, b1, b0: the reference model
+            Td^2 xdd + 2 xi Td xd + x = b1 rd + b0 r (3.35).
+        num_joints: n when neither model nor K0 gives it.
+        check_fast: refuse a design whose fast subsystem (4.38) is
+            unstable at the nominal output gain.
+        filter_mu, filter_d: the differentiating filter this design is
+            meant for (null filter_mu: the design rule).
+        acceleration: ``filter`` or ``exact`` (what feeds ``yddot``).
+        gravity_model: a model whose static gravity torque is added.
     """
 
     class Impl(LeafSystem_[T]):
@@ -89,19 +113,19 @@ def DynamicController_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
+            if acceleration not in ACCELERATIONS:
+                raise ValueError("DynamicController.acceleration must be "
+                                 f"one of {', '.join(ACCELERATIONS)}, got "
+                                 f"{acceleration!r}")
             if model is not None:
                 n = model.n_u
             elif K0 is not None:
                 n = np.atleast_2d(K0).shape[0]
             else:
                 n = num_joints or np.atleast_1d(K1).size
-            if mu is not None and not (math.isfinite(mu) and mu > 0.0):
-                raise ValueError(f"DynamicController.mu must be > 0, "
-                                 f"got {mu!r}")
-            for name, value in (("Td", Td), ("xi", xi)):
-                if not (math.isfinite(value) and value > 0.0):
-                    raise ValueError(f"DynamicController.{name} must be "
-                                     f"> 0, got {value!r}")
+            for name, value in (("mu", mu), ("Td", Td), ("xi", xi)):
+                if value is not None:
+                    check_positive(f"DynamicController.{name}", value)
             self.design = None
             self.B_nominal = None
             if model is not None:

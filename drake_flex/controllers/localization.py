@@ -38,6 +38,12 @@ def LocalizationController_(T):
     enters the reference model (3.17)). Output: ``actuation`` (n).
     ``accordance`` is ``"mass_matrix"`` (k1 = D(yhat) of ``model``) or
     ``"identity"``.
+
+    Args:
+        model: a rigid model (n_q == n_u) with ``mass_matrix``.
+        K: per-joint gains (a scalar or one per joint).
+        Td, xi: the reference model (3.17) [s, -].
+        accordance: ``mass_matrix`` or ``identity``.
     """
 
     class Impl(LeafSystem_[T]):

@@ -26,6 +26,12 @@ def PdController_(T):
     Inputs: ``estimated_state`` (2n), ``reference`` = [r, rdot, rddot] (3n).
     Output: ``actuation`` (n). ``gravity_model`` is any model with a
     ``gravity(q)`` method; when given, g(q) is added (eq. 3.9).
+
+    Args:
+        kp: proportional gains [N m/rad], a scalar or one per joint.
+        kd: derivative gains [N m s/rad], likewise.
+        gravity_model: a model with ``gravity(q)`` and ``n_u``, or None.
+        num_joints: n when neither the gains nor the model give it.
     """
 
     class Impl(LeafSystem_[T]):

@@ -14,6 +14,7 @@ import copy
 import numpy as np
 
 from drake_flex.beam import ModalLink, ModeShapes, damping_matrix, modal_link
+from drake_flex.checks import check_count
 from drake_flex.linalg import shared, solve_small
 from drake_flex.params import BeamParams
 
@@ -22,9 +23,7 @@ def make_link(beam: BeamParams, n_modes: int,
               shapes: ModeShapes | None = None) -> ModalLink:
     """The modal model of a flexible link (validated n_modes >= 1), in the
     clamped-mass basis of its payload or in ``shapes``."""
-    if not isinstance(n_modes, int) or isinstance(n_modes, bool) \
-            or n_modes < 1:
-        raise ValueError(f"n_modes must be an integer >= 1, got {n_modes!r}")
+    check_count("n_modes", n_modes)
     return modal_link(beam.length, beam.mass, beam.EI, n_modes,
                       beam.payload_mass, beam.payload_inertia, shapes)
 

@@ -1,0 +1,14 @@
+"""Rigid link 1 and flexible link 2 (design 3.4), thesis chapter 4."""
+
+from drake_flex.arms.flex1 import CHAPTER4
+from drake_flex.kinds import PlantKind, register_plant
+from drake_flex.params import RigidFlexibleParams
+from drake_flex.plants import RigidFlexibleTwoLinkPlant
+
+KIND = register_plant(PlantKind(
+    name="flex2", params=RigidFlexibleParams, num_joints=2,
+    make_plant=RigidFlexibleTwoLinkPlant, flexible=True,
+    description="rigid link 1 + flexible link 2, assumed modes "
+    "(design 3.4)",
+    defaults=CHAPTER4,
+))

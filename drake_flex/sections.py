@@ -1,0 +1,93 @@
+"""The sections of a scenario every arm and law shares: reference, initial
+condition, disturbance, saturation, model error, payload change and the
+divergence limits. Per-joint vectors (``per_joint``) hold the two-joint
+defaults; an arm with n joints takes the first n."""
+
+import dataclasses
+import math
+
+from drake_flex.checks import per_joint
+
+RIGID_TARGET = [-math.pi, math.pi / 2]  # thesis chapter 3's step target
+
+
+@dataclasses.dataclass
+class PrefilterConfig:
+    """The second-order trajectory calculus (3.14) between r and the law."""
+
+    enabled: bool = False
+    T: float = 0.5
+    d: float = 0.9
+
+
+@dataclasses.dataclass
+class ReferenceConfig:
+    """``step`` to ``target``, or ``sine``: r = amplitude sin(frequency t)."""
+
+    kind: str = "step"
+    target: list[float] = per_joint(*RIGID_TARGET)
+    amplitude: list[float] = per_joint(1.0, 1.0)
+    frequency: list[float] = per_joint(1.0, 1.0)
+    prefilter: PrefilterConfig = dataclasses.field(
+        default_factory=PrefilterConfig
+    )
+
+
+@dataclasses.dataclass
+class InitialCondition:
+    """Initial joint positions q and velocities v (rad, rad/s)."""
+
+    q: list[float] = per_joint(-math.pi / 2, 0.0)  # the thesis's set I
+    v: list[float] = per_joint(0.0, 0.0)
+
+
+@dataclasses.dataclass
+class DisturbanceConfig:
+    """A constant joint torque (N m) switched on at ``start_time`` (s)."""
+
+    torque: list[float] = per_joint(0.0, 0.0)
+    start_time: float = 0.0
+
+
+@dataclasses.dataclass
+class SaturationConfig:
+    """Actuator limits |tau_i| <= limit_i (N m), off by default."""
+
+    enabled: bool = False
+    limit: list[float] = per_joint(50.0, 50.0)
+
+
+@dataclasses.dataclass
+class ModelErrorConfig:
+    """A deliberately wrong model in the model-based controllers (ct,
+    dynamic): the flexible link's payload mass and inertia as the
+    controller believes them, as factors of the plant's (1 = exact), and
+    ``n_modes``, the modes of the controller's model (null: the plant's),
+    to study a design on a truncated model (spillover)."""
+
+    payload_mass_scale: float = 1.0
+    payload_inertia_scale: float = 1.0
+    n_modes: int | None = None
+
+
+@dataclasses.dataclass
+class PayloadChangeConfig:
+    """The flexible link's payload becomes ``mass`` (kg) and ``inertia``
+    (kg m^2) at ``time`` (s); null time = no change. The mode basis stays
+    the nominal payload's, the state is continuous (no impact modelled) and
+    the controllers keep the nominal model."""
+
+    time: float | None = None
+    mass: float = 0.0
+    inertia: float = 0.0
+
+
+@dataclasses.dataclass
+class DivergenceConfig:
+    """A run stops as diverged when a plant state exceeds
+    ``max_abs_state`` or any other continuous state (controllers, filters;
+    their fast transients are legitimately large) exceeds
+    ``max_abs_internal_state``, or a state is not finite."""
+
+    max_abs_state: float = 1.0e4
+    max_abs_internal_state: float = 1.0e6
