@@ -25,7 +25,8 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_flex.catalog import scenario_dir
 from drake_flex.scenario import Scenario
-from drake_flex.sweep import load_sweep, run_sweep
+from drake_flex.sweep import run_sweep
+from drake_flex.sweep_jobs import load_sweep
 
 
 def _largest_difference(a: list, b: list) -> float:

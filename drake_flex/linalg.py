@@ -7,12 +7,26 @@ unpivoted LDL^T factorisation is exact and works for every scalar type.
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
-# Set by drake_flex.fastpath while it traces a diagram symbolically: called
-# with an array of Expressions that will be used more than once; it may
-# return fresh variables standing for them (evaluated once per step).
+# Set by drake_flex.tracing while it traces a diagram symbolically
+# (``sharing``): called with an array of Expressions that will be used more
+# than once; it may return fresh variables standing for them (evaluated
+# once per step).
 _share = None
+
+
+@contextlib.contextmanager
+def sharing(share):
+    """Within the block, ``shared`` hands its values to ``share``."""
+    global _share
+    _share = share
+    try:
+        yield
+    finally:
+        _share = None
 
 
 def shared(values: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_flex.controllers.design import damping_warning
+from drake_flex.controllers.design_loop import damping_warning
 from drake_flex.diagram import BuiltDiagram, build_diagram
 from drake_flex.metrics import compute_metrics
 from drake_flex.scenario import Scenario
@@ -62,7 +62,7 @@ def run(scenario: Scenario, meshcat=None,
     built = build_diagram(scenario, meshcat)
     plant = built.plant
     initial = built.diagram.CreateDefaultContext()
-    _initialize(built, scenario, initial)
+    initialize(built, scenario, initial)
     fast, fallback = None, None
     if use_fast_path(scenario, meshcat):
         fast, fallback = _compile(built, scenario)
@@ -251,7 +251,7 @@ def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
         scenario.payload_change.time is None
 
 
-def _initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
+def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
     """Initial state: the scenario's q, v; prefilter and filter at rest at
     the initial output."""
     plant = built.plant

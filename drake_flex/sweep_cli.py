@@ -85,7 +85,8 @@ def _claim(out: Path, jobs) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     from drake_flex.progress import Progress
-    from drake_flex.sweep import load_sweep, run_sweep
+    from drake_flex.sweep import run_sweep
+    from drake_flex.sweep_jobs import load_sweep
 
     try:
         args = build_parser().parse_args(argv)

@@ -10,9 +10,9 @@ from scipy.linalg import expm
 
 from drake_flex import codegen, native
 from drake_flex.diagram import build_diagram
-from drake_flex.fastpath import trace
 from drake_flex.run import _initialize
 from drake_flex.scenario import Scenario
+from drake_flex.tracing import trace
 
 t = Variable("t")
 

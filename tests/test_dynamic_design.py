@@ -20,9 +20,9 @@ from drake_flex.analysis import (
     reference_model_deviation,
     reference_model_response,
 )
-from drake_flex.controllers.design import (
+from drake_flex.controllers.design import design_dynamic
+from drake_flex.controllers.design_loop import (
     closed_loop_matrix,
-    design_dynamic,
     refined,
     required_damping,
 )

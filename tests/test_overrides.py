@@ -6,7 +6,7 @@ import pytest
 from drake_flex.cli import build_parser, scenario_from_args
 from drake_flex.overrides import set_value
 from drake_flex.scenario import Scenario, load_scenario
-from drake_flex.sweep import make_jobs
+from drake_flex.sweep_jobs import make_jobs
 
 
 def test_fields_indices_broadcast_and_casts():

@@ -19,3 +19,10 @@ def test_ruff_is_clean():
     res = subprocess.run([exe, "check", *folders], cwd=ROOT,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_modules_stay_small():
+    """One job per module: none of the package over 300 lines."""
+    long = {str(p.relative_to(ROOT)): n for p in (ROOT / "drake_flex").rglob(
+        "*.py") if (n := len(p.read_text().splitlines())) > 300}
+    assert not long, long

@@ -142,7 +142,7 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final"):
     """(LinearSystem, BuiltDiagram) of the scenario's whole diagram,
     linearised by Drake about ``final`` (the step's equilibrium) or
     ``start`` (the initial state)."""
-    from drake_flex.run import _initialize
+    from drake_flex.run import initialize
 
     if about not in ("final", "start"):
         raise ValueError(f"about must be final or start, got {about!r}")
@@ -151,7 +151,7 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final"):
                          "no final equilibrium); use about=start")
     built = build_diagram(scenario)
     context = built.diagram.CreateDefaultContext()
-    _initialize(built, scenario, context)
+    initialize(built, scenario, context)
     if about == "final":
         _set_equilibrium(built, scenario, context)
         xdot = built.diagram.EvalTimeDerivatives(context).CopyToVector()

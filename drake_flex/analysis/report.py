@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_flex.analysis.closed_loop import closed_loop_poles
-from drake_flex.controllers.design import (
+from drake_flex.controllers.design_loop import (
     is_flexible,
     modal_damping_ratios,
     refined,

@@ -1,0 +1,103 @@
+"""The closed loop traced once (drake_flex.fastpath): the diagram converted
+to ``Expression``, its time derivatives and logged signals, with the
+values the models mark with ``linalg.shared`` replaced by variables w in
+levels (a level reads the state and earlier levels)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.symbolic import Expression, MakeVectorVariable, Variable
+from pydrake.systems.framework import (
+    Diagram,
+)
+from pydrake.systems.primitives import (
+    VectorLogSink,
+)
+
+from drake_flex import linalg
+
+
+class SharedValues:
+    """Replaces shared values by fresh variables, each with its level:
+    1 + the highest level of the shared variables it reads (0: state)."""
+
+    def __init__(self) -> None:
+        self.level_of: dict = {}  # variable id -> level
+        self.levels: list[tuple[list[Variable], list[Expression]]] = []
+        self.seen: dict = {}  # the same values computed again (e.g. a
+        # controller holding the plant's own model): the same variables
+
+    def __call__(self, values: np.ndarray):
+        key = tuple(str(e) for e in values.flat)
+        if key in self.seen:
+            return self.seen[key]
+        level = 0
+        for e in values.flat:
+            if not isinstance(e, Expression):
+                return None
+            for v in e.GetVariables():
+                level = max(level, self.level_of.get(v.get_id(), 0))
+        if level == len(self.levels):
+            self.levels.append(([], []))
+        names, exprs = self.levels[level]
+        new = MakeVectorVariable(values.size, f"w{level}_{len(names)}_")
+        names += list(new)
+        exprs += list(values.flat)
+        self.level_of.update({v.get_id(): level + 1 for v in new})
+        out = np.array([Expression(v) for v in new]).reshape(values.shape)
+        self.seen[key] = out
+        return out
+
+
+@dataclasses.dataclass
+class Trace:
+    """The closed loop traced once: x' = f(t, x, w) with the shared
+    values w in levels, and each logged signal's expressions."""
+
+    t: Variable
+    x: list[Variable]
+    f: list[Expression]
+    levels: list[tuple[list[Variable], list[Expression]]]
+    signals: dict[str, list[Expression]]
+
+    @property
+    def stacked_signals(self) -> list[Expression]:
+        """Every logged signal's expressions, in ``signals``' order."""
+        return [e for v in self.signals.values() for e in v]
+
+    @property
+    def signal_sizes(self) -> dict[str, int]:
+        return {name: len(v) for name, v in self.signals.items()}
+
+
+def expressions(values) -> list[Expression]:
+    return [v if isinstance(v, Expression) else Expression(float(v))
+            for v in np.asarray(values).flat]
+
+
+def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
+    """Trace the closed ``diagram`` (no free inputs) symbolically: its
+    derivatives and the signals of ``loggers`` (by name). Raises
+    RuntimeError when a system of the diagram has no symbolic form."""
+    sym = diagram.ToSymbolic()
+    context = sym.CreateDefaultContext()
+    n = context.num_continuous_states()
+    if context.num_discrete_state_groups() or context.num_abstract_states():
+        raise RuntimeError("the fast path needs a diagram with continuous "
+                           "state only")
+    x = list(MakeVectorVariable(n, "x"))
+    t = Variable("t")
+    context.SetTime(Expression(t))
+    context.SetContinuousState([Expression(v) for v in x])
+    share = SharedValues()
+    with linalg.sharing(share):
+        f = expressions(sym.EvalTimeDerivatives(context).CopyToVector())
+        logged = {}
+        for name, logger in loggers.items():
+            sink = sym.GetSubsystemByName(logger.get_name())
+            logged[name] = expressions(sink.get_input_port().Eval(
+                sink.GetMyContextFromRoot(context)))
+    return Trace(t, x, f, share.levels, logged)
+
