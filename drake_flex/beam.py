@@ -63,26 +63,40 @@ def frequency_roots(n: int, mu: float = 0.0, kappa: float = 0.0,
 
 @dataclasses.dataclass(frozen=True)
 class ModeShapes:
-    """Normalised clamped-mass mode shapes Phi_i(xi) and derivatives."""
+    """Normalised clamped-mass mode shapes Phi_i(xi) and derivatives.
+
+    Evaluated without cancellation for any beta: with q = 1 + r,
+    cosh x + r sinh x = e^-x + q sinh x, and q is formed from the
+    boundary terms directly (``excess`` = q cosh beta, a bounded number),
+    so Phi = A [e^-x + excess sinh(x)/cosh(beta) - cos x - r sin x]
+    stays exact where cosh x and r sinh x would cancel (beta above about
+    30, mode 10 and up).
+    """
 
     beta: np.ndarray
     ratio: np.ndarray  # r = B / A
     scale: np.ndarray  # A
+    excess: np.ndarray  # (1 + r) cosh(beta)
 
     def _terms(self, xi, k: int):
         b = self.beta[:, None]
         x = b * np.atleast_1d(np.asarray(xi, float))[None, :]
-        ch, c, sh, s = np.cosh(x), np.cos(x), np.sinh(x), np.sin(x)
+        r, q = self.ratio[:, None], self.excess[:, None]
+        e = np.exp(-x)
+        # sinh x / cosh b and cosh x / cosh b for 0 <= x <= b, no overflow
+        grow, fall = np.exp(x - b), np.exp(-x - b)
+        sinh_c = (grow - fall) / (1.0 + np.exp(-2.0 * b))
+        cosh_c = (grow + fall) / (1.0 + np.exp(-2.0 * b))
+        c, s = np.cos(x), np.sin(x)
         if k == 0:
-            t1, t2 = ch - c, sh - s
+            terms = e + q * sinh_c - c - r * s
         elif k == 1:
-            t1, t2 = sh + s, ch - c
+            terms = -e + q * cosh_c + s - r * c
         elif k == 2:
-            t1, t2 = ch + c, sh + s
+            terms = e + q * sinh_c + c + r * s
         else:
-            t1, t2 = sh - s, ch + c
-        return (self.scale[:, None] * b**k
-                * (t1 + self.ratio[:, None] * t2))
+            raise ValueError(f"derivative order must be 0, 1 or 2, got {k}")
+        return self.scale[:, None] * b**k * terms
 
     def phi(self, xi) -> np.ndarray:
         """Phi_i(xi), shape (n, len(xi))."""
@@ -127,18 +141,25 @@ def gauss_legendre(n: int = QUADRATURE_NODES) -> tuple[np.ndarray, np.ndarray]:
 def mode_shapes(n: int, mu: float = 0.0, kappa: float = 0.0) -> ModeShapes:
     """The first n normalised mode shapes for payload ratios mu, kappa."""
     beta = frequency_roots(n, mu, kappa)
-    ratio = np.array([
-        -((math.sinh(b) - math.sin(b)) + mu * b * (math.cosh(b)
-                                                   - math.cos(b)))
-        / ((math.cosh(b) + math.cos(b)) + mu * b * (math.sinh(b)
-                                                    - math.sin(b)))
-        for b in beta
-    ])
-    raw = ModeShapes(beta, ratio, np.ones(n))
+    ratio, excess = np.array([_ratio_and_excess(b, mu) for b in beta]).T
+    raw = ModeShapes(beta, ratio, np.ones(n), excess)
     x, w = gauss_legendre()
     norm = np.sqrt((raw.phi(x) ** 2) @ w)
     sign = np.sign(raw.phi(1.0)[:, 0])
-    return ModeShapes(beta, ratio, sign / norm)
+    return ModeShapes(beta, ratio, sign / norm, excess)
+
+
+def _ratio_and_excess(b: float, mu: float) -> tuple[float, float]:
+    """r = -N/D of the module doc and (1 + r) cosh b = (D - N) / (D /
+    cosh b), with D - N = e^-b + cos b + sin b + mu b (cos b - sin b -
+    e^-b) written out (D and N each grow as cosh b; their difference
+    does not)."""
+    c, s, th = math.cos(b), math.sin(b), math.tanh(b)
+    sech = 1.0 / math.cosh(b) if b < 700.0 else 0.0
+    d = 1.0 + c * sech + mu * b * (th - s * sech)  # D / cosh b
+    n = th - s * sech + mu * b * (1.0 - c * sech)  # N / cosh b
+    e = math.exp(-b)
+    return -n / d, (e + c + s + mu * b * (c - s - e)) / d
 
 
 @dataclasses.dataclass(frozen=True)
@@ -166,10 +187,27 @@ class ModalLink:
     s: float
     I0: float
     omega: np.ndarray
+    K_G: np.ndarray  # geometric stiffening (drake_flex.models.stiffening)
+    K_u: np.ndarray
+    K_tip: np.ndarray
 
     @property
     def n_modes(self) -> int:
         return self.phi_tip.size
+
+
+def stiffening_matrices(shapes, length: float, mass: float,
+                        payload_mass: float, nodes, weights):
+    """(K_G, K_u, K_tip) of geometric stiffening by quadrature (their
+    definitions: drake_flex.models.stiffening)."""
+    d = shapes.dphi(nodes)
+    L, rhoA = length, mass / length
+    K_G = (d * (weights * (rhoA * L * (1.0 - nodes**2) / 2.0
+                           + payload_mass))) @ d.T
+    K_u = (d * (weights * (rhoA * L * (1.0 - nodes) + payload_mass))) \
+        @ d.T / L
+    K_tip = (d * weights) @ d.T / L
+    return K_G, K_u, K_tip
 
 
 def modal_link(length: float, mass: float, EI: float, n_modes: int,
@@ -197,11 +235,13 @@ def modal_link(length: float, mass: float, EI: float, n_modes: int,
     M_dd = N + Jp * np.outer(dphi1, dphi1) / L**2
     K = EI / L**3 * (ddphi * wq) @ ddphi.T
     omega = shapes.beta**2 * math.sqrt(EI / (rhoA * L**4))
+    K_G, K_u, K_tip = stiffening_matrices(shapes, L, m_b, Mp, x, wq)
     return ModalLink(
         length=L, mass=m_b, EI=EI, payload_mass=Mp, payload_inertia=Jp,
         shapes=shapes, phi_tip=phi1, dphi_tip=dphi1, v=v, w=w, N=N,
         M_dd=M_dd, K=K, s=rhoA * L**2 / 2 + Mp * L,
         I0=rhoA * L**3 / 3 + Mp * L**2 + Jp, omega=omega,
+        K_G=K_G, K_u=K_u, K_tip=K_tip,
     )
 
 

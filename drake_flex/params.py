@@ -85,7 +85,9 @@ class BeamParams:
     thickness^3 / 12 follow from these fields. ``damping_ratios`` empty
     selects the thesis's E2 = diag(0.2 sqrt(K_ii)); otherwise
     E2 = diag(2 zeta_i omega_i (M_dd)_ii) with one ratio (for every mode)
-    or one per mode.
+    or one per mode. ``geometric_stiffening`` keeps the link's axial
+    foreshortening to second order (drake_flex.models.stiffening): the
+    centrifugal stiffening a fast spin brings; off, the thesis's model.
     """
 
     length: float = 1.2
@@ -98,6 +100,7 @@ class BeamParams:
     payload_mass: float = 0.0
     payload_inertia: float = 0.0
     damping_ratios: list[float] = dataclasses.field(default_factory=list)
+    geometric_stiffening: bool = False
 
     def __post_init__(self) -> None:
         self.validate()

@@ -2,6 +2,7 @@
 derivation (3.3, 3.4), the beam's frequency equation, Lagrange's equations
 and energy balance."""
 
+import copy
 import math
 
 import numpy as np
@@ -233,6 +234,42 @@ def test_clamped_hub_gives_the_frequency_equation_frequencies():
     np.testing.assert_allclose(w, expected, rtol=1e-6)
 
 
+@pytest.mark.parametrize("n", [13, 16, 20])
+def test_many_modes_build_and_keep_the_frequency_equation(n):
+    """The shapes are evaluated without the cosh / sinh cancellation, so
+    any n_modes up to 20 builds, the modes stay orthogonal and the
+    clamped-mass frequencies of the Ritz model, eig(K, M_dd), are the
+    frequency equation's to 1e-9."""
+    for Params, Model in ((FlexibleLinkParams, FlexibleLinkModel),
+                          (RigidFlexibleParams, RigidFlexibleTwoLinkModel)):
+        beam = Params().beam
+        model = Model(Params(), n)
+        link = model.link
+        w = np.sqrt(np.sort(np.linalg.eigvals(
+            np.linalg.solve(link.M_dd, link.K)).real))
+        np.testing.assert_allclose(w, link.omega, rtol=1e-9)
+        beta = frequency_roots(n, beam.payload_mass / beam.mass,
+                               beam.payload_inertia
+                               / (beam.mass * beam.length**2))
+        np.testing.assert_allclose(link.shapes.beta, beta, rtol=1e-12)
+        off = ~np.eye(n, dtype=bool)
+        assert np.max(np.abs(link.M_dd[off])) < 1e-9 * np.max(link.M_dd)
+
+
+def test_whole_arm_frequencies_converge_with_modes():
+    """Rayleigh-Ritz: each added mode lowers the free arm's frequencies
+    (upper bounds), and by 20 modes the first two have converged to 1e-7
+    (flex2 with 2 modes is 0.06% off on its first, 22% on its second)."""
+    for make in MODELS:
+        firsts = []
+        for n in (2, 5, 10, 15, 19, 20):
+            w = natural_frequencies(make(n, 0.0))
+            firsts.append(w[w > 1e-6][:2])
+        firsts = np.array(firsts)
+        assert np.all(np.diff(firsts, axis=0) <= 1e-9 * firsts[0])
+        np.testing.assert_allclose(firsts[-1], firsts[-2], rtol=1e-7)
+
+
 def test_first_frequency_converges_with_modes():
     for make in MODELS:
         w3 = natural_frequencies(make(3, 0.0))
@@ -333,3 +370,126 @@ def test_n_modes_and_parameters_are_validated():
         plant = RigidFlexibleTwoLinkPlant(n_modes=n)
         assert plant.num_continuous_states() == 2 * (2 + n)
         assert plant.ToAutoDiffXd() is not None
+
+
+def _stiffened(Params, n, gravity=0.0, damped=True):
+    """The arm with geometric stiffening; flex2 with a hub of 0.05 kg m^2
+    at joint 2 (its own 1.1e-4 refuses it: see the next tests)."""
+    params = Params(gravity=gravity)
+    if Params is RigidFlexibleParams:
+        params.elbow_inertia = 0.05
+    params.beam.geometric_stiffening = True
+    if not damped:
+        params = undamped(params)
+    Model = FlexibleLinkModel if Params is FlexibleLinkParams \
+        else RigidFlexibleTwoLinkModel
+    return Model(params, n)
+
+
+@pytest.mark.parametrize("Params", [FlexibleLinkParams, RigidFlexibleParams])
+@pytest.mark.parametrize("n", [1, 3])
+def test_stiffening_keeps_the_equations_lagrangian(Params, n):
+    """With geometric stiffening M is still SPD, the bias is the
+    Christoffel form of M (AutoDiff), Mdot - 2C is skew, and G is the
+    gradient of the potential."""
+    model = _stiffened(Params, n, gravity=9.81)
+    for _ in range(5):
+        q = RNG.uniform(-1, 1, model.n_q) * np.r_[
+            [3.0] * model.n_u, [0.02] * n]
+        v = RNG.uniform(-3, 3, model.n_q)
+        M = model.mass_matrix(q)
+        np.testing.assert_allclose(M, M.T, atol=1e-15)
+        assert np.min(np.linalg.eigvalsh(M)) > 0
+        C, Mdot = christoffel_C(model, q, v)
+        np.testing.assert_allclose(model.bias(q, v), C @ v, rtol=1e-9,
+                                   atol=1e-12)
+        S = Mdot - 2 * C
+        np.testing.assert_allclose(S, -S.T, atol=1e-12)
+        dV = ExtractGradient(np.array([model.potential_energy(
+            InitializeAutoDiff(q).ravel())]))[0]
+        np.testing.assert_allclose(
+            model.gravity(q) + model.elastic_forces(q), dV, rtol=1e-12,
+            atol=1e-12)
+    params = copy.deepcopy(model.params)
+    params.beam.geometric_stiffening = False
+    plain = type(model)(params, n)
+    q = np.r_[[0.4] * model.n_u, [0.02] * n]
+    assert not np.allclose(model.mass_matrix(q), plain.mass_matrix(q))
+
+
+def test_stiffening_is_refused_where_its_mass_matrix_is_indefinite():
+    """flex2's joint-2 hub (its elbow inertia, 1.1e-4 kg m^2) is lighter
+    than the rotational inertia its second mode's bending removes at a
+    slope of 0.1 rad: the
+    second-order model would not be a mechanical system, so the model
+    refuses it, naming the mode."""
+    params = RigidFlexibleParams()
+    params.beam.geometric_stiffening = True
+    RigidFlexibleTwoLinkModel(params, 1)  # one mode: fine
+    with pytest.raises(ValueError, match="mode 2 bent to a slope"):
+        RigidFlexibleTwoLinkModel(params, 2)
+
+
+@pytest.mark.parametrize("gravity", [0.0, 9.81])
+@pytest.mark.parametrize("Plant,Params", [
+    (FlexibleLinkPlant, FlexibleLinkParams),
+    (RigidFlexibleTwoLinkPlant, RigidFlexibleParams),
+])
+def test_stiffened_motion_conserves_energy(Plant, Params, gravity):
+    model = _stiffened(Params, 2, gravity, damped=False)
+    plant = Plant(model=model)
+    simulator = Simulator(plant)
+    ctx = simulator.get_mutable_context()
+    nq = model.n_q
+    x0 = np.concatenate([np.full(model.n_u, 0.3), [0.01] * 2,
+                         np.full(model.n_u, -3.0), [0.05, -0.1]])
+    ctx.SetContinuousState(x0)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
+                                         accuracy=1e-10), simulator)
+
+    def energy(x):
+        return model.kinetic_energy(x[:nq], x[nq:]) + \
+            model.potential_energy(x[:nq])
+
+    E0 = energy(x0)
+    simulator.AdvanceTo(2.0)
+    x = ctx.get_continuous_state_vector().CopyToVector()
+    assert abs(energy(x) - E0) <= 1e-6 * abs(E0)
+
+
+def _spinning_frequency(model, Omega: float) -> float:
+    """The square of the first in-plane frequency of the link while its
+    hub spins at a constant Omega (prescribed): eig of M_dd and K +
+    dh_delta/ddelta at delta = 0, from the model's own bias (AutoDiff);
+    negative when the spin has softened the link past zero."""
+    n, m = model.n_u, model.n_modes
+    delta = InitializeAutoDiff(np.zeros(m)).ravel()
+    q = np.concatenate([np.zeros(n), delta])
+    v = np.concatenate([np.full(n, Omega), np.zeros(m)])
+    h = ExtractGradient(model.bias(q, v)[n:])
+    K_eff = model.link.K + h
+    lam = np.linalg.eigvals(np.linalg.solve(model.link.M_dd, K_eff)).real
+    return float(np.min(lam))
+
+
+def test_spinning_cantilever_follows_southwell_with_stiffening():
+    """A uniform cantilever clamped at the rotation axis, no tip mass:
+    in plane omega^2 = omega0^2 + (S1 - 1) Omega^2 with Southwell's
+    S1 = 1.193 for the first mode: the slope at slow spin to 0.2%, the
+    frequency to 1% for Omega up to omega0; without stiffening the slope
+    is -1 (the centrifugal softening alone)."""
+    beam = FlexibleLinkParams().beam
+    params = FlexibleLinkParams(beam=beam)
+    plain = FlexibleLinkModel(params, 6)
+    params.beam.geometric_stiffening = True
+    stiff = FlexibleLinkModel(params, 6)
+    w0 = stiff.link.omega[0]
+    slow = 0.05 * w0
+    slope = (_spinning_frequency(stiff, slow) - w0**2) / slow**2
+    assert abs(slope - 0.193) < 0.002 * 0.193
+    for Omega in (0.25 * w0, 0.5 * w0, 1.0 * w0):
+        w = math.sqrt(_spinning_frequency(stiff, Omega))
+        np.testing.assert_allclose(w, math.sqrt(w0**2 + 0.193 * Omega**2),
+                                   rtol=0.01)
+        slope = (_spinning_frequency(plain, Omega) - w0**2) / Omega**2
+        assert abs(slope + 1.0) < 0.01

@@ -18,6 +18,14 @@
 import numpy as np
 
 from drake_flex.models.flexible import FlexibleArmModel
+from drake_flex.models.stiffening import (
+    check_positive_mass,
+    stiffening_bias,
+    stiffening_gravity,
+    stiffening_mass,
+    stiffening_potential,
+    tip_shortening,
+)
 from drake_flex.params import RigidFlexibleParams
 
 
@@ -40,6 +48,9 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         self.I1 = (p.hub_inertia + p.m1 * p.l1**2 / 3.0
                    + self.elbow_load * p.l1**2)
         self.I2 = L.I0 + p.elbow_inertia
+        self.elbow_arm = p.l1
+        if self.stiffening:
+            check_positive_mass(self)
 
     def mass_matrix(self, q) -> np.ndarray:
         """M(q), design 3.4."""
@@ -51,7 +62,8 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         row1 = np.concatenate([[self.I1 + a + 2.0 * b, a + b], u])
         row2 = np.concatenate([[a + b, a], L.w])
         rest = np.column_stack([u, L.w, L.M_dd])
-        return np.vstack([row1, row2, rest])
+        M = np.vstack([row1, row2, rest])
+        return M + stiffening_mass(self, q) if self.stiffening else M
 
     def bias(self, q, v) -> np.ndarray:
         """h(q, qd): Coriolis and centrifugal terms."""
@@ -67,7 +79,8 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
               - 2.0 * sigma * thd * (L.v @ deltad))
         h2 = 2.0 * thd * nu + beta_c * q1d * q1d
         h_delta = -thd * thd * (L.N @ delta) + sigma * q1d * q1d * L.v
-        return np.concatenate([[h1, h2], h_delta])
+        h = np.concatenate([[h1, h2], h_delta])
+        return h + stiffening_bias(self, q, v) if self.stiffening else h
 
     def _link1_moment(self) -> float:
         p = self.params
@@ -80,14 +93,16 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         c, s = np.cos(th), np.sin(th)
         G2 = g * (L.s * c - (L.v @ delta) * s)
         G1 = g * self._link1_moment() * np.cos(q1) + G2
-        return np.concatenate([[G1, G2], g * L.v * c])
+        G = np.concatenate([[G1, G2], g * L.v * c])
+        return G + stiffening_gravity(self, q) if self.stiffening else G
 
     def gravity_potential(self, q):
         """V_g = g [m1 l1/2 + ...) sin q1 + s sin th + (v^T delta) cos th]."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
         L = self.link
-        return self.g * (self._link1_moment() * np.sin(q1)
-                         + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
+        V = self.g * (self._link1_moment() * np.sin(q1)
+                      + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
+        return V + stiffening_potential(self, q) if self.stiffening else V
 
     def forward_kinematics(self, q) -> np.ndarray:
         """Tip position including the deflection."""
@@ -95,9 +110,10 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         L, l1 = self.link, self.params.l1
         w_e = L.phi_tip @ delta
         c, s = np.cos(th), np.sin(th)
+        x_e = L.length - (tip_shortening(self, q) if self.stiffening else 0)
         return np.array([
-            l1 * np.cos(q1) + L.length * c - w_e * s,
-            l1 * np.sin(q1) + L.length * s + w_e * c,
+            l1 * np.cos(q1) + x_e * c - w_e * s,
+            l1 * np.sin(q1) + x_e * s + w_e * c,
         ])
 
     def link_points(self, q, samples: int = 21) -> np.ndarray:

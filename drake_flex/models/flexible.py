@@ -52,6 +52,8 @@ class FlexibleArmModel:
                                   (self.n_u,)).copy()
         self.alpha = np.broadcast_to(np.asarray(alpha, float),
                                      (self.n_u,)).copy()
+        self.stiffening = bool(beam.geometric_stiffening)
+        self.elbow_arm = 0.0  # l1 of a rigid link carrying the flexible one
 
     def with_payload(self, mass: float, inertia: float):
         """This arm carrying another payload (kg, kg m^2) in the same mode
