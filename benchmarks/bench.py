@@ -56,7 +56,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_flex.catalog import resolve
 from drake_flex.diagram import build_diagram
 from drake_flex.fastpath import compile_diagram
-from drake_flex.run import _initialize, _state_owners, run
+from drake_flex.run import _state_owners, initialize, run
 from drake_flex.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,7 +122,7 @@ class Rhs:
     def __init__(self, scenario: Scenario, fast: bool) -> None:
         built = build_diagram(scenario)
         initial = built.diagram.CreateDefaultContext()
-        _initialize(built, scenario, initial)
+        initialize(built, scenario, initial)
         self.x0 = initial.get_continuous_state_vector().CopyToVector()
         self.n_plant = 2 * built.plant.model.n_q
         self.plant_offset = _plant_offset(built)
@@ -168,7 +168,7 @@ def control_peer(scenario: Scenario):
 
     built = build_diagram(scenario)
     initial = built.diagram.CreateDefaultContext()
-    _initialize(built, scenario, initial)
+    initialize(built, scenario, initial)
     counter = {"evals": 0}
     blocks, x0 = [], []
     names = {}

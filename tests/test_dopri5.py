@@ -10,7 +10,7 @@ from scipy.linalg import expm
 
 from drake_flex import codegen, native
 from drake_flex.diagram import build_diagram
-from drake_flex.run import _initialize
+from drake_flex.run import initialize
 from drake_flex.scenario import Scenario
 from drake_flex.tracing import trace
 
@@ -90,7 +90,7 @@ def _loop(plant: str, ctrl: str, **changes):
         setattr(s, key, value)
     built = build_diagram(s)
     context = built.diagram.CreateDefaultContext()
-    _initialize(built, s, context)
+    initialize(built, s, context)
     traced = trace(built.diagram, built.loggers)
     source, p = codegen.c_source(traced.t, traced.x, traced.levels,
                                  {"rhs": traced.f, "signals": []})
