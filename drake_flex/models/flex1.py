@@ -36,6 +36,7 @@ class FlexibleLinkModel(FlexibleArmModel):
         p = self.params
         super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha,
                          shapes)
+        self.check_conditioning()
         if self.stiffening:
             check_positive_mass(self)
 

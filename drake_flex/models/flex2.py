@@ -49,6 +49,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
                    + self.elbow_load * p.l1**2)
         self.I2 = L.I0 + p.elbow_inertia
         self.elbow_arm = p.l1
+        self.check_conditioning()
         if self.stiffening:
             check_positive_mass(self)
 

@@ -28,6 +28,11 @@ def make_link(beam: BeamParams, n_modes: int,
                       beam.payload_mass, beam.payload_inertia, shapes)
 
 
+# the largest condition number of M at rest a model accepts (the shipped
+# arms: 60 and 1.6e4; 1e10 leaves about six correct digits in a solve)
+MAX_CONDITION = 1e10
+
+
 class FlexibleArmModel:
     """Shared numerics; subclasses define M, h, G and the kinematics.
 
@@ -54,6 +59,19 @@ class FlexibleArmModel:
                                      (self.n_u,)).copy()
         self.stiffening = bool(beam.geometric_stiffening)
         self.elbow_arm = 0.0  # l1 of a rigid link carrying the flexible one
+
+    def check_conditioning(self) -> None:
+        """ValueError when M at rest is too ill-conditioned for double
+        precision (condition number above ``MAX_CONDITION``): parameters
+        that far apart leave a solve without correct digits."""
+        cond = np.linalg.cond(np.asarray(
+            self.mass_matrix(np.zeros(self.n_q)), float))
+        if not cond <= MAX_CONDITION:
+            raise ValueError(
+                f"the arm's mass matrix at rest has condition number "
+                f"{cond:.3g}, above {MAX_CONDITION:.0e}: its masses and "
+                f"inertias (link {self.link.mass:.3g} kg) are too far apart "
+                "for double precision")
 
     def with_payload(self, mass: float, inertia: float):
         """This arm carrying another payload (kg, kg m^2) in the same mode

@@ -1,0 +1,103 @@
+"""The tests' own flexible link: Drake's MultibodyPlant with the link as N
+rigid segments joined by revolute joints with torsional springs
+(k = EI / h, h = L / N), the hub a body on an actuated revolute joint at
+the origin and the payload a body at the tip. A geometrically exact
+(nonlinear) chain, independent of the assumed-modes model: it converges
+to the beam as N grows, foreshortening and centrifugal stiffening
+included."""
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    RevoluteJoint,
+    RevoluteSpring,
+    RotationalInertia,
+    SpatialInertia,
+)
+
+from drake_flex.params import FlexibleLinkParams
+
+ROOT_FACTOR = 2.0
+
+
+def _rod(m: float, h: float) -> SpatialInertia:
+    """A uniform rod of mass m along x from 0 to h, about its start."""
+    return SpatialInertia.MakeFromCentralInertia(
+        m, [h / 2, 0.0, 0.0], RotationalInertia(0.0, m * h**2 / 12,
+                                                m * h**2 / 12))
+
+
+def segment_chain(params: FlexibleLinkParams, N: int) -> MultibodyPlant:
+    """flex1 as a finalized continuous MultibodyPlant: position 0 is the
+    hub angle (actuated), 1..N the segments' relative angles."""
+    beam = params.beam
+    h = beam.length / N
+    plant = MultibodyPlant(0.0)
+    hub = plant.AddRigidBody("hub", SpatialInertia.MakeFromCentralInertia(
+        1e-9, [0.0, 0.0, 0.0], RotationalInertia(
+            params.hub_inertia, params.hub_inertia, params.hub_inertia)))
+    joint = plant.AddJoint(RevoluteJoint("hub_joint", plant.world_frame(),
+                                         hub.body_frame(), [0, 0, 1]))
+    plant.AddJointActuator("hub_motor", joint)
+    parent = hub.body_frame()
+    for i in range(N):
+        body = plant.AddRigidBody(f"segment{i}", _rod(beam.mass / N, h))
+        revolute = plant.AddJoint(RevoluteJoint(
+            f"bend{i}", parent, body.body_frame(), [0, 0, 1]))
+        # EI / h between segments; the clamped root's spring spans half a
+        # segment (the bar-chain's usual lumping), 2 EI / h
+        k = (ROOT_FACTOR if i == 0 else 1.0) * beam.EI / h
+        plant.AddForceElement(RevoluteSpring(revolute, 0.0, k))
+        parent = plant.AddFrame(FixedOffsetFrame(
+            f"end{i}", body.body_frame(), RigidTransform([h, 0.0, 0.0])))
+    if beam.payload_mass > 0 or beam.payload_inertia > 0:
+        J = max(beam.payload_inertia, 1e-12)
+        payload = plant.AddRigidBody(
+            "payload", SpatialInertia.MakeFromCentralInertia(
+                max(beam.payload_mass, 1e-12), [0.0, 0.0, 0.0],
+                RotationalInertia(J, J, J)))
+        plant.WeldFrames(parent, payload.body_frame())
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    return plant
+
+
+def free_frequencies(plant: MultibodyPlant) -> np.ndarray:
+    """Natural frequencies at rest [rad/s], the hub free (rigid mode
+    dropped): sqrt of eig(M^-1 K) with K the springs' stiffness."""
+    context = plant.CreateDefaultContext()
+    M = plant.CalcMassMatrix(context)
+    n = plant.num_positions()
+    K = np.zeros((n, n))
+    h = 1e-6
+    for j in range(n):  # the springs' generalized forces are linear
+        q = np.zeros(n)
+        q[j] = h
+        plant.SetPositions(context, q)
+        K[:, j] = -plant.CalcGeneralizedForces(
+            context, _spring_forces(plant, context)) / h
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
+    assert abs(lam[0]) < 1e-6 * lam[1]  # the free hub's rigid mode
+    return np.sqrt(lam[1:])
+
+
+def _spring_forces(plant, context):
+    from pydrake.multibody.tree import MultibodyForces
+
+    forces = MultibodyForces(plant)
+    plant.CalcForceElementsContribution(context, forces)
+    return forces
+
+
+def tip_in_hub_frame(plant: MultibodyPlant, context) -> np.ndarray:
+    """The tip's position in the hub's frame (x along the undeformed
+    link, y transverse)."""
+    N = 0
+    while plant.HasBodyNamed(f"segment{N}"):
+        N += 1
+    end = plant.GetFrameByName(f"end{N - 1}")
+    return plant.CalcPointsPositions(
+        context, end, [0.0, 0.0, 0.0],
+        plant.GetBodyByName("hub").body_frame()).ravel()[:2]
