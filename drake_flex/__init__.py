@@ -11,6 +11,8 @@ from importlib import metadata as _metadata
 from drake_flex.blocks import (
     SecondOrderPrefilter,
     SineReference,
+    SpinUpReference,
+    SpinUpReference_,
     StepDisturbance,
     StepReference,
 )
@@ -84,6 +86,8 @@ __all__ = [
     "RigidTwoLinkPlant_",
     "SecondOrderPrefilter",
     "SineReference",
+    "SpinUpReference",
+    "SpinUpReference_",
     "StepDisturbance",
     "StepReference",
     "register_law",

@@ -142,3 +142,74 @@ def StepDisturbance(torque: Sequence[float], start_time: float = 0.0):
     source = StepDisturbance_[None](torque, start_time)
     source.set_name("disturbance")
     return source
+
+
+@TemplateSystem.define("SpinUpReference_")
+@documented
+def SpinUpReference_(T):
+    """The spin-up manoeuvre of Kane, Ryan and Banerjee (1987) for joint 1
+    (the other joints held at 0): for t <= Ts
+
+        r = (Os / Ts) [t^2 / 2 + (Ts / (2 pi))^2 (cos(2 pi t / Ts) - 1)],
+
+    then r = Os (t - Ts / 2), with its two derivatives (continuous: the
+    acceleration rises and falls as 1 - cos). Output ``reference`` =
+    [r, rdot, rddot] (3n). Scalar-generic (a symbolic time gives an
+    if-then-else), so the loop compiles into the fast path.
+
+    Args:
+        rate: the final spin Os [rad/s].
+        ramp_time: Ts [s].
+        num_joints: n.
+    """
+
+    class Impl(LeafSystem_[T]):
+        def _construct(self, rate: float = 6.0, ramp_time: float = 15.0,
+                       num_joints: int = 1, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            if not (np.isfinite(ramp_time) and ramp_time > 0.0):
+                raise ValueError("SpinUpReference.ramp_time must be > 0 s, "
+                                 f"got {ramp_time!r}")
+            self.rate, self.ramp_time = float(rate), float(ramp_time)
+            self.n = int(num_joints)
+            self.DeclareVectorOutputPort(
+                "reference", BasicVector_[T](3 * self.n), self._calc,
+                prerequisites_of_calc={self.time_ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.rate, other.ramp_time, other.n,
+                            converter=converter)
+
+        def _calc(self, context, output):
+            t = context.get_time()
+            Os, Ts = self.rate, self.ramp_time
+            w = 2.0 * np.pi / Ts
+            if isinstance(t, Expression):
+                cos, sin = Expression.cos, Expression.sin
+
+                def pick(ramp, after):
+                    return if_then_else(t <= Ts, ramp, Expression(after)
+                                        if not isinstance(after, Expression)
+                                        else after)
+            else:
+                cos, sin = np.cos, np.sin
+
+                def pick(ramp, after):
+                    return ramp if t <= Ts else after
+            k = Os / Ts
+            r = pick(k * (t * t / 2.0 + (cos(w * t) - 1.0) / w**2),
+                     Os * (t - Ts / 2.0))
+            rd = pick(k * (t - sin(w * t) / w), Os)
+            rdd = pick(k * (1.0 - cos(w * t)), 0.0)
+            zero = 0.0 * t
+            rest = [zero] * (self.n - 1)
+            output.SetFromVector([r, *rest, rd, *rest, rdd, *rest])
+
+    return Impl
+
+
+def SpinUpReference(rate: float, ramp_time: float, num_joints: int = 1):
+    """The float ``SpinUpReference_``, named ``spin_up_reference``."""
+    source = SpinUpReference_[None](rate, ramp_time, num_joints)
+    source.set_name("spin_up_reference")
+    return source

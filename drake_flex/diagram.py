@@ -28,6 +28,7 @@ from pydrake.systems.primitives import (
 from drake_flex.blocks import (
     SecondOrderPrefilter,
     SineReference,
+    SpinUpReference,
     StepDisturbance,
     StepReference,
 )
@@ -116,6 +117,10 @@ def _add_reference(
     n = scenario.num_joints()
     if ref.kind == "sine":
         source = builder.AddSystem(SineReference(ref.amplitude, ref.frequency))
+        return source.get_output_port(), None
+    if ref.kind == "spin_up":
+        source = builder.AddSystem(SpinUpReference(ref.spin_rate,
+                                                   ref.spin_time, n))
         return source.get_output_port(), None
     if not ref.prefilter.enabled:
         source = builder.AddSystem(StepReference(ref.target))

@@ -14,6 +14,7 @@ from drake_flex import kinds
 from drake_flex.controllers.dynamic import ACCELERATIONS
 from drake_flex.overrides import set_value
 from drake_flex.scenario import DEFAULT_LAW, DEFAULT_PLANT, Scenario
+from drake_flex.sections import REFERENCES
 from drake_flex.yaml_text import parse
 
 
@@ -45,9 +46,11 @@ ALIASES = (
     ("--duration", "duration",
      dict(type=float, metavar="S", help="simulated time [s] (default 10)")),
     ("--reference", "reference.kind",
-     dict(choices=("step", "sine"), help="step to reference.target "
-          "(default) or r = reference.amplitude sin(reference.frequency "
-          "t): sin t on rigid2, sin(0.1 t) on the flexible arms")),
+     dict(choices=REFERENCES, help="step to reference.target "
+          "(default), r = reference.amplitude sin(reference.frequency "
+          "t) (sin t on rigid2, sin(0.1 t) on the flexible arms), or "
+          "spin_up (joint 1 to reference.spin_rate in reference.spin_time)"
+          )),
     ("--disturbance", "disturbance.torque[0]",
      dict(type=float, metavar="TAU", help="constant torque on joint 1 "
           "[N m] (thesis: 10)")),

@@ -146,15 +146,7 @@ class ScenarioBase:
 
     def _validate_sections(self, arm: kinds.PlantKind) -> None:
         n = arm.num_joints
-        ref = self.reference
-        check_choice("reference.kind", ref.kind, ("step", "sine"))
-        for name in ("target", "amplitude", "frequency"):
-            check_vector(f"reference.{name}", getattr(ref, name), n)
-        for name in ("T", "d"):
-            value = getattr(ref.prefilter, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(
-                    f"reference.prefilter.{name} must be > 0, got {value!r}")
+        self.reference.validate(n)
         check_vector("initial_condition.q", self.initial_condition.q, n)
         check_vector("initial_condition.v", self.initial_condition.v, n)
         check_vector("disturbance.torque", self.disturbance.torque, n)

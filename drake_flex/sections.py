@@ -6,9 +6,15 @@ defaults; an arm with n joints takes the first n."""
 import dataclasses
 import math
 
-from drake_flex.checks import per_joint
+from drake_flex.checks import (
+    check_choice,
+    check_positive,
+    check_vector,
+    per_joint,
+)
 
 RIGID_TARGET = [-math.pi, math.pi / 2]  # thesis chapter 3's step target
+REFERENCES = ("step", "sine", "spin_up")  # reference.kind
 
 
 @dataclasses.dataclass
@@ -22,15 +28,33 @@ class PrefilterConfig:
 
 @dataclasses.dataclass
 class ReferenceConfig:
-    """``step`` to ``target``, or ``sine``: r = amplitude sin(frequency t)."""
+    """``step`` to ``target``; ``sine``: r = amplitude sin(frequency t);
+    ``spin_up``: joint 1 spun up to ``spin_rate`` [rad/s] in ``spin_time``
+    [s] by Kane, Ryan and Banerjee's profile (drake_flex.blocks.
+    SpinUpReference), the other joints held at 0."""
 
     kind: str = "step"
     target: list[float] = per_joint(*RIGID_TARGET)
     amplitude: list[float] = per_joint(1.0, 1.0)
     frequency: list[float] = per_joint(1.0, 1.0)
+    spin_rate: float = 6.0
+    spin_time: float = 15.0
     prefilter: PrefilterConfig = dataclasses.field(
         default_factory=PrefilterConfig
     )
+
+    def validate(self, n: int) -> None:
+        """ValueError naming the first invalid field (n joints)."""
+        check_choice("reference.kind", self.kind, REFERENCES)
+        for name in ("target", "amplitude", "frequency"):
+            check_vector(f"reference.{name}", getattr(self, name), n)
+        for name in ("T", "d"):
+            check_positive(f"reference.prefilter.{name}",
+                           getattr(self.prefilter, name))
+        check_positive("reference.spin_time", self.spin_time)
+        if not math.isfinite(self.spin_rate):
+            raise ValueError("reference.spin_rate must be finite, got "
+                             f"{self.spin_rate!r}")
 
 
 @dataclasses.dataclass

@@ -6,6 +6,8 @@ the origin and the payload a body at the tip. A geometrically exact
 to the beam as N grows, foreshortening and centrifugal stiffening
 included."""
 
+import copy
+
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
@@ -16,6 +18,12 @@ from pydrake.multibody.tree import (
     RotationalInertia,
     SpatialInertia,
 )
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    Simulator,
+    SimulatorConfig,
+)
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from drake_flex.params import FlexibleLinkParams
 
@@ -101,3 +109,54 @@ def tip_in_hub_frame(plant: MultibodyPlant, context) -> np.ndarray:
     return plant.CalcPointsPositions(
         context, end, [0.0, 0.0, 0.0],
         plant.GetBodyByName("hub").body_frame()).ravel()[:2]
+
+
+class _PrescribedHub(LeafSystem):
+    """tau = J (rdd + 40 (rd - thd) + 400 (r - th)) on a hub of inertia J
+    much larger than the link's: the hub follows r whatever the link
+    does (the link's reaction is J times smaller than the hub's own
+    dynamics)."""
+
+    def __init__(self, J: float, nx: int) -> None:
+        super().__init__()
+        self.J = J
+        self.DeclareVectorInputPort("state", nx)
+        self.DeclareVectorInputPort("reference", 3)
+        self.DeclareVectorOutputPort("tau", 1, self._calc)
+
+    def _calc(self, context, output) -> None:
+        x = self.get_input_port(0).Eval(context)
+        r = self.get_input_port(1).Eval(context)
+        nq = x.size // 2
+        output.SetFromVector([self.J * (r[2] + 40.0 * (r[1] - x[nq])
+                                        + 400.0 * (r[0] - x[0]))])
+
+
+def prescribed_spin_up(params: FlexibleLinkParams, N: int, rate: float,
+                       ramp_time: float, t_end: float, dt: float = 0.05):
+    """(times, the tip's transverse deflection in the hub frame) of the
+    chain whose hub follows Kane's spin-up profile."""
+    from drake_flex.blocks import SpinUpReference
+
+    params = copy.deepcopy(params)
+    params.hub_inertia = 1e6
+    plant = segment_chain(params, N)
+    builder = DiagramBuilder()
+    builder.AddSystem(plant)
+    reference = builder.AddSystem(SpinUpReference(rate, ramp_time, 1))
+    hub = builder.AddSystem(_PrescribedHub(params.hub_inertia,
+                                           plant.num_multibody_states()))
+    builder.Connect(plant.get_state_output_port(), hub.get_input_port(0))
+    builder.Connect(reference.get_output_port(), hub.get_input_port(1))
+    builder.Connect(hub.get_output_port(), plant.get_actuation_input_port())
+    simulator = Simulator(builder.Build())
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme="runge_kutta5", accuracy=1e-6,
+        max_step_size=1e-2), simulator)
+    context = plant.GetMyContextFromRoot(simulator.get_mutable_context())
+    times = np.arange(0.0, t_end + dt / 2, dt)
+    w = []
+    for t in times:
+        simulator.AdvanceTo(t)
+        w.append(tip_in_hub_frame(plant, context)[1])
+    return times, np.array(w)
