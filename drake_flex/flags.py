@@ -82,7 +82,7 @@ ALIASES = (
         action="store_const", const=True, help="pd: add g(q) to the law "
         "(thesis 3.9; the dynamic law's is on by default)")),
     ("--n-modes", "n_modes", dict(type=int, help="flexible arms: assumed "
-     "modes of the flexible link (default 2)")),
+     "modes of the flexible link (default 2 on flex1, 3 on flex2)")),
 )
 
 

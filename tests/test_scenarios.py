@@ -80,18 +80,20 @@ def test_payload_change_switches_the_plant_at_its_time():
     s = load_scenario(filename=str(resolve("flex2_payload_pickup")))
     plant = make_plant(s)
     ctx = plant.CreateDefaultContext()
-    x = np.array([0.1, 0.2, 1e-3, -1e-4, 0.5, -0.3, 0.0, 0.0])
+    nq = plant.model.n_q
+    x = np.zeros(2 * nq)
+    x[:4], x[nq:nq + 2] = [0.1, 0.2, 1e-3, -1e-4], [0.5, -0.3]
     ctx.SetContinuousState(x)
     plant.get_input_port(0).FixValue(ctx, [0.1, 0.05])
     before = plant.EvalTimeDerivatives(ctx).CopyToVector()
     ctx.SetTime(s.payload_change.time)
     after = plant.EvalTimeDerivatives(ctx).CopyToVector()
     heavy = plant.model.with_payload(0.5, 2e-5)
-    expected = heavy.forward_dynamics(x[:4], x[4:], np.array([0.1, 0.05]))
-    np.testing.assert_allclose(after[4:], expected, rtol=1e-12)
+    expected = heavy.forward_dynamics(x[:nq], x[nq:], np.array([0.1, 0.05]))
+    np.testing.assert_allclose(after[nq:], expected, rtol=1e-12)
     assert np.max(np.abs(after - before)) > 1e-3
     # heavier payload, same torque: the joints accelerate less
-    assert abs(after[4]) < abs(before[4])
+    assert abs(after[nq]) < abs(before[nq])
 
 
 def test_payload_is_only_for_flexible_plants():

@@ -10,5 +10,8 @@ KIND = register_plant(PlantKind(
     make_plant=RigidFlexibleTwoLinkPlant, flexible=True,
     description="rigid link 1 + flexible link 2, assumed modes "
     "(design 3.4)",
-    defaults=CHAPTER4,
+    # three modes: the first two frequencies of the whole arm within 1% of
+    # the converged model (two modes put the second 22% high); the
+    # thesis's scenarios pin its two
+    defaults={**CHAPTER4, "n_modes": 3},
 ))

@@ -5,6 +5,7 @@
 # that grow with kp as the thesis's do (2.4, 4.9, 19 N m: --no-prefilter --kp K --kd K).
 # All rows: python scripts/reproduce_thesis.py --tables 4-2
 plant: flex2
+n_modes: 2  # the thesis's two assumed modes
 controller: ct
 ct: {kp: [50.0, 50.0], kd: [50.0, 50.0]}
 reference:

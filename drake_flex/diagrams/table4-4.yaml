@@ -2,5 +2,6 @@
 # Rows: K1 in 50, 100, 400:  --set dynamic.K1=[100.0, 100.0]
 # All rows: python scripts/reproduce_thesis.py --tables 4-4
 plant: flex2
+n_modes: 2  # the thesis's two assumed modes
 controller: dynamic
 dynamic: {K1: [50.0, 50.0]}
