@@ -1,4 +1,5 @@
-"""Write a run's outputs: metrics.json, log.npz, log.csv, plots, diagram.
+"""Write a run's outputs: metrics.json, log.npz, log.mat, log.csv, plots,
+diagram.
 
 Everything is written into a temporary folder first and moved into place
 file by file at the end, so a failure leaves nothing half-written.
@@ -16,6 +17,7 @@ import subprocess
 import tempfile
 
 import numpy as np
+from scipy.io import savemat
 
 
 def signal_columns(name: str, size: int, model) -> list[str]:
@@ -206,6 +208,9 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
             arrays[f"{signal}_t"] = t
             arrays[signal] = values
         np.savez_compressed(tmp / "log.npz", **arrays)
+        # the same arrays for MATLAB (the thesis's tool): load('log.mat')
+        savemat(tmp / "log.mat", arrays, do_compression=True,
+                oned_as="row")
         _write_csv(result, tmp / "log.csv")
         if plots:
             from drake_flex.plotting import save_figures

@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
-EXPECTED = {"metrics.json", "log.npz", "log.csv", "outputs.png",
+EXPECTED = {"metrics.json", "log.npz", "log.mat", "log.csv", "outputs.png",
             "errors.png", "torques.png", "tip_position.png", "diagram.dot"}
 
 
@@ -30,6 +30,11 @@ def test_pd_run_writes_the_contract_outputs(cli, tmp_path):
     assert m["final_error"][0] == pytest.approx(-0.1, rel=1e-4)
     log = np.load(out / "log.npz")
     assert log["state"].shape[0] == 4
+    from scipy.io import loadmat
+
+    mat = loadmat(out / "log.mat")  # the same arrays for MATLAB
+    np.testing.assert_array_equal(mat["state"], log["state"])
+    np.testing.assert_array_equal(mat["state_t"].ravel(), log["state_t"])
     header = (out / "log.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time"
     assert {"q1", "q2", "qdot1", "qdot2", "tau1", "tau2", "r1"} <= set(header)
