@@ -12,6 +12,7 @@ import errno
 import json
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import tempfile
@@ -85,8 +86,34 @@ def _write_csv(result, filename: Path) -> None:
     )
 
 
+_NODE = re.compile(r"^(s\d+) \[shape=none.*?^>\];\n", re.S | re.M)
+
+
+def without_log_sinks(dot_text: str) -> str:
+    """Drake's Graphviz text of a diagram without its VectorLogSinks and
+    the edges into them (every signal a run keeps has one; drawn, they
+    hide the loop). A comment line names the sinks left out."""
+    sinks, names = set(), []
+
+    def drop(match):
+        block = match.group(0)
+        if "<B>VectorLogSink</B>" not in block:
+            return block
+        sinks.add(match.group(1))
+        found = re.search(r"name=(\S+)", block)
+        names.append(found.group(1) if found else match.group(1))
+        return ""
+
+    text = _NODE.sub(drop, dot_text)
+    lines = [line for line in text.splitlines(keepends=True)
+             if not any(f"-> {sink}:" in line for sink in sinks)]
+    note = f"// log sinks left out: {', '.join(names)}\n" if names else ""
+    return note + "".join(lines)
+
+
 def _write_diagram(result, folder: Path) -> list[str]:
-    dot_text = result.built.diagram.GetGraphvizString(max_depth=2)
+    dot_text = without_log_sinks(
+        result.built.diagram.GetGraphvizString(max_depth=2))
     (folder / "diagram.dot").write_text(dot_text)
     names = ["diagram.dot"]
     dot = shutil.which("dot")

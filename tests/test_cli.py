@@ -43,6 +43,9 @@ def test_pd_run_writes_the_contract_outputs(cli, tmp_path):
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [
         ".drake_flex_run.json"]
     assert (out / "scenario.yaml").is_file()
+    dot = (out / "diagram.dot").read_text()  # the loop, not its loggers
+    assert "VectorLogSink" not in dot and "PdController" in dot
+    assert dot.startswith("// log sinks left out: ") and "log_state" in dot
 
 
 def test_ct_run_with_saturation_and_initial_condition(cli, tmp_path):
