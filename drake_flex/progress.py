@@ -1,43 +1,36 @@
-"""A small progress line for long work: counts, elapsed time, estimate."""
+"""Progress of long work (a sweep, the thesis reproduction): tqdm's bar
+on stderr, with the items a resumed run finds done counted apart."""
 
 import sys
-import time
+
+from tqdm import tqdm
 
 
 class Progress:
-    """Prints ``label [k/N] elapsed, remaining`` to stderr as work ends.
-
-    On a terminal the line is rewritten in place; elsewhere (CI, logs) one
-    line is printed per step.
-    """
+    """``label: k/N [elapsed<remaining, rate] what`` on stderr as work
+    ends (tqdm: rewritten in place on a terminal)."""
 
     def __init__(self, total: int, label: str = "", stream=None) -> None:
-        self.total, self.label, self.done = total, label, 0
-        self.skipped = 0
+        self.total, self.label = total, label
         self.stream = stream or sys.stderr
-        self.start = time.monotonic()
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.skipped = 0
+        self._bar = None
 
     def skip(self, count: int) -> None:
         """Count ``count`` items finished earlier (a resumed sweep)."""
         if count:
-            self.done += count
             self.skipped += count
             self.stream.write(f"{self.label}: {count} of {self.total} "
                               "already done, kept\n")
             self.stream.flush()
 
     def step(self, what: str = "") -> None:
-        """Count one finished item and print the line."""
-        self.done += 1
-        elapsed = time.monotonic() - self.start
-        rate = elapsed / max(self.done - self.skipped, 1)
-        remaining = rate * (self.total - self.done)
-        width = 24
-        filled = int(width * self.done / max(self.total, 1))
-        bar = "#" * filled + "." * (width - filled)
-        line = (f"{self.label} [{bar}] {self.done}/{self.total} "
-                f"{elapsed:6.1f} s elapsed, ~{remaining:5.1f} s left {what}")
-        end = "\r" if self.tty and self.done < self.total else "\n"
-        self.stream.write(line + end)
-        self.stream.flush()
+        """Count one finished item."""
+        if self._bar is None:  # started here: the rate counts new items
+            self._bar = tqdm(total=self.total, initial=self.skipped,
+                             desc=self.label, file=self.stream, unit="run",
+                             mininterval=0.5, dynamic_ncols=True)
+        self._bar.set_postfix_str(what, refresh=False)
+        self._bar.update(1)
+        if self._bar.n >= self.total:
+            self._bar.close()
