@@ -2,7 +2,8 @@
 
 Exit status: 0 when the run reached its final time, 2 for bad input (one
 line on stderr, no traceback, nothing written), 3 when the run diverged and
-was stopped (its outputs up to that time are still written).
+was stopped (its outputs up to that time are still written), 130 when
+interrupted (Ctrl-C: nothing written).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from drake_flex.scenario import Scenario
 
 __all__ = ["BadInput", "build_parser", "main", "scenario_from_args"]
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 2, 3
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
 
 
 def require_writable(folder: Path, what: str, create: bool = False) -> None:
@@ -144,10 +145,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         result = run(scenario, meshcat=meshcat,
                      realtime_rate=1.0 if args.meshcat else None)
+        write_outputs(result, out, plots=not args.no_plots, name=name)
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    write_outputs(result, out, plots=not args.no_plots, name=name)
+    except KeyboardInterrupt:  # Ctrl-C: outputs are written whole or not
+        print(f"{prog}: interrupted; nothing written to {out}",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(format_summary(result.metrics, out))
     if args.html:
         from drake_flex.outputs import write_text

@@ -119,6 +119,14 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:  # e.g. the scheduler cannot be reached
         print(f"sweep.py: error: {first_line(err)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        kept = len(list((out / "runs").glob("*.json")))
+        print(f"\nsweep.py: interrupted: {kept} of {len(jobs)} runs kept "
+              f"in {out}/runs; the same command completes the rest",
+              file=sys.stderr, flush=True)
+        # now: a pool would wait for its running runs; the workers end
+        # with this process (PR_SET_PDEATHSIG), each run file is whole
+        os._exit(130)
     counts = {s: sum(r["status"] == s for r in records)
               for s in ("ok", "diverged", "error")}
     print(f"{len(records)} runs ({counts['ok']} ok, {counts['diverged']} "

@@ -1,0 +1,62 @@
+"""Ctrl-C: a run stops at once with one line and exit 130, writing
+nothing; a sweep keeps every finished run and says how to complete it."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+ROOT = Path(__file__).resolve().parents[1]
+# the Python systems on flex2 + dynamic: minutes of work, stopped early
+SLOW = ["--plant", "flex2", "--ctrl", "dynamic", "--set", "fast_path=false",
+        "--no-plots"]
+
+
+def _interrupt(cmd, cwd, wait_for):
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, MPLBACKEND="Agg"))
+    deadline = time.monotonic() + 120
+    while not wait_for() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(1.0)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    return proc.returncode, out, err, time.monotonic() - sent
+
+
+def test_an_interrupted_run_writes_nothing(tmp_path):
+    started = tmp_path / "started"
+    code, _, err, took = _interrupt(
+        [sys.executable, "-c",
+         "import pathlib, sys; import drake_flex.run; "
+         f"pathlib.Path({str(started)!r}).touch(); "
+         "from drake_flex.cli import main; sys.exit(main(sys.argv[1:]))",
+         *SLOW, "--out", str(tmp_path / "out")],
+        tmp_path, started.exists)
+    assert code == 130, err
+    assert err.strip().splitlines() == [
+        f"run_diagram.py: interrupted; nothing written to {tmp_path / 'out'}"]
+    assert "Traceback" not in err and took < 30
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_an_interrupted_sweep_keeps_its_finished_runs(tmp_path):
+    sweep = tmp_path / "s.yaml"
+    # one compiled run, then slow Python-systems runs of flex2 + dynamic
+    sweep.write_text("base: main\nset: {duration: 2.0}\ngrid:\n"
+                     "  fast_path: [1, 0, 0]\n")
+    out = tmp_path / "out"
+    code, _, err, took = _interrupt(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(out), "--serial"], tmp_path,
+        lambda: len(list((out / "runs").glob("*.json"))) >= 1
+        if (out / "runs").exists() else False)
+    assert code == 130, err
+    assert "interrupted:" in err and "runs kept" in err and took < 30
+    assert "Traceback" not in err
+    kept = len(list((out / "runs").glob("*.json")))
+    assert kept == 1
