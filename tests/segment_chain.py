@@ -25,7 +25,7 @@ from pydrake.systems.analysis import (
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from drake_flex.params import FlexibleLinkParams
+from drake_flex.params import FlexibleLinkParams, RigidFlexibleParams
 
 ROOT_FACTOR = 2.0
 
@@ -37,19 +37,21 @@ def _rod(m: float, h: float) -> SpatialInertia:
                                                 m * h**2 / 12))
 
 
-def segment_chain(params: FlexibleLinkParams, N: int) -> MultibodyPlant:
-    """flex1 as a finalized continuous MultibodyPlant: position 0 is the
-    hub angle (actuated), 1..N the segments' relative angles."""
-    beam = params.beam
-    h = beam.length / N
-    plant = MultibodyPlant(0.0)
-    hub = plant.AddRigidBody("hub", SpatialInertia.MakeFromCentralInertia(
-        1e-9, [0.0, 0.0, 0.0], RotationalInertia(
-            params.hub_inertia, params.hub_inertia, params.hub_inertia)))
-    joint = plant.AddJoint(RevoluteJoint("hub_joint", plant.world_frame(),
+def _hub(plant, name: str, parent, inertia: float):
+    """A body of rotational inertia ``inertia`` on an actuated revolute
+    joint at ``parent``; returns its frame."""
+    hub = plant.AddRigidBody(name, SpatialInertia.MakeFromCentralInertia(
+        1e-9, [0.0, 0.0, 0.0], RotationalInertia(inertia, inertia, inertia)))
+    joint = plant.AddJoint(RevoluteJoint(f"{name}_joint", parent,
                                          hub.body_frame(), [0, 0, 1]))
-    plant.AddJointActuator("hub_motor", joint)
-    parent = hub.body_frame()
+    plant.AddJointActuator(f"{name}_motor", joint)
+    return hub.body_frame()
+
+
+def _add_beam(plant, parent, beam, N: int) -> None:
+    """The flexible link clamped to ``parent``: N bars and springs, the
+    payload welded at the tip."""
+    h = beam.length / N
     for i in range(N):
         body = plant.AddRigidBody(f"segment{i}", _rod(beam.mass / N, h))
         revolute = plant.AddJoint(RevoluteJoint(
@@ -67,9 +69,41 @@ def segment_chain(params: FlexibleLinkParams, N: int) -> MultibodyPlant:
                 max(beam.payload_mass, 1e-12), [0.0, 0.0, 0.0],
                 RotationalInertia(J, J, J)))
         plant.WeldFrames(parent, payload.body_frame())
+
+
+def _finalized(plant) -> MultibodyPlant:
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
     return plant
+
+
+def segment_chain(params: FlexibleLinkParams, N: int) -> MultibodyPlant:
+    """flex1 as a finalized continuous MultibodyPlant: position 0 is the
+    hub angle (actuated), 1..N the segments' relative angles."""
+    plant = MultibodyPlant(0.0)
+    hub = _hub(plant, "hub", plant.world_frame(), params.hub_inertia)
+    _add_beam(plant, hub, params.beam, N)
+    return _finalized(plant)
+
+
+def segment_chain_flex2(params: RigidFlexibleParams,
+                        N: int) -> MultibodyPlant:
+    """flex2 likewise: the base hub, the rigid link 1 (a rod of m1, l1)
+    carrying the elbow mass at l1, joint 2 at the elbow with the elbow
+    inertia on its child, then the flexible link 2."""
+    plant = MultibodyPlant(0.0)
+    hub = _hub(plant, "hub", plant.world_frame(), params.hub_inertia)
+    link1 = plant.AddRigidBody("link1", _rod(params.m1, params.l1))
+    plant.WeldFrames(hub, link1.body_frame())
+    elbow = plant.AddFrame(FixedOffsetFrame(
+        "elbow", link1.body_frame(), RigidTransform([params.l1, 0.0, 0.0])))
+    mass = plant.AddRigidBody(
+        "elbow_mass", SpatialInertia.MakeFromCentralInertia(
+            params.elbow_mass, [0.0, 0.0, 0.0], RotationalInertia(0, 0, 0)))
+    plant.WeldFrames(elbow, mass.body_frame())
+    hub2 = _hub(plant, "elbow_hub", elbow, params.elbow_inertia)
+    _add_beam(plant, hub2, params.beam, N)
+    return _finalized(plant)
 
 
 def free_frequencies(plant: MultibodyPlant) -> np.ndarray:
@@ -87,8 +121,9 @@ def free_frequencies(plant: MultibodyPlant) -> np.ndarray:
         K[:, j] = -plant.CalcGeneralizedForces(
             context, _spring_forces(plant, context)) / h
     lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
-    assert abs(lam[0]) < 1e-6 * lam[1]  # the free hub's rigid mode
-    return np.sqrt(lam[1:])
+    free = plant.num_actuators()  # each free joint: a zero frequency
+    assert np.all(np.abs(lam[:free]) < 1e-6 * lam[free])
+    return np.sqrt(lam[free:])
 
 
 def _spring_forces(plant, context):

@@ -9,11 +9,17 @@ from pydrake.systems.analysis import (
     SimulatorConfig,
 )
 import pytest
-from segment_chain import free_frequencies, segment_chain, tip_in_hub_frame
+from segment_chain import (
+    free_frequencies,
+    segment_chain,
+    segment_chain_flex2,
+    tip_in_hub_frame,
+)
 
 from drake_flex.analysis import natural_frequencies
 from drake_flex.models.flex1 import FlexibleLinkModel
-from drake_flex.params import FlexibleLinkParams
+from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
+from drake_flex.params import FlexibleLinkParams, RigidFlexibleParams
 from drake_flex.plants import FlexibleLinkPlant
 
 
@@ -30,6 +36,25 @@ def test_chain_frequencies_converge_to_the_assumed_modes(payload):
                      - 1.0) for N in (20, 40)]
     assert np.all(errors[1] < 2e-3)
     assert np.all(errors[1] < 0.3 * errors[0])  # converging, ~1/N^2
+
+
+def test_flex2_chain_confirms_the_default_of_three_modes():
+    """flex2's rigid link, elbow mass and hub and flexible link 2 as a
+    40-segment chain: its first two free-arm frequencies (37.780, 134.38
+    rad/s) are ours converged (20 modes) to 2e-4; with 3 modes (the
+    default) both are within 1%, with the thesis's 2 the second is 22%
+    high."""
+    chain = free_frequencies(segment_chain_flex2(RigidFlexibleParams(),
+                                                 40))[:2]
+
+    def ours(n):
+        w = natural_frequencies(RigidFlexibleTwoLinkModel(
+            RigidFlexibleParams(), n))
+        return w[w > 1e-6][:2]
+
+    np.testing.assert_allclose(ours(20), chain, rtol=5e-4)  # 1/N^2 at N = 40
+    assert np.all(np.abs(ours(3) / chain - 1.0) < 0.01)
+    assert ours(2)[1] / chain[1] - 1.0 > 0.2
 
 
 def _spin_up(plant, tip, torque=20.0, t_on=0.5, t_end=1.3, dt=1e-3):
