@@ -144,7 +144,8 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         result = run(scenario, meshcat=meshcat,
-                     realtime_rate=1.0 if args.meshcat else None)
+                     realtime_rate=1.0 if args.meshcat else None,
+                     progress=True)
         write_outputs(result, out, plots=not args.no_plots, name=name)
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)

@@ -103,3 +103,35 @@ def compute_metrics(
     elif growing:
         metrics["reason"] = "the error envelope grows at the end of the run"
     return metrics
+
+
+SMALL_DEFLECTION = 0.1  # of the link's length: the assumed-modes range
+MAX_DEFLECTION = 1.0  # of the link's length: no beam state at all
+
+
+def flag_large_deflection(metrics: dict, model, signals: dict) -> None:
+    """``max_tip_deflection`` (the largest |w(L)| / L over the run) for a
+    flexible arm. Beyond SMALL_DEFLECTION the assumed-modes model no
+    longer describes the beam: a warning. Beyond MAX_DEFLECTION (the tip a
+    link's length off its rigid line) the state is not a beam's: the run
+    is not ``stable``, whatever its error did."""
+    if model.n_q == model.n_u or "state" not in signals:
+        return
+    x = signals["state"][1]
+    delta = x[model.n_u:model.n_q]
+    if delta.size == 0:
+        return
+    w = np.abs(model.link.phi_tip @ delta) / model.link.length
+    peak = float(np.max(w)) if np.all(np.isfinite(w)) else float("inf")
+    metrics["max_tip_deflection"] = peak
+    what = (f"the tip deflection reached {100 * peak:.3g}% of the link's "
+            "length")
+    if peak > MAX_DEFLECTION and metrics.get("stable"):
+        metrics["stable"] = False
+        metrics["reason"] = (f"{what}: no beam's state (the tip a link's "
+                             "length off its rigid line)")
+    elif peak > SMALL_DEFLECTION:
+        metrics.setdefault("warnings", []).append(
+            f"{what}, beyond the {100 * SMALL_DEFLECTION:.0f}% a "
+            "small-deflection (assumed modes) model describes: read the "
+            "run as qualitative")

@@ -16,7 +16,7 @@ from pydrake.systems.framework import EventStatus
 
 from drake_flex.controllers.design_loop import damping_warning
 from drake_flex.diagram import BuiltDiagram, build_diagram
-from drake_flex.metrics import compute_metrics
+from drake_flex.metrics import compute_metrics, flag_large_deflection
 from drake_flex.scenario import Scenario
 
 
@@ -51,12 +51,16 @@ def _state_owners(diagram) -> list[str]:
 
 
 def run(scenario: Scenario, meshcat=None,
-        realtime_rate: float | None = None) -> RunResult:
+        realtime_rate: float | None = None,
+        progress: bool = False) -> RunResult:
     """Build, initialise and simulate ``scenario``; return logs and metrics.
 
     With ``meshcat`` the arm is drawn while it runs and recorded (publish
     the recording, or save ``meshcat.StaticHtml()``, afterwards);
     ``realtime_rate`` overrides the scenario's target real-time rate.
+    ``progress``: when the Python systems run (the compiled loop takes
+    well under a second), say why on stderr and, on a terminal, show the
+    simulated time (tqdm).
     """
     scenario.validate()
     built = build_diagram(scenario, meshcat)
@@ -90,6 +94,20 @@ def run(scenario: Scenario, meshcat=None,
 
     check = fast.watch(limits) if fast else None
     succeeded = EventStatus.Succeeded()  # one object: called every step
+    bar = None
+    if progress and not fast:
+        import sys
+
+        from tqdm import tqdm
+
+        why = python_systems_reason(scenario, meshcat) or fallback
+        print(f"note: the Python systems run, not the compiled loop: {why}",
+              file=sys.stderr)
+
+        bar = tqdm(total=scenario.duration, unit="s", mininterval=0.5,
+                   disable=None,  # a terminal only, not a log
+                   desc="simulated", bar_format="{desc}: {n:.2f}/"
+                   "{total:g} s |{bar}| {elapsed}<{remaining}")
 
     def monitor(root_context):
         # every continuous state of the diagram: a controller or filter
@@ -107,6 +125,8 @@ def run(scenario: Scenario, meshcat=None,
         else:
             x = root_context.get_continuous_state_vector().CopyToVector()[
                 : len(names)]
+            if bar is not None:
+                bar.update(root_context.get_time() - bar.n)
         if not np.all(np.isfinite(x)):
             i = int(np.flatnonzero(~np.isfinite(x))[0])
             failure["reason"] = f"the state of {names[i]} is not finite"
@@ -134,6 +154,9 @@ def run(scenario: Scenario, meshcat=None,
         failure.setdefault(
             "reason", f"the integrator failed: {str(err).splitlines()[0]}"
         )
+    finally:
+        if bar is not None:
+            bar.close()
 
     if meshcat is not None:
         meshcat.StopRecording()
@@ -155,7 +178,7 @@ def run(scenario: Scenario, meshcat=None,
         diverged_at=failure.get("time"),
         reason=failure.get("reason"),
     )
-    _flag_large_deflection(metrics, plant.model, signals)
+    flag_large_deflection(metrics, plant.model, signals)
     metrics["fast_path"] = fast is not None
     # Drake's own counters: steps, evaluations, Newton iterations, ...
     own = fast.integrator_statistics() if fast else None
@@ -178,38 +201,6 @@ def run(scenario: Scenario, meshcat=None,
     return RunResult(scenario, built, signals, metrics,
                      derivative_evaluations=metrics["integrator"][
                          "num_derivative_evaluations"])
-
-
-SMALL_DEFLECTION = 0.1  # of the link's length: the assumed-modes range
-MAX_DEFLECTION = 1.0  # of the link's length: no beam state at all
-
-
-def _flag_large_deflection(metrics: dict, model, signals: dict) -> None:
-    """``max_tip_deflection`` (the largest |w(L)| / L over the run) for a
-    flexible arm. Beyond SMALL_DEFLECTION the assumed-modes model no
-    longer describes the beam: a warning. Beyond MAX_DEFLECTION (the tip a
-    link's length off its rigid line) the state is not a beam's: the run
-    is not ``stable``, whatever its error did."""
-    if model.n_q == model.n_u or "state" not in signals:
-        return
-    x = signals["state"][1]
-    delta = x[model.n_u:model.n_q]
-    if delta.size == 0:
-        return
-    w = np.abs(model.link.phi_tip @ delta) / model.link.length
-    peak = float(np.max(w)) if np.all(np.isfinite(w)) else float("inf")
-    metrics["max_tip_deflection"] = peak
-    what = (f"the tip deflection reached {100 * peak:.3g}% of the link's "
-            "length")
-    if peak > MAX_DEFLECTION and metrics.get("stable"):
-        metrics["stable"] = False
-        metrics["reason"] = (f"{what}: no beam's state (the tip a link's "
-                             "length off its rigid line)")
-    elif peak > SMALL_DEFLECTION:
-        metrics.setdefault("warnings", []).append(
-            f"{what}, beyond the {100 * SMALL_DEFLECTION:.0f}% a "
-            "small-deflection (assumed modes) model describes: read the "
-            "run as qualitative")
 
 
 def _log_times(t_end: float, period: float) -> np.ndarray:
@@ -243,12 +234,24 @@ def _compile(built: BuiltDiagram, scenario: Scenario):
         return None, f"no symbolic form: {str(err).splitlines()[0]}"
 
 
+def python_systems_reason(scenario: Scenario, meshcat=None) -> str | None:
+    """Why a run integrates the Python systems instead of compiling its
+    diagram (drake_flex.fastpath), or None when it compiles."""
+    if not scenario.fast_path:
+        return "fast_path is false"
+    if meshcat is not None:
+        return "Meshcat draws the arm as it runs (--meshcat, --html)"
+    if scenario.payload_change.time is not None:
+        return (f"the payload changes at t = {scenario.payload_change.time:g}"
+                " s (payload_change)")
+    return None
+
+
 def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
-    """Whether a run compiles its diagram (drake_flex.fastpath): asked for
-    by ``scenario.fast_path`` and possible (no Meshcat drawing, which is
+    """Whether a run compiles its diagram: asked for by
+    ``scenario.fast_path`` and possible (no Meshcat drawing, which is
     Python, and no payload change, which switches models in time)."""
-    return bool(scenario.fast_path) and meshcat is None and \
-        scenario.payload_change.time is None
+    return python_systems_reason(scenario, meshcat) is None
 
 
 def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:

@@ -39,6 +39,8 @@ def test_an_interrupted_run_writes_nothing(tmp_path):
         tmp_path, started.exists)
     assert code == 130, err
     assert err.strip().splitlines() == [
+        "note: the Python systems run, not the compiled loop: fast_path is "
+        "false",
         f"run_diagram.py: interrupted; nothing written to {tmp_path / 'out'}"]
     assert "Traceback" not in err and took < 30
     assert not (tmp_path / "out" / "metrics.json").exists()
