@@ -9,6 +9,7 @@ OUT/runs, so an interrupted reproduction rerun with the same --out resumes.
 """
 
 import argparse
+import os
 from pathlib import Path
 import sys
 import time
@@ -54,8 +55,16 @@ def main(argv=None) -> int:
               f"{args.tables}", file=sys.stderr)
         return 2
     start = time.monotonic()
-    records = run_rows(rows, args.workers,
-                       "dask" if args.dask else "processes", Path(args.out))
+    try:
+        records = run_rows(rows, args.workers,
+                           "dask" if args.dask else "processes",
+                           Path(args.out))
+    except KeyboardInterrupt:
+        kept = len(list((Path(args.out) / "runs").glob("*.json")))
+        print(f"\nreproduce_thesis.py: interrupted: {kept} of {len(rows)} "
+              f"runs kept in {args.out}/runs; the same command completes "
+              "the rest", file=sys.stderr, flush=True)
+        os._exit(130)  # a pool would wait for its running runs
     write_report(records, Path(args.out), time.monotonic() - start)
     print(f"wrote {args.out}/report.md and report.json "
           f"({len(records)} runs, {time.monotonic() - start:.0f} s)")

@@ -62,3 +62,15 @@ def test_an_interrupted_sweep_keeps_its_finished_runs(tmp_path):
     assert "Traceback" not in err
     kept = len(list((out / "runs").glob("*.json")))
     assert kept == 1
+
+
+def test_an_interrupted_reproduction_keeps_its_finished_runs(tmp_path):
+    out = tmp_path / "thesis"
+    code, _, err, took = _interrupt(
+        [sys.executable, str(ROOT / "scripts" / "reproduce_thesis.py"),
+         "--out", str(out), "--workers", "1"], tmp_path,
+        lambda: len(list((out / "runs").glob("*.json"))) >= 1
+        if (out / "runs").exists() else False)
+    assert code == 130, err
+    assert "interrupted:" in err and "runs kept" in err and took < 30
+    assert "Traceback" not in err and not (out / "report.md").exists()
