@@ -56,7 +56,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_flex.catalog import resolve
 from drake_flex.diagram import build_diagram
 from drake_flex.fastpath import compile_diagram
-from drake_flex.run import _state_owners, initialize, run
+from drake_flex.run import initialize, run, state_owners
 from drake_flex.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,6 +72,7 @@ def loops() -> dict[str, Scenario]:
     ct.reference.kind = "sine"
     ct.initial_condition.q = [0.0, 0.0]
     dyn = Scenario.for_plant("flex2", "dynamic")
+    dyn.n_modes = 2  # the thesis's two modes, as this loop has always had
     # the loop this benchmark has always timed: the earlier dynamic design
     # (K0 = B(0)^-1, filter mu / (2 sqrt(K1))), kept so that its figures
     # and ratios stay comparable; the design rule's default is stiffer (a
@@ -147,7 +148,7 @@ class Rhs:
 
 def _plant_offset(built) -> int:
     """Where the plant's state starts in the diagram's state vector."""
-    return _state_owners(built.diagram).index(f"{built.plant.get_name()}[0]")
+    return state_owners(built.diagram).index(f"{built.plant.get_name()}[0]")
 
 
 def scipy_peer(scenario: Scenario, method: str, fast: bool,
@@ -249,7 +250,7 @@ def mbp_peer(scenario: Scenario):
     from pydrake.systems.primitives import Adder, Saturation
 
     from drake_flex.blocks import StepDisturbance
-    from drake_flex.diagram import _add_reference, make_controller, make_plant
+    from drake_flex.diagram import add_reference, make_controller, make_plant
     from drake_flex.models.multibody import make_multibody_rigid2
 
     builder = DiagramBuilder()
@@ -257,7 +258,7 @@ def mbp_peer(scenario: Scenario):
         scenario.rigid2))
     controller = builder.AddNamedSystem(
         "controller", make_controller(scenario, make_plant(scenario)))
-    reference, _ = _add_reference(builder, scenario, {}, 1.0)
+    reference, _ = add_reference(builder, scenario, {}, 1.0)
     torque = controller.GetOutputPort("actuation")
     if scenario.saturation.enabled:
         limit = np.asarray(scenario.saturation.limit, float)

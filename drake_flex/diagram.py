@@ -110,9 +110,12 @@ def _joint_state(builder: DiagramBuilder, plant, scenario: Scenario):
     return proj.get_output_port()
 
 
-def _add_reference(
+def add_reference(
     builder: DiagramBuilder, scenario: Scenario, loggers: dict, period: float
 ) -> tuple[OutputPort, SecondOrderPrefilter | None]:
+    """The scenario's reference source in ``builder``: its ``reference``
+    port and the prefilter (None without one; its command is logged in
+    ``loggers`` every ``period`` s)."""
     ref = scenario.reference
     n = scenario.num_joints()
     if ref.kind == "sine":
@@ -149,7 +152,7 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
     law = make_law(scenario, plant)
     controller = builder.AddNamedSystem("controller", law.controller)
     n = plant.model.n_u
-    reference, prefilter = _add_reference(builder, scenario, loggers, period)
+    reference, prefilter = add_reference(builder, scenario, loggers, period)
     diff_filter = law.filter
     sources = {
         "reference": reference,

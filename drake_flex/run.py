@@ -40,7 +40,7 @@ class RunResult:
         return "diverged_at" in self.metrics
 
 
-def _state_owners(diagram) -> list[str]:
+def state_owners(diagram) -> list[str]:
     """For each entry of the diagram's continuous state, its system's name
     and index (e.g. "plant[3]")."""
     names = []
@@ -85,7 +85,7 @@ def run(scenario: Scenario, meshcat=None,
         context.SetTimeStateAndParametersFrom(initial)
 
     failure: dict = {}
-    names = _state_owners(built.diagram)
+    names = state_owners(built.diagram)
     plant_name = plant.get_name()
     limits = np.array([
         scenario.divergence.max_abs_state if n.startswith(f"{plant_name}[")
