@@ -149,6 +149,39 @@ def christoffel_C(model, q, v):
     return C, np.einsum("kji,i->kj", dM, v)
 
 
+def assert_lagrangian(model, q, v) -> None:
+    """M(q) symmetric positive definite, the bias its Christoffel form
+    (AutoDiff of M), Mdot - 2C skew."""
+    M = model.mass_matrix(q)
+    np.testing.assert_allclose(M, M.T, atol=1e-15)
+    assert np.min(np.linalg.eigvalsh(M)) > 0
+    C, Mdot = christoffel_C(model, q, v)
+    np.testing.assert_allclose(model.bias(q, v), C @ v, rtol=1e-9,
+                               atol=1e-12)
+    S = Mdot - 2 * C
+    np.testing.assert_allclose(S, -S.T, atol=1e-12)
+
+
+def energy_drift(plant, x0, t_end: float, accuracy: float):
+    """(E(0), E(t_end), x(t_end)) of the unforced plant from x0 (kinetic
+    plus potential energy of its model), by Drake's runge_kutta5."""
+    model = plant.model
+    nq = model.n_q
+    simulator = Simulator(plant)
+    ctx = simulator.get_mutable_context()
+    ctx.SetContinuousState(x0)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
+                                         accuracy=accuracy), simulator)
+
+    def energy(x):
+        return model.kinetic_energy(x[:nq], x[nq:]) + \
+            model.potential_energy(x[:nq])
+
+    simulator.AdvanceTo(t_end)
+    x = ctx.get_continuous_state_vector().CopyToVector()
+    return energy(x0), energy(x), x
+
+
 @pytest.mark.parametrize("make", MODELS)
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_mass_matrix_spd_and_bias_is_lagrangian(make, n):
@@ -157,14 +190,7 @@ def test_mass_matrix_spd_and_bias_is_lagrangian(make, n):
         q = RNG.uniform(-1, 1, model.n_q) * np.r_[
             [3.0] * model.n_u, [0.05] * n]
         v = RNG.uniform(-2, 2, model.n_q)
-        M = model.mass_matrix(q)
-        np.testing.assert_allclose(M, M.T, atol=1e-15)
-        assert np.min(np.linalg.eigvalsh(M)) > 0
-        C, Mdot = christoffel_C(model, q, v)
-        np.testing.assert_allclose(model.bias(q, v), C @ v, rtol=1e-9,
-                                   atol=1e-12)
-        S = Mdot - 2 * C
-        np.testing.assert_allclose(S, -S.T, atol=1e-12)
+        assert_lagrangian(model, q, v)
 
 
 @pytest.mark.parametrize("make", MODELS)
@@ -185,23 +211,10 @@ def test_gravity_is_gradient_of_the_potential(make):
 def test_unforced_undamped_motion_conserves_energy(Plant, Params, gravity):
     plant = Plant(undamped(Params(gravity=gravity)), n_modes=2)
     model = plant.model
-    simulator = Simulator(plant)
-    ctx = simulator.get_mutable_context()
-    nq = model.n_q
     x0 = np.concatenate([np.full(model.n_u, 0.3), [0.01] * 2,
                          np.full(model.n_u, -0.5), [0.05, -0.1]])
-    ctx.SetContinuousState(x0)
-    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
-                                         accuracy=1e-9), simulator)
-
-    def energy(x):
-        return model.kinetic_energy(x[:nq], x[nq:]) + \
-            model.potential_energy(x[:nq])
-
-    E0 = energy(x0)
-    simulator.AdvanceTo(5.0)
-    x = ctx.get_continuous_state_vector().CopyToVector()
-    assert abs(energy(x) - E0) <= 1e-6 * abs(E0)
+    E0, E, x = energy_drift(plant, x0, 5.0, 1e-9)
+    assert abs(E - E0) <= 1e-6 * abs(E0)
     assert np.max(np.abs(x - x0)) > 1e-3
 
 
@@ -397,14 +410,7 @@ def test_stiffening_keeps_the_equations_lagrangian(Params, n):
         q = RNG.uniform(-1, 1, model.n_q) * np.r_[
             [3.0] * model.n_u, [0.02] * n]
         v = RNG.uniform(-3, 3, model.n_q)
-        M = model.mass_matrix(q)
-        np.testing.assert_allclose(M, M.T, atol=1e-15)
-        assert np.min(np.linalg.eigvalsh(M)) > 0
-        C, Mdot = christoffel_C(model, q, v)
-        np.testing.assert_allclose(model.bias(q, v), C @ v, rtol=1e-9,
-                                   atol=1e-12)
-        S = Mdot - 2 * C
-        np.testing.assert_allclose(S, -S.T, atol=1e-12)
+        assert_lagrangian(model, q, v)
         dV = ExtractGradient(np.array([model.potential_energy(
             InitializeAutoDiff(q).ravel())]))[0]
         np.testing.assert_allclose(
@@ -437,24 +443,10 @@ def test_stiffening_is_refused_where_its_mass_matrix_is_indefinite():
 ])
 def test_stiffened_motion_conserves_energy(Plant, Params, gravity):
     model = _stiffened(Params, 2, gravity, damped=False)
-    plant = Plant(model=model)
-    simulator = Simulator(plant)
-    ctx = simulator.get_mutable_context()
-    nq = model.n_q
     x0 = np.concatenate([np.full(model.n_u, 0.3), [0.01] * 2,
                          np.full(model.n_u, -3.0), [0.05, -0.1]])
-    ctx.SetContinuousState(x0)
-    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
-                                         accuracy=1e-10), simulator)
-
-    def energy(x):
-        return model.kinetic_energy(x[:nq], x[nq:]) + \
-            model.potential_energy(x[:nq])
-
-    E0 = energy(x0)
-    simulator.AdvanceTo(2.0)
-    x = ctx.get_continuous_state_vector().CopyToVector()
-    assert abs(energy(x) - E0) <= 1e-6 * abs(E0)
+    E0, E, _ = energy_drift(Plant(model=model), x0, 2.0, 1e-10)
+    assert abs(E - E0) <= 1e-6 * abs(E0)
 
 
 def _spinning_frequency(model, Omega: float) -> float:
