@@ -1,12 +1,13 @@
-"""Compile generated C into a CPython extension, cached on disk.
+"""Compile generated C into a plain shared library, cached on disk, and
+load it with ctypes.
 
-The fast path's native backend (drake_flex.fastpath) writes the closed
-loop's derivatives and signals as C (drake_flex.codegen); this module
-wraps them in a small extension module (sizes ``n``, ``m``, ``n_p``)
-and builds it with the machine's C
-compiler, once per distinct source: the shared library is kept under the
-cache folder by the source's hash, so the next run of the same loop only
-loads it. The module has::
+The fast path's native backend (drake_flex.backends.native) writes the
+closed loop's derivatives and signals as C (drake_flex.codegen); this
+module adds the C entry points (sizes ``n``, ``m``, ``n_p``) and builds
+the library with the machine's C compiler, once per distinct source: it is
+kept under the cache folder by the source's hash, so the next run of the
+same loop only loads it. No Python headers are needed. The loaded
+``Library`` has::
 
     rhs(t, x, p, out)                    out = f(t, x; p)       (one state)
     rhs_at(times, states, p, out)        out[k] = f(t_k, x_k; p)  (k samples)
@@ -19,37 +20,33 @@ loads it. The module has::
                                          t_to (drake_flex/dopri5.c)
 
 p is the parameter vector drake_flex.codegen returned with the source
-(loops that differ only in their numbers share a module). Arguments are
-float64 buffers (numpy arrays, Drake's state views). The
+(loops that differ only in their numbers share a library). Arguments are
+C-contiguous float64 numpy arrays, checked for size before the call. The
 cache folder is ``$DRAKE_FLEX_CACHE``, else ``$XDG_CACHE_HOME/drake_flex``,
-else ``~/.cache/drake_flex``; a module is only loaded from a folder owned
+else ``~/.cache/drake_flex``; a library is only loaded from a folder owned
 by this user with mode 0700 (``module_folder``), and only when its SHA-256
 matches the record written beside it when it was built.
-``CompileError`` (a RuntimeError) says why a module could not be built: no
-compiler, no Python headers, a compiler error.
+``CompileError`` (a RuntimeError) says why a library could not be built:
+no compiler, a compiler error, a library that cannot be loaded.
 """
 
-from __future__ import annotations
-
+import ctypes
 import hashlib
-import importlib.machinery
-import importlib.util
 import os
 from pathlib import Path
 import shutil
 import stat
 import subprocess
-import sys
 import sysconfig
 import tempfile
+
+import numpy as np
 
 from drake_flex.native_template import TEMPLATE
 
 
 class CompileError(RuntimeError):
-    """The native module could not be built here."""
-
-
+    """The native library could not be built or loaded here."""
 
 
 def cache_dir() -> Path:
@@ -74,15 +71,15 @@ def compiler() -> str:
 # scipy's RK45 in C, integrating the loop between a Drake system's updates
 _INTEGRATOR = (Path(__file__).parent / "dopri5.c").read_text()
 
-SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
+SUFFIX = ".so"
 
 
 def module_name(functions: str, n: int, m: int, n_p: int) -> str:
-    """The module's (and its library's) name: a hash of everything the
-    library depends on, this template and the functions, the sizes and
-    the Python it is built for."""
-    key = "\n".join([sys.version, TEMPLATE, _INTEGRATOR, functions,
-                     f"{n} {m} {n_p}"])
+    """The library's name: a hash of everything it depends on, this
+    template and the functions, the sizes and the machine it is built
+    for."""
+    key = "\n".join([sysconfig.get_platform(), TEMPLATE, _INTEGRATOR,
+                     functions, f"{n} {m} {n_p}"])
     return "drake_flex_loop_" + hashlib.sha1(key.encode()).hexdigest()[:20]
 
 
@@ -159,35 +156,107 @@ def _intact(library: Path) -> bool:
         return False
 
 
-def build(functions: str, n: int, m: int, n_p: int):
-    """The extension module for ``functions`` (C defining ``rhs`` with n
-    outputs and ``signals`` with m outputs, both reading n_p parameters),
+_D = ctypes.POINTER(ctypes.c_double)
+_SIGNATURES = {
+    "df_sizes": (ctypes.c_long, [ctypes.c_long]),
+    "df_rhs": (None, [ctypes.c_double, _D, _D, _D]),
+    "df_rhs_at": (None, [ctypes.c_long, _D, _D, _D, _D]),
+    "df_signals": (None, [ctypes.c_long, _D, _D, _D, _D]),
+    "df_first_violation": (ctypes.c_long, [_D, _D]),
+    "df_advance": (ctypes.c_int, [ctypes.c_double, _D, _D, _D, _D, _D,
+                                  ctypes.c_long, _D, _D, _D]),
+}
+
+
+def _ptr(array: np.ndarray, name: str, size: int | None = None,
+         writable: bool = False):
+    """The data pointer of a C-contiguous float64 array of ``size``
+    values (None: any), checked first: a wrong buffer is a ValueError,
+    never a write out of bounds."""
+    if not isinstance(array, np.ndarray) or array.dtype != np.float64 or \
+            not array.flags.c_contiguous or \
+            (size is not None and array.size != size):
+        count = "C-contiguous" if size is None else size
+        raise ValueError(f"{name}: expected {count} float64 values")
+    if writable and not array.flags.writeable:
+        raise ValueError(f"{name}: the array is read-only")
+    return array.ctypes.data_as(_D)
+
+
+class Library:
+    """A built loop: its C functions with numpy arguments (module doc)."""
+
+    def __init__(self, path: Path) -> None:
+        self._lib = lib = ctypes.CDLL(str(path))
+        for name, (restype, argtypes) in _SIGNATURES.items():
+            fn = getattr(lib, name)
+            fn.restype, fn.argtypes = restype, argtypes
+        self.n, self.m, self.n_p, self.w_size = (lib.df_sizes(i)
+                                                 for i in range(4))
+        self._rhs = lib.df_rhs
+
+    def rhs(self, t: float, x: np.ndarray, p: np.ndarray,
+            out: np.ndarray) -> None:
+        self._rhs(t, _ptr(x, "x", self.n), _ptr(p, "p", self.n_p),
+                  _ptr(out, "out", self.n, True))
+
+    def rhs_pointers(self, p: np.ndarray):
+        """f(t, x_ptr, out_ptr) for a caller that holds the pointers (the
+        Drake integrator's per-evaluation call, unchecked: sizes are the
+        caller's)."""
+        rhs, pp = self._rhs, _ptr(p, "p", self.n_p)
+        return lambda t, x, out: rhs(t, x, pp, out)
+
+    def _batch(self, fn, width, times, states, p, out) -> None:
+        k = times.size
+        fn(k, _ptr(times, "times"), _ptr(states, "states", k * self.n),
+           _ptr(p, "p", self.n_p), _ptr(out, "out", k * width, True))
+
+    def rhs_at(self, times, states, p, out) -> None:
+        self._batch(self._lib.df_rhs_at, self.n, times, states, p, out)
+
+    def signals(self, times, states, p, out) -> None:
+        self._batch(self._lib.df_signals, self.m, times, states, p, out)
+
+    def first_violation(self, x: np.ndarray, limits: np.ndarray) -> int:
+        return self._lib.df_first_violation(_ptr(x, "x", self.n),
+                                            _ptr(limits, "limits", self.n))
+
+    def advance(self, t_to, w, p, opts, limits, grid, samples, stats,
+                x_to) -> int:
+        k = grid.size
+        return self._lib.df_advance(
+            t_to, _ptr(w, "w", self.w_size, True), _ptr(p, "p", self.n_p),
+            _ptr(opts, "opts", 5), _ptr(limits, "limits", self.n),
+            _ptr(grid, "grid"), k, _ptr(samples, "samples", k * self.n, True),
+            _ptr(stats, "stats", 4, True), _ptr(x_to, "x_to", self.n, True))
+
+
+LOADED: dict[str, Library] = {}  # name -> library loaded by this process
+
+
+def build(functions: str, n: int, m: int, n_p: int) -> Library:
+    """The library for ``functions`` (C defining ``rhs`` with n outputs
+    and ``signals`` with m outputs, both reading n_p parameters),
     compiled or from the cache (a private folder, the library checked
     against its recorded hash before it is loaded, rebuilt otherwise)."""
     name = module_name(functions, n, m, n_p)
-    if name in sys.modules:
-        return sys.modules[name]
+    if name in LOADED:
+        return LOADED[name]
     library = module_folder() / f"{name}{SUFFIX}"
     if not (library.exists() and _intact(library)):
         _compile(TEMPLATE % {"functions": functions + _INTEGRATOR,
-                              "n": n, "m": m,
-                              "np": n_p, "name": name}, library)
+                              "n": n, "m": m, "np": n_p}, library)
     try:
-        spec = importlib.util.spec_from_file_location(name, library)
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    except (ImportError, OSError) as err:  # e.g. a noexec cache folder
+        loaded = Library(library)
+    except (OSError, AttributeError) as err:  # e.g. a noexec cache folder
         raise CompileError(f"cannot load {library}: "
                            f"{str(err).splitlines()[0]}") from None
-    sys.modules[name] = module
-    return module
+    LOADED[name] = loaded
+    return loaded
 
 
 def _compile(source: str, library: Path) -> None:
-    include = sysconfig.get_paths()["include"]
-    if not (Path(include) / "Python.h").exists():
-        raise CompileError(f"no Python headers in {include} (install "
-                           "the Python development package)")
     cc = compiler()
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         c_file = Path(tmp) / "loop.c"
@@ -195,7 +264,7 @@ def _compile(source: str, library: Path) -> None:
         out = Path(tmp) / library.name
         result = subprocess.run(
             [cc, "-O2", "-shared", "-fPIC", "-fno-math-errno",
-             f"-I{include}", str(c_file), "-o", str(out), "-lm"],
+             str(c_file), "-o", str(out), "-lm"],
             capture_output=True, text=True)
         if result.returncode != 0:
             first = (result.stderr.strip().splitlines() or ["?"])[0]

@@ -131,8 +131,7 @@ def test_a_built_module_is_loaded_from_the_cache(cache, monkeypatch):
     _build(exprs)
     (library,) = cache.glob(f"drake_flex_loop_*{native.SUFFIX}")
     stamp = library.stat().st_mtime_ns
-    import sys
-    del sys.modules[library.name.split(".")[0]]
+    del native.LOADED[library.name.split(".")[0]]
 
     def no_compiler(*args):
         raise AssertionError("compiled again")
@@ -191,10 +190,9 @@ def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache,
         "rhs": [x, y, z], "signals": exprs})
 
     def refuse(*args, **kwargs):
-        raise ImportError("cannot map the library (noexec?)")
+        raise OSError("cannot map the library (noexec?)")
 
-    monkeypatch.setattr(native.importlib.util, "spec_from_file_location",
-                        refuse)
+    monkeypatch.setattr(native.ctypes, "CDLL", refuse)
     with pytest.raises(native.CompileError, match="cannot load"):
         native.build(source, 3, 1, len(p))
 

@@ -100,13 +100,13 @@ def test_a_planted_module_never_runs(tmp_path, monkeypatch, notes):
         library = cache / f"{name}{native.SUFFIX}"
         assert os.system(f"cc -shared -fPIC {planted} -o {library}") == 0
         monkeypatch.setenv("DRAKE_FLEX_CACHE", str(cache))
-        sys.modules.pop(name, None)
+        native.LOADED.pop(name, None)
         module = native.build(source, 1, 1, len(p))
         out = np.empty(1)
         module.rhs(0.0, np.array([2.0]), np.array(p, float), out)
         assert out[0] == pytest.approx(6.0)
         assert not marker.exists()
-    sys.modules.pop(name, None)
+    native.LOADED.pop(name, None)
 
 
 def test_built_files_are_private(tmp_path, monkeypatch, notes):
@@ -115,7 +115,7 @@ def test_built_files_are_private(tmp_path, monkeypatch, notes):
         monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "cache"))
         source, p = _source(2.25)
         name = native.module_name(source, 1, 1, len(p))
-        sys.modules.pop(name, None)
+        native.LOADED.pop(name, None)
         native.build(source, 1, 1, len(p))
     finally:
         os.umask(old)
@@ -123,7 +123,7 @@ def test_built_files_are_private(tmp_path, monkeypatch, notes):
     record = library.with_name(library.name + ".sha256")
     assert os.stat(library).st_mode & 0o777 == 0o700
     assert os.stat(record).st_mode & 0o777 == 0o600
-    sys.modules.pop(name, None)
+    native.LOADED.pop(name, None)
 
 
 def test_a_planted_temporary_name_is_not_followed(tmp_path):
