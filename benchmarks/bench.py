@@ -7,14 +7,18 @@
 Loops: rigid2 + PD with a 10 N m disturbance and saturation at 50 N m;
 rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 (K1 = 100, the main command); flex2 + computed torque (table 4-2's
-prefiltered step, gains 100). Each 10 s, accuracy 1e-6. Peers:
+prefiltered step, gains 100); the flex2 + dynamic loop at K1 = 400,
+1000 and 1e4 (its filter scaled with the gain: stiffer) and with five
+modes, where only the compiled peers run. Each 10 s, accuracy 1e-6.
+Peers:
 
-- ours: the default (the native fast path: the loop as generated C in a
-  cached extension module, integrating itself by Dormand-Prince 5(4) in
+- ours: the default (the native backend: the loop as generated C in a
+  cached shared library, integrating itself by Dormand-Prince 5(4) in
   C inside a discrete Drake system, rtol = atol = accuracy); the same
-  module integrated by Drake's Simulator (runge_kutta3, the scenario's
-  integrator; also bogacki_shampine3 and runge_kutta5); the symbolic
-  backend (Drake's SymbolicVectorSystem, runge_kutta3); the Python systems
+  library integrated by Drake's Simulator (runge_kutta3, the scenario's
+  integrator; also bogacki_shampine3 and runge_kutta5); the casadi
+  backend, which needs no compiler (CasADi SX, CVODES BDF with exact
+  Jacobians, tolerances accuracy / 10); the Python systems
   (``fast_path: false``, runge_kutta3), and with ``--slow-peers``
   bogacki_shampine3 on them, whose loggers cut its steps (radau3 and
   radau1, with finite-difference Jacobians, take several seconds on the
@@ -53,9 +57,9 @@ import time
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_flex.backends import compile_loop
 from drake_flex.catalog import resolve
 from drake_flex.diagram import build_diagram
-from drake_flex.fastpath import compile_diagram
 from drake_flex.run import initialize, run, state_owners
 from drake_flex.scenario import Scenario, load_scenario
 
@@ -84,8 +88,25 @@ def loops() -> dict[str, Scenario]:
     dyn.dynamic.filter_mu = 0.01 / (2.0 * np.sqrt(100.0))
     fct = load_scenario(filename=str(resolve("table4-2")))
     fct.ct.kp, fct.ct.kd = [100.0, 100.0], [100.0, 100.0]
-    return {"rigid2_pd": pd, "rigid2_ct_sine": ct, "flex2_dynamic": dyn,
-            "flex2_ct": fct}
+    out = {"rigid2_pd": pd, "rigid2_ct_sine": ct, "flex2_dynamic": dyn,
+           "flex2_ct": fct}
+    # the same design at higher gains (a faster filter: stiffer) and with
+    # five modes; compiled peers only (STIFF)
+    for k1 in (400.0, 1000.0, 1e4):
+        s = copy.deepcopy(dyn)
+        s.dynamic.K1 = [k1, k1]
+        s.dynamic.filter_mu = 0.01 / (2.0 * np.sqrt(k1))
+        out[f"flex2_dynamic_K1_{k1:g}"] = s
+    s = copy.deepcopy(dyn)
+    s.n_modes = 5
+    out["flex2_dynamic_5_modes"] = s
+    return out
+
+
+# loops on which only the compiled peers run (the Python systems and
+# python-control would take minutes to hours)
+STIFF = ("flex2_dynamic_K1_400", "flex2_dynamic_K1_1000",
+         "flex2_dynamic_K1_1e+04", "flex2_dynamic_5_modes")
 
 
 def timed(fn, repeats: int):
@@ -129,8 +150,8 @@ class Rhs:
         self.plant_offset = _plant_offset(built)
         self.evals = 0
         if fast:  # the native fast path's C function
-            f = compile_diagram(built.diagram, built.loggers,
-                                "native").system.derivatives
+            f = compile_loop(built.diagram, built.loggers, "native",
+                             "drake").derivatives
         else:
             context = initial
 
@@ -351,9 +372,9 @@ def main() -> None:
             "ours (native, Drake runge_kutta5)":
                 lambda s=scenario: ours(s, True, "runge_kutta5",
                                         integrator="drake"),
-            "ours (symbolic, Drake runge_kutta3)":
-                lambda s=scenario: ours(s, True, backend="symbolic",
-                                        integrator="drake"),
+            "ours (casadi, CVODES; no compiler)":
+                lambda s=scenario: ours(s, True, backend="casadi",
+                                        integrator="cvodes"),
             "ours (Python systems, Drake runge_kutta3)":
                 lambda s=scenario: ours(s, False),
             "scipy RK45 (compiled C rhs)":
@@ -363,10 +384,13 @@ def main() -> None:
             "scipy LSODA (Python rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", False),
         }
+        if name in STIFF:
+            peers = {k: v for k, v in peers.items()
+                     if "Python" not in k}
         if args.slow_peers:
             peers["ours (Python systems, Drake bogacki_shampine3)"] = \
                 lambda s=scenario: ours(s, False, "bogacki_shampine3")
-        if not args.skip_control:
+        if not args.skip_control and name not in STIFF:
             peers["python-control interconnect"] = \
                 lambda s=scenario: control_peer(s)
         if name.startswith("rigid2"):

@@ -11,7 +11,7 @@ Every run of this sweep has its own payload; the runs differ only in
 their numbers, so they share one native module (its numbers are a
 parameter vector): each executor starts from an empty module cache and
 each process compiles it once inside its figure. A last serial run with
-the symbolic backend (no compiler, Drake's integrator) is the peer.
+the casadi backend (no compiler: CasADi and CVODES) is the peer.
 """
 
 import argparse
@@ -48,10 +48,10 @@ def _largest_difference(a: list, b: list) -> float:
     return worst
 
 
-def _symbolic(job) -> str:
-    """The job's scenario with the symbolic fast-path backend."""
+def _casadi(job) -> str:
+    """The job's scenario on the casadi backend (no compiler)."""
     scenario = yaml_load_typed(schema=Scenario, data=job.scenario_yaml)
-    scenario.fast_path_backend = "symbolic"
+    scenario.fast_path_backend = "casadi"
     return yaml_dump_typed(scenario, schema=Scenario)
 
 
@@ -65,15 +65,15 @@ def main() -> None:
     _, jobs = load_sweep(scenario_dir() / "sweeps" / "flex2_payload.yaml")
     jobs = jobs[: args.runs]
     executors = ["serial", "processes"] + (["dask"] if args.dask else []) \
-        + ["serial (symbolic backend)"]
+        + ["serial (casadi backend)"]
     print(f"{len(jobs)} runs of flex2 + ct (2 s each), {os.cpu_count()} "
           f"cores, {args.workers} workers")
     print(f"{'executor':10} {'wall [s]':>9} {'runs/s':>8} {'speed-up':>9}")
     base, reference = None, None
     for executor in executors:
         run_jobs = jobs
-        if "symbolic" in executor:
-            run_jobs = [dataclasses.replace(j, scenario_yaml=_symbolic(j))
+        if "casadi" in executor:
+            run_jobs = [dataclasses.replace(j, scenario_yaml=_casadi(j))
                         for j in jobs]
         with tempfile.TemporaryDirectory() as cache:
             os.environ["DRAKE_FLEX_CACHE"] = cache  # workers inherit it

@@ -3,7 +3,8 @@
 Plants, controllers and blocks are pydrake LeafSystems with named ports, so
 each can be dropped into any Drake diagram. Arms and laws are registered
 kinds (drake_flex.kinds): ``register_plant`` and ``register_law`` add
-one.
+one. ``simulate`` runs any closed diagram of them (or of other
+scalar-generic systems) on the compiled path (drake_flex.backends).
 """
 
 from importlib import metadata as _metadata
@@ -51,6 +52,7 @@ from drake_flex.plants import (
     RigidTwoLinkPlant,
     RigidTwoLinkPlant_,
 )
+from drake_flex.simulate import Simulation, simulate
 
 try:
     __version__ = _metadata.version("drake-flex")
@@ -85,6 +87,7 @@ __all__ = [
     "RigidTwoLinkPlant",
     "RigidTwoLinkPlant_",
     "SecondOrderPrefilter",
+    "Simulation",
     "SineReference",
     "SpinUpReference",
     "SpinUpReference_",
@@ -92,4 +95,5 @@ __all__ = [
     "StepReference",
     "register_law",
     "register_plant",
+    "simulate",
 ]

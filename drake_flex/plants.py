@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+from pydrake.symbolic import Expression, if_then_else
 from pydrake.systems.framework import (
     BasicVector_,
     ContinuousStateIndex,
@@ -116,11 +117,20 @@ class _ModelPlant:
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        model = self.model_at(context)
-        nq = model.n_q
+        change, t = self.payload_change, context.get_time()
+        nq = self.model.n_q
         q, v = x[:nq], x[nq:]
-        tau = actuation_or_zero(self, context, model.n_u)
-        qdd = model.forward_dynamics(q, v, tau)
+        tau = actuation_or_zero(self, context, self.model.n_u)
+        if change is not None and isinstance(t, Expression) and \
+                t.GetVariables().size():
+            # traced over time (drake_flex.backends): both models, the
+            # switch an if-then-else on t
+            before = self.model.forward_dynamics(q, v, tau)
+            after = change[1].forward_dynamics(q, v, tau)
+            qdd = np.array([if_then_else(t >= change[0], a, b)
+                            for a, b in zip(after, before, strict=True)])
+        else:
+            qdd = self.model_at(context).forward_dynamics(q, v, tau)
         derivatives.get_mutable_vector().SetFromVector(
             np.concatenate([v, qdd])
         )

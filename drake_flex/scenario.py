@@ -19,8 +19,8 @@ from pathlib import Path
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_flex import kinds
+from drake_flex.backends import BACKENDS, INTEGRATORS
 from drake_flex.checks import check_choice, check_count, check_vector
-from drake_flex.fastpath import BACKENDS, INTEGRATORS
 from drake_flex.sections import (
     RIGID_TARGET,
     DisturbanceConfig,
@@ -71,19 +71,22 @@ class ScenarioBase:
     payload_change: PayloadChangeConfig = _field(PayloadChangeConfig)
     divergence: DivergenceConfig = _field(DivergenceConfig)
     simulator_config: SimulatorConfig = _field(_default_simulator_config)
-    # compile the closed loop (drake_flex.fastpath; same trajectories to
+    # compile the closed loop (drake_flex.backends; same trajectories to
     # the integrator's accuracy, 97-633x faster than the Python systems in
     # benchmarks/bench.py);
     # runs with Meshcat drawing or a payload change use the Python systems
     fast_path: bool = True
-    # native: generated C built by the machine's compiler (falls back to
-    # symbolic without one); symbolic: Drake's SymbolicVectorSystem
-    fast_path_backend: str = "native"
-    # who integrates the native loop: dopri5, the loop itself in C
-    # (scipy's RK45 method, rtol = atol = simulator_config.accuracy, steps
-    # up to simulator_config.max_step_size; Drake's Simulator steps its
-    # updates), or drake, the Simulator's integrator per simulator_config
-    fast_path_integrator: str = "dopri5"
+    # who runs the compiled loop (drake_flex.backends): native, generated
+    # C built by the machine's C compiler; casadi, the expressions in
+    # CasADi with SUNDIALS' CVODES, no compiler needed; auto: native where
+    # a compiler builds it, else casadi
+    fast_path_backend: str = "auto"
+    # who integrates it: for native, dopri5 (the loop itself in C, scipy's
+    # RK45 method, rtol = atol = simulator_config.accuracy, steps up to
+    # simulator_config.max_step_size; Drake's Simulator steps its updates)
+    # or drake (the Simulator's integrator per simulator_config); for
+    # casadi, cvodes; auto: the backend's first
+    fast_path_integrator: str = "auto"
     # the work budget of the loop integrating itself (dopri5): at most this
     # many step attempts, then the run stops as diverged, saying so (the
     # stiffest shipped run, flex2 + dynamic at K1 = 400, takes 1.0e8, about
@@ -136,8 +139,11 @@ class ScenarioBase:
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be > 0 s, got {value!r}")
         check_choice("fast_path_backend", self.fast_path_backend, BACKENDS)
-        check_choice("fast_path_integrator", self.fast_path_integrator,
-                     INTEGRATORS)
+        backend = self.fast_path_backend
+        allowed = ["auto"] + [i for b, names in INTEGRATORS.items()
+                              if backend in ("auto", b) for i in names]
+        check_choice(f"fast_path_integrator (backend {backend})",
+                     self.fast_path_integrator, allowed)
         check_count("n_modes", self.n_modes)
         self.plant_params().validate()
         law.config.validate(self.law_config(), arm)
@@ -185,13 +191,13 @@ class ScenarioBase:
         sc = self.simulator_config
         check_choice("simulator_config.integration_scheme",
                      sc.integration_scheme, GetIntegrationSchemes())
-        if self.fast_path and self.fast_path_integrator == "dopri5" and (
+        if self.fast_path and self.fast_path_integrator != "drake" and (
                 sc.integration_scheme != "runge_kutta3"
                 or not sc.use_error_control):
             raise ValueError(
                 "simulator_config.integration_scheme and use_error_control "
                 "choose Drake's integrator: set fast_path_integrator=drake "
-                "with them (dopri5, the default, always controls its error)"
+                "with them (dopri5 and cvodes always control their error)"
             )
         if not (math.isfinite(sc.accuracy) and sc.accuracy > 0.0):
             raise ValueError(

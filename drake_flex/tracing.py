@@ -1,4 +1,4 @@
-"""The closed loop traced once (drake_flex.fastpath): the diagram converted
+"""The closed loop traced once (drake_flex.backends): the diagram converted
 to ``Expression``, its time derivatives and logged signals, with the
 values the models mark with ``linalg.shared`` replaced by variables w in
 levels (a level reads the state and earlier levels)."""

@@ -23,7 +23,7 @@ from pydrake.symbolic import pow as sym_pow
 import pytest
 
 from drake_flex import codegen, native
-from drake_flex.native_loop import StepLog, hermite
+from drake_flex.backends.steps import StepLog, hermite
 
 x, y, z, t = Variable("x"), Variable("y"), Variable("z"), Variable("t")
 

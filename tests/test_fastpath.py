@@ -1,7 +1,7 @@
-"""The fast path (drake_flex.fastpath): every compiled loop (generated C
-integrating itself or integrated by Drake, Drake's SymbolicVectorSystem)
-gives the Python systems' trajectories, for every plant and law, with
-disturbance and saturation; it falls back where it cannot apply."""
+"""The compiled loops (drake_flex.backends): every backend (generated C
+integrating itself or integrated by Drake, CasADi with CVODES) gives the
+Python systems' trajectories, for every plant and law, with disturbance
+and saturation; it falls back where it cannot apply."""
 
 import numpy as np
 import pytest
@@ -12,6 +12,7 @@ from drake_flex.scenario import Scenario
 
 CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
          if law.supports(p)]
+COMPILED = [("native", "dopri5"), ("native", "drake"), ("casadi", "cvodes")]
 
 
 def _pair(scenario: Scenario, backend: str = "native"):
@@ -63,14 +64,13 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     scenario.fast_path = False
     slow = run(scenario)
     assert not slow.fast_path and slow.metrics["backend"] == "python"
-    for backend, integrator in (("native", "dopri5"), ("native", "drake"),
-                                ("symbolic", "drake")):
+    for backend, integrator in COMPILED:
         scenario.fast_path, scenario.fast_path_backend = True, backend
         scenario.fast_path_integrator = integrator
         fast = run(scenario)
         assert fast.fast_path and fast.metrics["backend"] == backend
-        scheme = fast.metrics["integrator"].get("scheme")
-        assert (scheme == "dopri5 (native)") == (integrator == "dopri5")
+        scheme = fast.metrics["integrator"].get("scheme", "drake")
+        assert scheme.startswith(integrator)
         _same_run(slow, fast)
 
 
@@ -82,13 +82,15 @@ def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
     assert fast.derivative_evaluations < 0.5 * slow.derivative_evaluations
 
 
-@pytest.mark.parametrize("integrator", ["dopri5", "drake"])
-def test_fast_path_stops_a_diverging_run_and_keeps_its_logs(integrator):
+@pytest.mark.parametrize(("backend", "integrator"), COMPILED)
+def test_fast_path_stops_a_diverging_run_and_keeps_its_logs(backend,
+                                                            integrator):
     s = Scenario.for_plant("flex1", "rigid-dynamic")
     s.duration = 0.1
-    s.fast_path_integrator = integrator
+    s.fast_path_backend, s.fast_path_integrator = backend, integrator
     result = run(s)
     assert result.fast_path and result.diverged
+    assert result.metrics["backend"] == backend
     assert 0.005 < result.metrics["diverged_at"] < 0.05
     assert "exceeds its divergence limit" in result.metrics["reason"]
     t, x = result.signals["state"]
@@ -100,19 +102,31 @@ def test_fast_path_stops_a_diverging_run_and_keeps_its_logs(integrator):
         result.metrics["diverged_at"], rel=1e-2)
 
 
-def test_payload_change_and_meshcat_use_the_python_systems():
+def test_meshcat_uses_the_python_systems():
     s = Scenario.for_plant("flex2", "dynamic")
     assert use_fast_path(s)
     assert not use_fast_path(s, meshcat=object())
-    s.payload_change.time = 1.0
-    assert not use_fast_path(s)
+
+
+@pytest.mark.parametrize("backend", ["native", "casadi"])
+def test_a_payload_change_runs_compiled_with_the_python_systems_result(
+        backend):
+    """The switch of models is an if-then-else on the traced time."""
     s = Scenario.for_plant("flex2", "pd")
     s.payload_change.time, s.payload_change.mass = 0.1, 0.5
-    s.duration = 0.2
-    assert not run(s).fast_path
+    s.duration = 0.25
+    s.simulator_config.accuracy = 1e-8
+    assert use_fast_path(s)
+    slow, fast = _pair(s, backend)
+    assert fast.fast_path and fast.metrics["backend"] == backend
+    _same_run(slow, fast)
+    s.payload_change.time = None  # the change is seen in the trajectory
+    unchanged = run(s)
+    assert np.max(np.abs(unchanged.signals["state"][1]
+                         - fast.signals["state"][1])) > 1e-4
 
 
-def test_without_a_compiler_the_symbolic_backend_runs(monkeypatch, tmp_path):
+def test_without_a_compiler_the_casadi_backend_runs(monkeypatch, tmp_path):
     monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path))
 
     def no_compiler(*args):  # what native.build raises without one
@@ -123,7 +137,7 @@ def test_without_a_compiler_the_symbolic_backend_runs(monkeypatch, tmp_path):
     s = Scenario.for_plant("rigid2", "pd")
     s.duration = 0.5
     result = run(s)
-    assert result.fast_path and result.metrics["backend"] == "symbolic"
+    assert result.fast_path and result.metrics["backend"] == "casadi"
     assert "no C compiler" in result.metrics["fast_path_fallback"]
     s.fast_path = False
     _same_run(run(s), result)

@@ -1,0 +1,143 @@
+"""Backends: who integrates a run's closed loop.
+
+Every backend is a ``Loop`` with the same five steps, so ``run()`` and
+``simulate()`` never ask which one runs::
+
+    loop.prepare(times, limits, names)   the log grid, divergence limits
+    loop.set_state(x0)                   the diagram's continuous state
+    stop = loop.advance(t_end)           None, or Stop(time, reason)
+    signals = loop.collect(times)        name -> (times, values)
+    loop.statistics()                    the integrator's counters
+
+Drake's Simulator drives every backend: the Python systems directly
+(``python``, the reference); a compiled loop inside the periodic discrete
+update of one Drake system that carries the state, the way
+MultibodyPlant's discrete mode steps its own dynamics (``native``:
+generated C, Dormand-Prince 5(4) in C or Drake's integrator; ``casadi``:
+the traced expressions as CasADi SX, CVODES with exact Jacobians, no C
+compiler needed). Compiled loops need a diagram whose systems all have a
+symbolic form; ``compile_loop`` traces it once (drake_flex.tracing).
+
+Run state lives in the Context (the loop's state, the C integrator's own
+state vector) or in the Loop object, which belongs to one run; never on a
+Drake System.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+
+import numpy as np
+
+# the compiled backends, fastest first where both can run (auto)
+BACKENDS = ("auto", "native", "casadi")
+INTEGRATORS = {"native": ("dopri5", "drake"), "casadi": ("cvodes",)}
+
+
+@dataclasses.dataclass
+class Stop:
+    """Where and why a run stopped before its end."""
+
+    time: float
+    reason: str
+
+
+class Loop(abc.ABC):
+    """One run of a closed loop (module doc)."""
+
+    backend: str = "?"
+
+    def prepare(self, times: np.ndarray, limits: np.ndarray,
+                names: list[str]) -> None:
+        """Keep the states at ``times`` (the log grid, ascending, ending
+        at the run's last time) and stop when an entry of the state leaves
+        ``|x_i| <= limits[i]`` or is not finite (``names[i]`` says whose
+        it is)."""
+        self.times = np.ascontiguousarray(times, float)
+        self.limits = np.ascontiguousarray(limits, float)
+        self.names = names
+
+    @abc.abstractmethod
+    def set_state(self, x0: np.ndarray) -> None:
+        """The initial continuous state, in the diagram's order."""
+
+    @abc.abstractmethod
+    def advance(self, t_end: float) -> Stop | None:
+        """Integrate to ``t_end``; a Stop when the run ended early."""
+
+    @abc.abstractmethod
+    def collect(self, times: np.ndarray) -> dict:
+        """Signals name -> (times, values[size, k]) at ``times``."""
+
+    @abc.abstractmethod
+    def statistics(self) -> dict:
+        """The integrator's counters (num_derivative_evaluations, ...)."""
+
+    notes: tuple[str, ...] = ()  # e.g. a module cache passed over
+    fallback: str | None = None  # why the asked-for backend did not run
+
+
+def violation(x: np.ndarray, limits: np.ndarray,
+              names: list[str]) -> str | None:
+    """Why the state ``x`` is out of its divergence limits, or None."""
+    if not np.all(np.isfinite(x)):
+        i = int(np.flatnonzero(~np.isfinite(x))[0])
+        return f"the state of {names[i]} is not finite"
+    if np.any(np.abs(x) > limits):
+        i = int(np.argmax(np.abs(x) / limits))
+        return (f"|x| = {abs(x[i]):.3g} in {names[i]} exceeds its "
+                f"divergence limit {limits[i]:g}")
+    return None
+
+
+def signal_table(sizes: dict[str, int], times: np.ndarray,
+                 values: np.ndarray) -> dict:
+    """Stacked signal values[k, m] split by name into (times, values)."""
+    out, row = {}, 0
+    for name, size in sizes.items():
+        out[name] = (times.copy(), values[:, row:row + size].T.copy())
+        row += size
+    return out
+
+
+def compile_loop(diagram, loggers: dict, backend: str = "auto",
+                 integrator: str | None = None, accuracy: float = 1e-6,
+                 max_step_size: float = 0.01,
+                 max_steps: float = 1e9) -> Loop:
+    """The closed ``diagram``'s compiled loop computing the signals of
+    ``loggers`` (name -> VectorLogSink). ``backend`` "auto" is native
+    where a C compiler builds it, else casadi (the reason is in the
+    loop's ``notes``); ``integrator`` None is the backend's first.
+    Raises RuntimeError when a system has no symbolic form, and
+    native.CompileError (a RuntimeError) when native is asked for and
+    cannot be built here."""
+    from drake_flex import native
+    from drake_flex.tracing import trace
+
+    if backend not in BACKENDS:
+        raise ValueError(f"fast path backend must be one of "
+                         f"{', '.join(BACKENDS)}, got {backend!r}")
+    traced = trace(diagram, loggers)
+    name = f"{diagram.get_name()}_compiled"
+    options = dict(accuracy=accuracy, max_step_size=max_step_size,
+                   max_steps=max_steps)
+    fallback = None
+    if backend in ("auto", "native"):
+        from drake_flex.backends.native import native_loop
+
+        try:
+            loop = native_loop(traced, name, integrator or "dopri5",
+                               **options)
+            loop.notes = tuple(native.NOTES)
+            return loop
+        except native.CompileError as err:
+            if backend == "native":
+                raise
+            fallback = f"native backend unavailable ({err}); ran casadi"
+            integrator = None
+    from drake_flex.backends.casadi import CasadiLoop
+
+    loop = CasadiLoop(traced, name, integrator or "cvodes", **options)
+    loop.fallback = fallback
+    return loop

@@ -1,0 +1,137 @@
+"""The casadi backend (drake_flex.backends): the traced loop as CasADi SX
+expressions (drake_flex.casadi_trace), integrated by SUNDIALS' CVODES
+(BDF, Newton iterations on the exact Jacobian from CasADi's algorithmic
+differentiation) through CasADi's ``integrator``. It needs no C compiler
+and no Python headers: CasADi evaluates the expressions in its own
+virtual machine.
+
+CVODES integrates over one chunk of the log grid per update of a Drake
+system (drake_flex.backends.sampled) and restarts at the next: the
+divergence limits are checked on every logged state, and a run that
+leaves them stops at the first logged time outside. CVODES controls its
+local error only; its tolerances are ``accuracy`` / 10 so that its
+global error matches dopri5's at ``accuracy`` (tests/test_fastpath.py).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from drake_flex.backends import signal_table, violation
+from drake_flex.backends.sampled import SampledLoop
+from drake_flex.casadi_trace import sx_loop
+from drake_flex.tracing import Trace
+
+# simulated time per CVODES call (one update): long enough that its
+# restarts cost little, short enough that a diverging run stops soon
+CHUNK = 0.1
+
+
+class CasadiLoop(SampledLoop):
+    """The traced loop integrated by CVODES in a Drake system's updates."""
+
+    backend = "casadi"
+
+    def __init__(self, traced: Trace, name: str, integrator: str = "cvodes",
+                 accuracy: float = 1e-6, max_step_size: float = 0.01,
+                 max_steps: float = 1e9) -> None:
+        if integrator != "cvodes":
+            raise ValueError(f"the casadi backend's integrator must be "
+                             f"cvodes, got {integrator!r}")
+        sx = sx_loop(traced)
+        self.sizes = traced.signal_sizes
+        n = int(sx.x.numel())
+        # the chunk starts at t0 (a parameter): x' = f(t0 + tau, x)
+        t0, tau = ca.SX.sym("t0"), sx.t
+        self._dae = {"x": sx.x, "p": t0, "t": tau,
+                     "ode": ca.substitute(sx.f, sx.t, t0 + tau)}
+        self._options = {"abstol": accuracy / 10, "reltol": accuracy / 10,
+                         "max_step_size": max_step_size,
+                         "max_num_steps": int(min(max_steps, 2**31 - 1)),
+                         "show_eval_warnings": False}
+        self._signals = ca.Function("signals", [sx.t, sx.x], [sx.signals])
+        self._rhs = ca.Function("rhs", [sx.t, sx.x], [sx.f])
+        self._integrators: dict[tuple, ca.Function] = {}
+        self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
+                                      "nlinsetups"), 0)
+        SampledLoop.__init__(self, n, 0, CHUNK, name)
+
+    def _integrator(self, offsets: np.ndarray) -> ca.Function:
+        """CVODES from tau = 0 to each of ``offsets`` (cached by them)."""
+        key = tuple(np.round(offsets, 12))
+        f = self._integrators.get(key)
+        if f is None:
+            f = ca.integrator("cvodes", "cvodes", self._dae, 0.0,
+                              list(offsets), self._options)
+            self._integrators[key] = f
+        return f
+
+    def prepare(self, times, limits, names) -> None:
+        super().prepare(times, limits, names)
+        self._counts = dict.fromkeys(self._counts, 0)
+
+    def step(self, t_from, t_to, x, w) -> None:
+        k0 = self.next
+        k1 = int(np.searchsorted(self.times, t_to, side="right"))
+        grid = self.times[k0:k1]
+        if self.next == 0 and grid.size and grid[0] == t_from:
+            self.keep(x[None, :], 1)  # the initial state
+            grid, k0 = grid[1:], k0 + 1
+        ends = grid if grid.size and grid[-1] == t_to else \
+            np.append(grid, t_to)
+        f = self._integrator(ends - t_from)
+        try:
+            xs = np.array(f(x0=x, p=t_from)["xf"]).T
+        except RuntimeError as err:
+            self.stopped(t_from, x, "the integrator failed: " +
+                         _reason(str(err), t_from, t_to))
+            return
+        for key in self._counts:
+            self._counts[key] += int(f.stats().get(key, 0))
+        for i in range(ends.size):
+            why = violation(xs[i], self.limits, self.names)
+            if why is not None:
+                self.keep(xs[:i], min(i, grid.size))
+                self.stopped(ends[i], xs[i], why)
+                return
+        self.keep(xs[:grid.size], grid.size)
+        x[:] = xs[-1]
+        self.reached(t_to, x)
+
+    def collect(self, times: np.ndarray) -> dict:
+        times = np.ascontiguousarray(times, float)
+        knots, states = self.kept()
+        k = times.size
+        if k <= knots.size and np.array_equal(knots[:k], times):
+            states = states[:k]
+        else:  # between kept states: linear (a diverged run's last one)
+            states = np.column_stack([np.interp(times, knots, s)
+                                      for s in states.T])
+        values = np.array(self._signals.map(k)(times[None, :],
+                                               states.T)).T
+        return signal_table(self.sizes, times, values)
+
+    def statistics(self) -> dict:
+        c = self._counts
+        return {"scheme": "cvodes (casadi, BDF)",
+                "num_steps_taken": c["nsteps"],
+                "num_step_rejections": c["netfails"],
+                "num_derivative_evaluations": c["nfevals"],
+                "num_jacobian_evaluations": c["nlinsetups"],
+                "num_updates": self.updates}
+
+
+def _reason(message: str, t_from: float, t_to: float) -> str:
+    """CVODES's failure as one line, with where it happened."""
+    for code, why in (("TOO_MUCH_WORK", "it took more than max_steps "
+                       "steps"),
+                      ("CONV_FAIL", "its Newton iterations did not "
+                       "converge"),
+                      ("ERR_FAIL", "its error test failed repeatedly"),
+                      ("RHSFUNC", "the derivatives are not finite")):
+        if code in message:
+            return f"CVODES: {why} between t = {t_from:.4g} and " \
+                   f"{t_to:.4g} s"
+    line = message.strip().splitlines()[-1] if message.strip() else "?"
+    return f"CVODES: {line[:160]} between t = {t_from:.4g} and {t_to:.4g} s"

@@ -1,0 +1,74 @@
+"""The reference backend (drake_flex.backends): Drake's Simulator on the
+Python systems themselves, their loggers keeping the signals."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
+
+from drake_flex.backends import Loop, Stop, violation
+
+
+class PythonLoop(Loop):
+    """The diagram as built, integrated by Drake's Simulator (its
+    SimulatorConfig applies); a monitor checks the divergence limits on
+    every step. ``bar``: a tqdm bar to move with the simulated time."""
+
+    backend = "python"
+
+    def __init__(self, diagram, loggers: dict, initial_context,
+                 bar=None) -> None:
+        self.diagram, self.loggers, self.bar = diagram, loggers, bar
+        self.simulator = Simulator(diagram)
+        self.context = self.simulator.get_mutable_context()
+        self.context.SetTimeStateAndParametersFrom(initial_context)
+        self._stop: Stop | None = None
+
+    def prepare(self, times, limits, names) -> None:
+        super().prepare(times, limits, names)
+        n, bar = len(names), self.bar
+        succeeded = EventStatus.Succeeded()
+
+        def monitor(root_context):
+            # every continuous state of the diagram: a controller or
+            # filter state can blow up before the plant's does
+            x = root_context.get_continuous_state_vector().CopyToVector()[:n]
+            if bar is not None:
+                bar.update(root_context.get_time() - bar.n)
+            why = violation(x, limits, names)
+            if why is None:
+                return succeeded
+            self._stop = Stop(root_context.get_time(), why)
+            # Failed/ReachedTermination must name the root Diagram
+            return EventStatus.ReachedTermination(self.diagram, why)
+
+        self.simulator.set_monitor(monitor)
+
+    def set_state(self, x0: np.ndarray) -> None:
+        self.context.SetTime(0.0)
+        self.context.SetContinuousState(x0)
+
+    def advance(self, t_end: float) -> Stop | None:
+        try:
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(t_end)
+        except RuntimeError as err:
+            self._stop = Stop(self.context.get_time(), "the integrator "
+                              f"failed: {str(err).splitlines()[0]}")
+        finally:
+            if self.bar is not None:
+                self.bar.close()
+        return self._stop
+
+    def collect(self, times: np.ndarray) -> dict:
+        """The loggers' own samples (``times`` is their grid)."""
+        signals = {}
+        for name, logger in self.loggers.items():
+            log = logger.FindLog(self.context)
+            signals[name] = (log.sample_times().copy(), log.data().copy())
+        return signals
+
+    def statistics(self) -> dict:
+        return {key.removeprefix("integrator_"): value for key, value in
+                self.simulator.get_integrator().GetStatisticsSummary()}
