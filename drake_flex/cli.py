@@ -143,9 +143,10 @@ def main(argv: list[str] | None = None) -> int:
     from drake_flex.run import run
 
     try:
-        result = run(scenario, meshcat=meshcat,
+        live = meshcat if args.meshcat else None  # drawn as it runs
+        result = run(scenario, meshcat=live,
                      realtime_rate=1.0 if args.meshcat else None,
-                     progress=True)
+                     progress=True, recording=None if live else meshcat)
         write_outputs(result, out, plots=not args.no_plots, name=name)
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)

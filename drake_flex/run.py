@@ -45,7 +45,7 @@ class RunResult:
 
 def run(scenario: Scenario, meshcat=None,
         realtime_rate: float | None = None,
-        progress: bool = False) -> RunResult:
+        progress: bool = False, recording=None) -> RunResult:
     """Build, initialise and simulate ``scenario``; return logs and metrics.
 
     With ``meshcat`` the arm is drawn while it runs and recorded (publish
@@ -53,7 +53,9 @@ def run(scenario: Scenario, meshcat=None,
     ``realtime_rate`` overrides the scenario's target real-time rate.
     ``progress``: when the Python systems run (the compiled loop takes
     well under a second), say why on stderr and, on a terminal, show the
-    simulated time (tqdm).
+    simulated time (tqdm). ``recording``: a Meshcat instance that gets
+    the finished run's recording, replayed from the logged states (the
+    run itself compiles; ``recording.StaticHtml()`` then saves it).
     """
     scenario.validate()
     built = build_diagram(scenario, meshcat)
@@ -88,6 +90,10 @@ def run(scenario: Scenario, meshcat=None,
         meshcat.PublishRecording()
     signals = loop.collect(log_times(
         stop.time if stop else scenario.duration, period))
+    if recording is not None:
+        from drake_flex.visualization import record
+
+        record(recording, plant.model, *signals["state"])
     metrics = compute_metrics(
         scenario.plant,
         scenario.law_label(),

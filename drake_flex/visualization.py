@@ -35,19 +35,13 @@ def _pose(a: np.ndarray, b: np.ndarray) -> RigidTransform:
                           [mid[0], 0.0, mid[1]])
 
 
-class ArmVisualizer(LeafSystem):
-    """Draws ``model.link_points(q)`` in Meshcat at ``fps`` frames per
-    second (input port ``state``). With a recording started on the Meshcat
-    instance, every frame is also recorded at the simulation time."""
+class ArmDrawing:
+    """The arm's Meshcat objects under ``prefix``: segments along
+    ``model.link_points(q)``, the joints and the tip."""
 
-    def __init__(self, meshcat: Meshcat, model, fps: float = 30.0,
+    def __init__(self, meshcat: Meshcat, model,
                  prefix: str = "drake_flex") -> None:
-        super().__init__()
         self.meshcat, self.model, self.prefix = meshcat, model, prefix
-        nx = 2 * model.n_q
-        self.DeclareVectorInputPort("state", nx)
-        self.DeclarePeriodicPublishEvent(1.0 / fps, 0.0, self._draw)
-        self.DeclareForcedPublishEvent(self._draw)
         points = model.link_points(np.zeros(model.n_q))
         self.pairs = _segments(points)
         scale = float(np.max(np.linalg.norm(points, axis=1)))
@@ -56,29 +50,65 @@ class ArmVisualizer(LeafSystem):
             length = float(np.linalg.norm(points[j] - points[i]))
             meshcat.SetObject(f"{prefix}/segment_{k}",
                               Box(length, width, width), LINK_COLOR)
-        joints = [0] if model.n_u == 1 else [0, 1]
-        self.joints = joints
-        for k in joints:
+        self.joints = [0] if model.n_u == 1 else [0, 1]
+        for k in self.joints:
             meshcat.SetObject(f"{prefix}/joint_{k}", Sphere(1.5 * width),
                               JOINT_COLOR)
         meshcat.SetObject(f"{prefix}/tip", Sphere(1.2 * width), TIP_COLOR)
 
-    def _draw(self, context):
-        x = self.get_input_port(0).Eval(context)
-        points = self.model.link_points(x[: self.model.n_q])
-        t = context.get_time()
+    def draw(self, q: np.ndarray, t: float) -> None:
+        """The arm at configuration ``q``, at time ``t`` of a recording."""
+        points = self.model.link_points(q)
+        prefix, meshcat = self.prefix, self.meshcat
         for k, (i, j) in enumerate(self.pairs):
-            self.meshcat.SetTransform(f"{self.prefix}/segment_{k}",
-                                      _pose(points[i], points[j]), t)
+            meshcat.SetTransform(f"{prefix}/segment_{k}",
+                                 _pose(points[i], points[j]), t)
         corners = [points[0], points[self.pairs[0][1]]] \
             if self.model.n_u > 1 else [points[0]]
         for k, p in zip(self.joints, corners, strict=True):
-            self.meshcat.SetTransform(
-                f"{self.prefix}/joint_{k}",
-                RigidTransform([p[0], 0.0, p[1]]), t)
+            meshcat.SetTransform(f"{prefix}/joint_{k}",
+                                 RigidTransform([p[0], 0.0, p[1]]), t)
         tip = points[-1]
-        self.meshcat.SetTransform(f"{self.prefix}/tip",
-                                  RigidTransform([tip[0], 0.0, tip[1]]), t)
+        meshcat.SetTransform(f"{prefix}/tip",
+                             RigidTransform([tip[0], 0.0, tip[1]]), t)
+
+
+class ArmVisualizer(LeafSystem):
+    """Draws ``model.link_points(q)`` in Meshcat at ``fps`` frames per
+    second (input port ``state``). With a recording started on the Meshcat
+    instance, every frame is also recorded at the simulation time."""
+
+    def __init__(self, meshcat: Meshcat, model, fps: float = 30.0,
+                 prefix: str = "drake_flex") -> None:
+        super().__init__()
+        self.model = model
+        self.drawing = ArmDrawing(meshcat, model, prefix)
+        self.DeclareVectorInputPort("state", 2 * model.n_q)
+        self.DeclarePeriodicPublishEvent(1.0 / fps, 0.0, self._draw)
+        self.DeclareForcedPublishEvent(self._draw)
+
+    def _draw(self, context):
+        x = self.get_input_port(0).Eval(context)
+        self.drawing.draw(x[: self.model.n_q], context.get_time())
+
+
+def record(meshcat: Meshcat, model, times: np.ndarray, states: np.ndarray,
+           fps: float = 30.0, prefix: str = "drake_flex") -> None:
+    """Meshcat's recording of a finished run, from its logged plant states
+    (``states[2 n_q, k]`` at ``times``), ``fps`` frames per second,
+    published (``meshcat.StaticHtml()`` then saves it)."""
+    drawing = ArmDrawing(meshcat, model, prefix)
+    meshcat.StartRecording(frames_per_second=fps,
+                           set_visualizations_while_recording=False)
+    frames = np.arange(times[0], times[-1] + 0.5 / fps, 1.0 / fps)
+    frames = frames[frames <= times[-1]]
+    n_q = model.n_q
+    for t in frames:
+        q = np.array([np.interp(t, times, states[i]) for i in range(n_q)])
+        drawing.draw(q, float(t))
+    meshcat.StopRecording()
+    drawing.draw(states[:n_q, 0], float(times[0]))  # the scene: at rest
+    meshcat.PublishRecording()
 
 
 def start_meshcat(host: str = "localhost") -> Meshcat:

@@ -53,12 +53,12 @@ def test_arm_visualizer_puts_segments_and_tip_where_the_model_says(plant):
     np.testing.assert_allclose(_translation(meshcat, "drake_flex/tip"),
                                [tip[0], 0.0, tip[1]], atol=1e-12)
     points = model.link_points(q)
-    for k, (i, j) in enumerate(vis.pairs):
+    for k, (i, j) in enumerate(vis.drawing.pairs):
         mid = 0.5 * (points[i] + points[j])
         np.testing.assert_allclose(
             _translation(meshcat, f"drake_flex/segment_{k}"),
             [mid[0], 0.0, mid[1]], atol=1e-12)
-    assert len(vis.pairs) == (2 if plant == "rigid2" else 21)
+    assert len(vis.drawing.pairs) == (2 if plant == "rigid2" else 21)
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not "
@@ -70,6 +70,12 @@ def test_saved_recording_renders_in_headless_chromium(cli, tmp_path):
               "--html", str(html), "--out", str(tmp_path / "out"),
               "--no-plots")
     assert res.returncode == 0, res.stderr
+    import json
+
+    # the run compiled; its recording was replayed from the logged states
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["fast_path"] and metrics["backend"] != "python"
+    assert "Python systems run" not in res.stderr
     shot = tmp_path / "shot.png"
     # headless chromium now and then hangs on a loaded machine (seen once
     # in a clean-clone CI run, then 3 passes in 3 s each): a fresh
