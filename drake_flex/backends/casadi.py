@@ -82,19 +82,20 @@ class CasadiLoop(SampledLoop):
             np.append(grid, t_to)
         f = self._integrator(ends - t_from)
         try:
-            xs = np.array(f(x0=x, p=t_from)["xf"]).T
+            xs = f(x0=x, p=t_from)["xf"].full().T
         except RuntimeError as err:
             self.stopped(t_from, x, "the integrator failed: " +
                          _reason(str(err), t_from, t_to))
             return
         for key in self._counts:
             self._counts[key] += int(f.stats().get(key, 0))
-        for i in range(ends.size):
-            why = violation(xs[i], self.limits, self.names)
-            if why is not None:
-                self.keep(xs[:i], min(i, grid.size))
-                self.stopped(ends[i], xs[i], why)
-                return
+        out = ~np.isfinite(xs) | (np.abs(xs) > self.limits)
+        if out.any():  # the first logged state out of its limits
+            i = int(np.flatnonzero(out.any(axis=1))[0])
+            self.keep(xs[:i], min(i, grid.size))
+            self.stopped(ends[i], xs[i], violation(xs[i], self.limits,
+                                                   self.names))
+            return
         self.keep(xs[:grid.size], grid.size)
         x[:] = xs[-1]
         self.reached(t_to, x)
@@ -108,8 +109,7 @@ class CasadiLoop(SampledLoop):
         else:  # between kept states: linear (a diverged run's last one)
             states = np.column_stack([np.interp(times, knots, s)
                                       for s in states.T])
-        values = np.array(self._signals.map(k)(times[None, :],
-                                               states.T)).T
+        values = self._signals.map(k)(times[None, :], states.T).full().T
         return signal_table(self.sizes, times, values)
 
     def statistics(self) -> dict:

@@ -65,11 +65,12 @@ class _Signals:
     def _init_signals(self, lib: native.Library, p: np.ndarray,
                       sizes: dict[str, int]) -> None:
         self.lib, self.p, self.sizes = lib, p, sizes
+        self._fast_rhs = lib.fast_rhs(p)
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         """x' = f(t, x) (for other integrators)."""
         out = np.empty(self.lib.n)
-        self.lib.rhs(t, np.ascontiguousarray(x, float), self.p, out)
+        self._fast_rhs(t, np.ascontiguousarray(x, float), out)
         return out
 
     def rhs_at(self, times: np.ndarray, states: np.ndarray) -> np.ndarray:
@@ -155,10 +156,10 @@ class _Derivatives(VectorSystem):
         VectorSystem.__init__(self, 0, 0, False)
         self.DeclareContinuousState(lib.n)
         self.set_name(name)
-        self._rhs, self._p = lib.rhs, p
+        self._rhs = lib.fast_rhs(p)
 
     def DoCalcVectorTimeDerivatives(self, context, u, x, xdot) -> None:
-        self._rhs(context.get_time(), x, self._p, xdot)
+        self._rhs(context.get_time(), x, xdot)
 
 
 class DrakeLoop(_Signals, Loop):
