@@ -214,6 +214,34 @@ class Library:
         return lambda t, x, out, _p=p: raw(t, x.ctypes.data, address,
                                            out.ctypes.data)
 
+    def fast_advance(self, p, opts, limits, grid, samples, stats):
+        """advance(t_to, w, x_to) -> status with the other arrays fixed
+        (checked here once, kept alive by the function): one call per
+        Drake update, by raw addresses like ``fast_rhs``."""
+        raw = type(self._rhs)(("df_advance", self._lib))
+        raw.restype = ctypes.c_int
+        raw.argtypes = [ctypes.c_double] + [ctypes.c_void_p] * 5 + [
+            ctypes.c_long] + [ctypes.c_void_p] * 3
+        k = grid.size
+        fixed = [_ptr(p, "p", self.n_p), _ptr(opts, "opts", 5),
+                 _ptr(limits, "limits", self.n), _ptr(grid, "grid")]
+        _ptr(samples, "samples", k * self.n, True)
+        _ptr(stats, "stats", 4, True)
+        pa, oa, la, ga = (a.ctypes.data for a in (p, opts, limits, grid))
+        sa, ta = samples.ctypes.data, stats.ctypes.data
+        keep = (p, opts, limits, grid, samples, stats, fixed)
+        w_size, n = self.w_size, self.n
+
+        def advance(t_to: float, w: np.ndarray, x_to: np.ndarray,
+                    _keep=keep) -> int:
+            if w.size != w_size or x_to.size != n:
+                raise ValueError(f"w, x_to: expected {w_size} and {n} "
+                                 "float64 values")
+            return raw(t_to, w.ctypes.data, pa, oa, la, ga, k, sa, ta,
+                       x_to.ctypes.data)
+
+        return advance
+
     def _batch(self, fn, width, times, states, p, out) -> None:
         k = times.size
         fn(k, _ptr(times, "times"), _ptr(states, "states", k * self.n),

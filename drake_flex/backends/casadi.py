@@ -6,7 +6,8 @@ and no Python headers: CasADi evaluates the expressions in its own
 virtual machine.
 
 CVODES integrates over one chunk of the log grid per update of a Drake
-system (drake_flex.backends.sampled) and restarts at the next: the
+system (drake_flex.backends.sampled, every UPDATE_PERIOD s) and restarts
+at the next: the
 divergence limits are checked on every logged state, and a run that
 leaves them stops at the first logged time outside. CVODES controls its
 local error only; its tolerances are ``accuracy`` / 10 so that its
@@ -19,13 +20,9 @@ import casadi as ca
 import numpy as np
 
 from drake_flex.backends import signal_table, violation
-from drake_flex.backends.sampled import SampledLoop
+from drake_flex.backends.sampled import UPDATE_PERIOD, SampledLoop
 from drake_flex.casadi_trace import sx_loop
 from drake_flex.tracing import Trace
-
-# simulated time per CVODES call (one update): long enough that its
-# restarts cost little, short enough that a diverging run stops soon
-CHUNK = 0.1
 
 
 class CasadiLoop(SampledLoop):
@@ -55,7 +52,7 @@ class CasadiLoop(SampledLoop):
         self._integrators: dict[tuple, ca.Function] = {}
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
-        SampledLoop.__init__(self, n, 0, CHUNK, name)
+        SampledLoop.__init__(self, n, 0, UPDATE_PERIOD, name)
 
     def _integrator(self, offsets: np.ndarray) -> ca.Function:
         """CVODES from tau = 0 to each of ``offsets`` (cached by them)."""

@@ -7,7 +7,8 @@ called through ctypes.
   (drake_flex/dopri5.c: scipy's RK45, rtol = atol = accuracy, steps of at
   most max_step_size, each checked against the divergence limits) runs
   inside the periodic discrete update of one Drake system
-  (drake_flex.backends.sampled), so no Python runs between two updates.
+  (drake_flex.backends.sampled, every UPDATE_PERIOD s or max_step_size
+  if longer), so no Python runs between two updates.
   The steps run free of the updates (the integrator's state is carried
   over in the Context), so the trajectory does not depend on the period.
 - ``drake``: Drake's Simulator integrates a VectorSystem whose
@@ -24,7 +25,7 @@ from pydrake.systems.framework import EventStatus, VectorSystem
 
 from drake_flex import codegen, native
 from drake_flex.backends import Loop, Stop, signal_table, violation
-from drake_flex.backends.sampled import SampledLoop
+from drake_flex.backends.sampled import UPDATE_PERIOD, SampledLoop
 from drake_flex.backends.steps import StepLog, hermite
 from drake_flex.tracing import Trace
 
@@ -94,7 +95,8 @@ class Dopri5Loop(_Signals, SampledLoop):
                  sizes: dict[str, int], name: str, accuracy: float,
                  max_step: float, max_steps: float = 1e9) -> None:
         self._init_signals(lib, p, sizes)
-        SampledLoop.__init__(self, lib.n, lib.w_size, max_step, name)
+        SampledLoop.__init__(self, lib.n, lib.w_size,
+                             max(max_step, UPDATE_PERIOD), name)
         self._opts = np.array([accuracy, accuracy, max_step, np.inf,
                                max_steps])
         self._stats = np.zeros(4)  # evaluations, steps, rejected, next
@@ -103,6 +105,9 @@ class Dopri5Loop(_Signals, SampledLoop):
         super().prepare(times, limits, names)
         self._opts[3] = self.times[-1]  # steps end exactly there
         self._stats[:] = 0.0
+        self._advance = self.lib.fast_advance(
+            self.p, self._opts, self.limits, self.times, self.samples,
+            self._stats)
 
     def start(self, t0: float, x0: np.ndarray, w_size: int) -> np.ndarray:
         w = np.zeros(w_size)
@@ -111,8 +116,7 @@ class Dopri5Loop(_Signals, SampledLoop):
         return w
 
     def step(self, t_from, t_to, x, w) -> None:
-        status = self.lib.advance(t_to, w, self.p, self._opts, self.limits,
-                                  self.times, self.samples, self._stats, x)
+        status = self._advance(t_to, w, x)
         self.next = int(self._stats[3])
         if status == 0:
             self.reached(t_to, x)

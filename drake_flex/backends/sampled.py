@@ -12,6 +12,11 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_flex.backends import Loop, Stop
 
+# simulated time between two updates of a compiled loop: long enough that
+# the Python between them costs little (and CVODES's restarts), short
+# enough that a diverging run's chunk ends soon after it left its limits
+UPDATE_PERIOD = 0.1
+
 
 class _Stepper(LeafSystem):
     """Discrete state 0 is x (the original diagram's continuous state,
