@@ -38,7 +38,7 @@ default's, and the final state's error: its largest difference from a
 reference solution (scipy's RK45 at rtol = atol = 1e-10 on the compiled
 C function: errors below about 1e-9 are the reference's own; DOP853 and
 Radau at such tolerances take minutes on the stiff flex2 + dynamic
-loop). Also the
+loop; for the stiffer loops the same RK45 in C, reference_state). Also the
 CLI's start-up time (``--help``) and the peak memory of one main-command
 run. Writes bench.json and bench.md under --out.
 """
@@ -106,7 +106,21 @@ def loops() -> dict[str, Scenario]:
 # loops on which only the compiled peers run (the Python systems and
 # python-control would take minutes to hours)
 STIFF = ("flex2_dynamic_K1_400", "flex2_dynamic_K1_1000",
-         "flex2_dynamic_K1_1e+04", "flex2_dynamic_5_modes")
+         "flex2_dynamic_K1_10000", "flex2_dynamic_5_modes")
+
+
+def reference_state(name: str, scenario: Scenario) -> np.ndarray:
+    """The final plant state to compare with: scipy's RK45 at rtol = atol
+    = 1e-10 on the compiled C function; for the STIFF loops, where that
+    takes many minutes in Python, the same method step for step in C
+    (our dopri5, drake_flex/dopri5.c, at accuracy 1e-10; CVODES at such
+    tolerances resolves the loop's fast components and takes longer)."""
+    if name not in STIFF:
+        return scipy_peer(scenario, "RK45", True, 1e-10, 1e-10)[1]
+    s = copy.deepcopy(scenario)
+    s.simulator_config.accuracy = 1e-10
+    s.max_steps = 1e12
+    return ours(s, True)[1]
 
 
 def timed(fn, repeats: int):
@@ -360,7 +374,7 @@ def main() -> None:
                   if k in args.loops.split(",")}
     results = {}
     for name, scenario in chosen.items():
-        _, reference = scipy_peer(scenario, "RK45", True, 1e-10, 1e-10)
+        reference = reference_state(name, scenario)
         peers = {
             "ours (default: native, dopri5 in C)":
                 lambda s=scenario: ours(s, True),

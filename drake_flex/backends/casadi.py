@@ -46,23 +46,39 @@ class CasadiLoop(SampledLoop):
         self._options = {"abstol": accuracy / 10, "reltol": accuracy / 10,
                          "max_step_size": max_step_size,
                          "max_num_steps": int(min(max_steps, 2**31 - 1)),
-                         "show_eval_warnings": False}
+                         "show_eval_warnings": False,
+                         "disable_internal_warnings": True}
         self._signals = ca.Function("signals", [sx.t, sx.x], [sx.signals])
+        self.n_signals = int(sx.signals.numel())
+        # mapped once over a block: a map over all k samples costs about
+        # 1 us per sample to build
+        self._block = 256
+        self._mapped = self._signals.map(self._block, "serial")
         self._rhs = ca.Function("rhs", [sx.t, sx.x], [sx.f])
         self._integrators: dict[tuple, ca.Function] = {}
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
         SampledLoop.__init__(self, n, 0, UPDATE_PERIOD, name)
 
-    def _integrator(self, offsets: np.ndarray) -> ca.Function:
-        """CVODES from tau = 0 to each of ``offsets`` (cached by them)."""
+    def _integrator(self, offsets: np.ndarray):
+        """CVODES from tau = 0 to each of ``offsets`` (cached by them) as
+        (run, x0, t0, out): ``run()`` integrates from the arrays x0 and t0
+        into out[len(offsets), n], which CasADi reads and writes in place
+        (its buffer interface: no conversion of its matrices)."""
         key = tuple(np.round(offsets, 12))
-        f = self._integrators.get(key)
-        if f is None:
+        entry = self._integrators.get(key)
+        if entry is None:
             f = ca.integrator("cvodes", "cvodes", self._dae, 0.0,
                               list(offsets), self._options)
-            self._integrators[key] = f
-        return f
+            x0, t0 = np.zeros(self.n), np.zeros(1)
+            out = np.zeros((offsets.size, self.n))  # = xf, column-major
+            buf, run = f.buffer()
+            buf.set_arg(f.index_in("x0"), memoryview(x0))
+            buf.set_arg(f.index_in("p"), memoryview(t0))
+            buf.set_res(f.index_out("xf"), memoryview(out))
+            entry = (f, run, x0, t0, out, buf)
+            self._integrators[key] = entry
+        return entry
 
     def prepare(self, times, limits, names) -> None:
         super().prepare(times, limits, names)
@@ -77,15 +93,17 @@ class CasadiLoop(SampledLoop):
             grid, k0 = grid[1:], k0 + 1
         ends = grid if grid.size and grid[-1] == t_to else \
             np.append(grid, t_to)
-        f = self._integrator(ends - t_from)
+        _, run, x0, t0, xs, buf = self._integrator(ends - t_from)
+        x0[:], t0[0] = x, t_from
         try:
-            xs = f(x0=x, p=t_from)["xf"].full().T
+            run()
         except RuntimeError as err:
             self.stopped(t_from, x, "the integrator failed: " +
                          _reason(str(err), t_from, t_to))
             return
+        stats = buf.stats()
         for key in self._counts:
-            self._counts[key] += int(f.stats().get(key, 0))
+            self._counts[key] += int(stats.get(key, 0))
         out = ~np.isfinite(xs) | (np.abs(xs) > self.limits)
         if out.any():  # the first logged state out of its limits
             i = int(np.flatnonzero(out.any(axis=1))[0])
@@ -106,7 +124,19 @@ class CasadiLoop(SampledLoop):
         else:  # between kept states: linear (a diverged run's last one)
             states = np.column_stack([np.interp(times, knots, s)
                                       for s in states.T])
-        values = self._signals.map(k)(times[None, :], states.T).full().T
+        values = np.zeros((k, self.n_signals))
+        block = self._block  # the signals on BLOCK samples per call
+        t_in, x_in = np.zeros(block), np.zeros((block, self.n))
+        out = np.zeros((block, self.n_signals))  # = m x block, by column
+        buf, run = self._mapped.buffer()
+        for arg, array in enumerate((t_in, x_in)):
+            buf.set_arg(arg, memoryview(array))
+        buf.set_res(0, memoryview(out))
+        for k0 in range(0, k, block):
+            k1 = min(k0 + block, k)
+            t_in[:k1 - k0], x_in[:k1 - k0] = times[k0:k1], states[k0:k1]
+            run()
+            values[k0:k1] = out[:k1 - k0]
         return signal_table(self.sizes, times, values)
 
     def statistics(self) -> dict:
