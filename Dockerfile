@@ -7,8 +7,8 @@
 FROM python:3.12-slim-bookworm
 
 # Drake's wheel needs these shared libraries; graphviz draws diagram.svg/png;
-# gcc builds the fast path's native module (without it runs fall back to the
-# slower symbolic backend; the image's Python has its headers).
+# gcc builds the compiled loop's native library (without it runs use the
+# casadi backend, which needs no compiler).
 RUN apt-get update \
     && apt-get install -y --no-install-recommends \
         libglib2.0-0 libx11-6 libsm6 graphviz gcc libc6-dev \

@@ -1,21 +1,32 @@
 #!/usr/bin/env python3
 """Wall time of whole runs: the main command's scenario (flex2 + dynamic,
 K1 = 100, 10 s; also with the exact acceleration instead of the filter)
-beside rigid2 + PD and flex2 + computed torque, in one run.
+beside rigid2 + PD and flex2 + computed torque, on each backend, in one
+run; and the main command itself as a process (start-up included).
 
-    python benchmarks/bench_main.py [--repeats 3]
+    python benchmarks/bench_main.py [--repeats 3] [--skip-casadi-main]
 
-Prints the median wall time of ``drake_flex.run.run`` (diagram build and
-simulation; no file output) and the ratio to rigid2 + PD.
+Prints, per case and backend, the median wall time of
+``drake_flex.run.run`` (diagram build and simulation; no file output),
+the integrator's steps and derivative evaluations, and the ratio to
+rigid2 + PD on the default backend; then the main command's wall time
+(``--no-plots``, warm cache) and where its start-up goes (``python -X
+importtime``: the slowest imports).
 """
 
 import argparse
+import os
+from pathlib import Path
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 from drake_flex.run import run
 from drake_flex.scenario import Scenario
 
+ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "rigid2 + pd": ("rigid2", "pd", {}),
     "flex2 + ct": ("flex2", "ct", {}),
@@ -25,25 +36,71 @@ CASES = {
 }
 
 
+def main_command(repeats: int) -> None:
+    script = str(ROOT / "scripts" / "run_diagram.py")
+    env = dict(os.environ, MPLBACKEND="Agg")
+    with tempfile.TemporaryDirectory() as tmp:
+        times = []
+        for k in range(repeats + 1):  # the first fills the cache
+            start = time.perf_counter()
+            subprocess.run([sys.executable, script, "--plant", "flex2",
+                            "--ctrl", "dynamic", "--no-plots", "--out",
+                            f"{tmp}/run{k}"], check=True,
+                           capture_output=True, env=env)
+            times.append(time.perf_counter() - start)
+        print(f"\nmain command (--no-plots, warm): median "
+              f"{statistics.median(times[1:]):.2f} s wall")
+        done = subprocess.run([sys.executable, "-X", "importtime", script,
+                               "--help"], capture_output=True, text=True,
+                              env=env)
+    rows = []
+    for line in done.stderr.splitlines():
+        parts = line.split("|")
+        if len(parts) == 3 and parts[0].startswith("import time:") and \
+                parts[1].strip().isdigit():
+            rows.append((int(parts[1]), parts[2].rstrip()))
+    total = sum(self_us for self_us, _ in rows)
+    print(f"start-up (--help): imports {total / 1e6:.2f} s in all; the "
+          "slowest (self time):")
+    for self_us, name in sorted(rows, reverse=True)[:8]:
+        print(f"  {self_us / 1e6:6.3f} s {name}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--skip-casadi-main", action="store_true",
+                    help="leave out the main loop on casadi (about a "
+                    "minute: CVODES resolves its fast oscillation)")
     args = ap.parse_args()
     base = None
-    print(f"{'case':24} {'median wall [s]':>16} {'ratio':>6}")
+    print(f"{'case':24} {'backend':8} {'median wall [s]':>16} "
+          f"{'steps':>10} {'evaluations':>12} {'ratio':>7}")
     for name, (plant, ctrl, dynamic) in CASES.items():
-        times = []
-        for _ in range(args.repeats):
-            scenario = Scenario.for_plant(plant, ctrl)
-            for key, value in dynamic.items():
-                setattr(scenario.dynamic, key, value)
-            start = time.perf_counter()
-            result = run(scenario)
-            times.append(time.perf_counter() - start)
-            assert result.metrics["stable"], name
-        t = statistics.median(times)
-        base = base or t
-        print(f"{name:24} {t:16.2f} {t / base:6.2f}")
+        for backend in ("auto", "casadi"):
+            if args.skip_casadi_main and backend == "casadi" and \
+                    name.endswith("(main)"):
+                continue
+            times = []
+            repeats = 1 if name.endswith("(main)") and backend == "casadi" \
+                else args.repeats
+            for _ in range(repeats):
+                scenario = Scenario.for_plant(plant, ctrl)
+                scenario.fast_path_backend = backend
+                for key, value in dynamic.items():
+                    setattr(scenario.dynamic, key, value)
+                start = time.perf_counter()
+                result = run(scenario)
+                times.append(time.perf_counter() - start)
+                assert result.metrics["stable"], name
+            t = statistics.median(times)
+            base = base or t
+            stats = result.metrics["integrator"]
+            print(f"{name:24} {result.metrics['backend']:8} {t:16.3f} "
+                  f"{stats['num_steps_taken']:10d} "
+                  f"{stats['num_derivative_evaluations']:12d} "
+                  f"{t / base:7.2f}", flush=True)
+    main_command(args.repeats)
 
 
 if __name__ == "__main__":

@@ -87,10 +87,11 @@ class ScenarioBase:
     # or drake (the Simulator's integrator per simulator_config); for
     # casadi, cvodes; auto: the backend's first
     fast_path_integrator: str = "auto"
-    # the work budget of the loop integrating itself (dopri5): at most this
-    # many step attempts, then the run stops as diverged, saying so (the
-    # stiffest shipped run, flex2 + dynamic at K1 = 400, takes 1.0e8, about
-    # 45 s; 1e9 is several minutes of C)
+    # the work budget of a compiled loop: dopri5 makes at most this many
+    # step attempts in the run, CVODES at most this many steps between two
+    # logged samples; then the run stops as diverged, saying so (the
+    # stiffest shipped run, flex2 + dynamic at K1 = 400, takes 1.0e8 on
+    # dopri5, about 45 s; 1e9 is several minutes of C)
     max_steps: float = 1.0e9
 
     def plant_kind(self) -> kinds.PlantKind:

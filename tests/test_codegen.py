@@ -22,7 +22,7 @@ from pydrake.symbolic import min as sym_min
 from pydrake.symbolic import pow as sym_pow
 import pytest
 
-from drake_flex import codegen, native
+from drake_flex import codegen, native, native_library
 from drake_flex.backends.steps import StepLog, hermite
 
 x, y, z, t = Variable("x"), Variable("y"), Variable("z"), Variable("t")
@@ -192,7 +192,7 @@ def test_a_library_that_cannot_be_loaded_is_a_compile_error(cache,
     def refuse(*args, **kwargs):
         raise OSError("cannot map the library (noexec?)")
 
-    monkeypatch.setattr(native.ctypes, "CDLL", refuse)
+    monkeypatch.setattr(native_library.ctypes, "CDLL", refuse)
     with pytest.raises(native.CompileError, match="cannot load"):
         native.build(source, 3, 1, len(p))
 

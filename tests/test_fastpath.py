@@ -136,8 +136,29 @@ def test_without_a_compiler_the_casadi_backend_runs(monkeypatch, tmp_path):
     monkeypatch.setattr(native, "build", no_compiler)
     s = Scenario.for_plant("rigid2", "pd")
     s.duration = 0.5
+    # tight, as above: at 1e-6 the comparison would measure the two
+    # integrators (CVODES's global error there is about 3e-6), not the
+    # compilation
+    s.simulator_config.accuracy = 1e-8
     result = run(s)
     assert result.fast_path and result.metrics["backend"] == "casadi"
     assert "no C compiler" in result.metrics["fast_path_fallback"]
     s.fast_path = False
     _same_run(run(s), result)
+
+
+def test_a_solver_out_of_work_stops_the_run_saying_when():
+    """CVODES's "too much work" is a one-line reason with the interval it
+    happened in; the logs up to it are kept."""
+    s = Scenario.for_plant("flex2", "dynamic")
+    s.duration, s.max_steps = 0.5, 5
+    s.fast_path_backend = "casadi"
+    result = run(s)
+    assert result.diverged and result.metrics["backend"] == "casadi"
+    reason = result.metrics["reason"]
+    assert reason.startswith("the integrator failed: CVODES: it took more "
+                             "than max_steps steps between t = ")
+    assert "\n" not in reason
+    t, x = result.signals["state"]
+    assert t[-1] == pytest.approx(result.metrics["diverged_at"])
+    assert np.all(np.isfinite(x))

@@ -9,9 +9,10 @@ CVODES integrates over one chunk of the log grid per update of a Drake
 system (drake_flex.backends.sampled, every UPDATE_PERIOD s) and restarts
 at the next: the
 divergence limits are checked on every logged state, and a run that
-leaves them stops at the first logged time outside. CVODES controls its
-local error only; its tolerances are ``accuracy`` / 10 so that its
-global error matches dopri5's at ``accuracy`` (tests/test_fastpath.py).
+leaves them stops at the first logged time outside. Its tolerances are
+rtol = atol = ``accuracy``, as dopri5's and scipy's (a tenth of that
+costs 25x the steps on the benchmark's stiff K1 = 1000 loop, where
+CVODES then resolves the loop's fast components; benchmarks/bench.py).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class CasadiLoop(SampledLoop):
         t0, tau = ca.SX.sym("t0"), sx.t
         self._dae = {"x": sx.x, "p": t0, "t": tau,
                      "ode": ca.substitute(sx.f, sx.t, t0 + tau)}
-        self._options = {"abstol": accuracy / 10, "reltol": accuracy / 10,
+        self._options = {"abstol": accuracy, "reltol": accuracy,
                          "max_step_size": max_step_size,
                          "max_num_steps": int(min(max_steps, 2**31 - 1)),
                          "show_eval_warnings": False,
