@@ -9,7 +9,9 @@ rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
 (K1 = 100, the main command); flex2 + computed torque (table 4-2's
 prefiltered step, gains 100); the flex2 + dynamic loop at K1 = 400,
 1000 and 1e4 (its filter scaled with the gain: stiffer) and with five
-modes, where only the compiled peers run. Each 10 s, accuracy 1e-6.
+modes, where only the compiled peers run (at K1 = 1e4 only our default
+and casadi: Drake's explicit methods and RK45 need about 1e7 evaluations
+there, and LSODA had not finished after 6 minutes). Each 10 s, accuracy 1e-6.
 Peers:
 
 - ours: the default (the native backend: the loop as generated C in a
@@ -113,12 +115,14 @@ def reference_state(name: str, scenario: Scenario) -> np.ndarray:
     """The final plant state to compare with: scipy's RK45 at rtol = atol
     = 1e-10 on the compiled C function; for the STIFF loops, where that
     takes many minutes in Python, the same method step for step in C
-    (our dopri5, drake_flex/dopri5.c, at accuracy 1e-10; CVODES at such
-    tolerances resolves the loop's fast components and takes longer)."""
+    (our dopri5, drake_flex/dopri5.c, at accuracy 1e-10, 1e-8 for K1 =
+    1e4; CVODES at such tolerances resolves the loop's fast components
+    and takes longer)."""
     if name not in STIFF:
         return scipy_peer(scenario, "RK45", True, 1e-10, 1e-10)[1]
     s = copy.deepcopy(scenario)
-    s.simulator_config.accuracy = 1e-10
+    # K1 = 1e4 at 1e-10 takes over ten minutes even in C: 1e-8 there
+    s.simulator_config.accuracy = 1e-8 if name.endswith("10000") else 1e-10
     s.max_steps = 1e12
     return ours(s, True)[1]
 
@@ -401,6 +405,9 @@ def main() -> None:
         if name in STIFF:
             peers = {k: v for k, v in peers.items()
                      if "Python" not in k}
+        if name.endswith("10000"):  # the others take many minutes
+            peers = {k: v for k, v in peers.items()
+                     if k == DEFAULT or "casadi" in k}
         if args.slow_peers:
             peers["ours (Python systems, Drake bogacki_shampine3)"] = \
                 lambda s=scenario: ours(s, False, "bogacki_shampine3")

@@ -56,9 +56,9 @@ def main_command(repeats: int) -> None:
     rows = []
     for line in done.stderr.splitlines():
         parts = line.split("|")
-        if len(parts) == 3 and parts[0].startswith("import time:") and \
-                parts[1].strip().isdigit():
-            rows.append((int(parts[1]), parts[2].rstrip()))
+        head = parts[0].removeprefix("import time:").strip()
+        if len(parts) == 3 and head.isdigit():  # self [us] | cumulative
+            rows.append((int(head), parts[2].rstrip()))
     total = sum(self_us for self_us, _ in rows)
     print(f"start-up (--help): imports {total / 1e6:.2f} s in all; the "
           "slowest (self time):")

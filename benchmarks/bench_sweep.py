@@ -29,23 +29,26 @@ from drake_flex.sweep import run_sweep
 from drake_flex.sweep_jobs import load_sweep
 
 
-def _largest_difference(a: list, b: list) -> float:
-    """Largest relative difference between two runs' numeric metrics
-    (inf where statuses or keys differ)."""
-    worst = 0.0
+def _largest_difference(a: list, b: list) -> tuple[float, dict]:
+    """Largest relative difference between two runs' numeric metrics, and
+    how many runs differ in each other entry (status, a settling time
+    found by one run and not the other, ...)."""
+    worst, other = 0.0, {}
     for (status_a, ma), (status_b, mb) in zip(a, b, strict=True):
         if status_a != status_b or ma.keys() != mb.keys():
-            return float("inf")
+            other["status or keys"] = other.get("status or keys", 0) + 1
+            continue
         for key, value in ma.items():
             x = np.ravel(np.asarray(value, dtype=object))
             y = np.ravel(np.asarray(mb[key], dtype=object))
             for u, v in zip(x, y, strict=True):
-                if isinstance(u, bool) or not isinstance(u, (int, float)):
-                    if u != v:
-                        return float("inf")
-                elif u != v:
+                numbers = all(isinstance(w, (int, float)) and
+                              not isinstance(w, bool) for w in (u, v))
+                if numbers and u != v:
                     worst = max(worst, abs(u - v) / max(abs(u), 1e-12))
-    return worst
+                elif not numbers and u != v:
+                    other[key] = other.get(key, 0) + 1
+    return worst, other
 
 
 def _casadi(job) -> str:
@@ -88,8 +91,11 @@ def main() -> None:
         if metrics == reference:
             same = "same metrics"
         else:  # another backend: the same to round-off, not bit for bit
-            worst = _largest_difference(reference, metrics)
+            worst, other = _largest_difference(reference, metrics)
             same = f"metrics within {worst:.1e} (relative) of the first"
+            if other:
+                same += "; differing in " + ", ".join(
+                    f"{key} ({n} runs)" for key, n in other.items())
         base = base or wall
         print(f"{executor:10} {wall:9.1f} {len(jobs) / wall:8.2f} "
               f"{base / wall:9.2f}  {same}")
