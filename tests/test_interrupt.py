@@ -15,9 +15,14 @@ SLOW = ["--plant", "flex2", "--ctrl", "dynamic", "--set", "fast_path=false",
 
 
 def _interrupt(cmd, cwd, wait_for):
+    # Ctrl-C as a terminal delivers it: a shell that started this test run
+    # in the background (no job control) passes SIGINT on as ignored, and
+    # Python then rightly installs no KeyboardInterrupt handler
     proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True,
-                            env=dict(os.environ, MPLBACKEND="Agg"))
+                            env=dict(os.environ, MPLBACKEND="Agg"),
+                            preexec_fn=lambda: signal.signal(
+                                signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     while not wait_for() and time.monotonic() < deadline:
         time.sleep(0.1)
