@@ -71,7 +71,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--skip-casadi-main", action="store_true",
                     help="leave out the main loop on casadi (about a "
-                    "minute: CVODES resolves its fast oscillation)")
+                    "minute: 17.7 million CVODES steps)")
     args = ap.parse_args()
     base = None
     print(f"{'case':24} {'backend':8} {'median wall [s]':>16} "

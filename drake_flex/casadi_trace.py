@@ -21,23 +21,14 @@ from pydrake.symbolic import (
     Variable,
 )
 
+from drake_flex.codegen import BINARY, UNARY
 from drake_flex.tracing import Trace
 
-_UNARY = {
-    ExpressionKind.Sin: ca.sin, ExpressionKind.Cos: ca.cos,
-    ExpressionKind.Tan: ca.tan, ExpressionKind.Asin: ca.asin,
-    ExpressionKind.Acos: ca.acos, ExpressionKind.Atan: ca.atan,
-    ExpressionKind.Sinh: ca.sinh, ExpressionKind.Cosh: ca.cosh,
-    ExpressionKind.Tanh: ca.tanh, ExpressionKind.Exp: ca.exp,
-    ExpressionKind.Log: ca.log, ExpressionKind.Sqrt: ca.sqrt,
-    ExpressionKind.Abs: ca.fabs, ExpressionKind.Ceil: ca.ceil,
-    ExpressionKind.Floor: ca.floor,
-}
-_BINARY = {
-    ExpressionKind.Atan2: ca.atan2, ExpressionKind.Min: ca.fmin,
-    ExpressionKind.Max: ca.fmax, ExpressionKind.Pow: lambda a, b: a**b,
-    ExpressionKind.Div: lambda a, b: a / b,
-}
+# codegen's C functions by the same names in CasADi (pow is its power)
+_UNARY = {kind: getattr(ca, name) for kind, name in UNARY.items()}
+_BINARY = {kind: ca.power if name == "pow" else getattr(ca, name)
+           for kind, name in BINARY.items()}
+_BINARY[ExpressionKind.Div] = lambda a, b: a / b
 _RELATION = {
     FormulaKind.Eq: lambda a, b: a == b, FormulaKind.Neq: lambda a, b: a != b,
     FormulaKind.Lt: lambda a, b: a < b, FormulaKind.Leq: lambda a, b: a <= b,

@@ -30,7 +30,9 @@ from pydrake.symbolic import (
     Variable,
 )
 
-_UNARY = {
+# Drake expression kinds -> the C math functions (drake_flex.casadi_trace
+# takes CasADi's functions of the same names)
+UNARY = {
     ExpressionKind.Sin: "sin", ExpressionKind.Cos: "cos",
     ExpressionKind.Tan: "tan", ExpressionKind.Asin: "asin",
     ExpressionKind.Acos: "acos", ExpressionKind.Atan: "atan",
@@ -40,7 +42,7 @@ _UNARY = {
     ExpressionKind.Abs: "fabs", ExpressionKind.Ceil: "ceil",
     ExpressionKind.Floor: "floor",
 }
-_BINARY = {
+BINARY = {
     ExpressionKind.Atan2: "atan2", ExpressionKind.Min: "fmin",
     ExpressionKind.Max: "fmax", ExpressionKind.Pow: "pow",
 }
@@ -120,12 +122,12 @@ class _Writer:
             return self._temp(("/", a, b), f"{a} / {b}")
         if kind == ExpressionKind.Pow:
             return self._power(*args)
-        if kind in _UNARY:
+        if kind in UNARY:
             a = self.expression(args[0])
-            return self._temp((_UNARY[kind], a), f"{_UNARY[kind]}({a})")
-        if kind in _BINARY:
+            return self._temp((UNARY[kind], a), f"{UNARY[kind]}({a})")
+        if kind in BINARY:
             a, b = (self.expression(a) for a in args)
-            fn = _BINARY[kind]
+            fn = BINARY[kind]
             return self._temp((fn, a, b), f"{fn}({a}, {b})")
         if kind == ExpressionKind.IfThenElse:
             cond = self.formula(args[0])

@@ -11,8 +11,8 @@ at the next: the
 divergence limits are checked on every logged state, and a run that
 leaves them stops at the first logged time outside. Its tolerances are
 rtol = atol = ``accuracy``, as dopri5's and scipy's (a tenth of that
-costs 25x the steps on the benchmark's stiff K1 = 1000 loop, where
-CVODES then resolves the loop's fast components; benchmarks/bench.py).
+cost 19x the evaluations on the benchmark's stiff K1 = 1000 loop,
+benchmarks/bench.py run with each).
 """
 
 from __future__ import annotations
@@ -118,13 +118,8 @@ class CasadiLoop(SampledLoop):
 
     def collect(self, times: np.ndarray) -> dict:
         times = np.ascontiguousarray(times, float)
-        knots, states = self.kept()
         k = times.size
-        if k <= knots.size and np.array_equal(knots[:k], times):
-            states = states[:k]
-        else:  # between kept states: linear (a diverged run's last one)
-            states = np.column_stack([np.interp(times, knots, s)
-                                      for s in states.T])
+        states = self.states_at(times, _linear)
         values = np.zeros((k, self.n_signals))
         block = self._block  # the signals on BLOCK samples per call
         t_in, x_in = np.zeros(block), np.zeros((block, self.n))
@@ -148,6 +143,12 @@ class CasadiLoop(SampledLoop):
                 "num_derivative_evaluations": c["nfevals"],
                 "num_jacobian_evaluations": c["nlinsetups"],
                 "num_updates": self.updates}
+
+
+def _linear(knots: np.ndarray, states: np.ndarray,
+            times: np.ndarray) -> np.ndarray:
+    """states[k, n] at ``times``, linear between the kept states."""
+    return np.column_stack([np.interp(times, knots, s) for s in states.T])
 
 
 def _reason(message: str, t_from: float, t_to: float) -> str:

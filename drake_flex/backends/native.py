@@ -133,12 +133,8 @@ class Dopri5Loop(_Signals, SampledLoop):
 
     def collect(self, times: np.ndarray) -> dict:
         times = np.ascontiguousarray(times, float)
-        knots, states = self.kept()
-        k = times.size
-        if k <= knots.size and np.array_equal(knots[:k], times):
-            states = states[:k]  # the log grid itself (the usual case)
-        else:
-            states = hermite(knots, states, self.rhs_at, times)
+        states = self.states_at(times, lambda knots, states, at: hermite(
+            knots, states, self.rhs_at, at))
         return self.signal_values(times, states)
 
     def statistics(self) -> dict:

@@ -124,3 +124,14 @@ class SampledLoop(Loop):
             times = np.append(times, self._end[0])
             states = np.vstack([states, self._end[1]])
         return times, states
+
+    def states_at(self, times: np.ndarray, interpolate) -> np.ndarray:
+        """states[k, n] at ``times``: the kept states where ``times`` is
+        the log grid (the usual case), else ``interpolate(knots, states,
+        times)`` between the kept ones (a run that stopped between two
+        logged samples)."""
+        knots, states = self.kept()
+        k = times.size
+        if k <= knots.size and np.array_equal(knots[:k], times):
+            return states[:k]
+        return interpolate(knots, states, times)
