@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint clean system-deps test-deps
+.PHONY: run test lint docs clean system-deps test-deps
 
 # apt_install COMMAND PACKAGE WHY: install a Debian package where we may
 # (root + apt) when COMMAND is missing; otherwise say what goes without it.
@@ -40,8 +40,12 @@ run: $(STAMP) system-deps
 test: $(STAMP) system-deps test-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n auto
 
+# The API reference and docs/ as a site in site/ (strict: warnings fail).
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict
+
 lint: $(STAMP)
 	$(BIN)/ruff check drake_flex scripts tests benchmarks
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) results site .pytest_cache

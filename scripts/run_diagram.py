@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Front door: simulate an arm under a controller (see README, "CLI")."""
+"""Front door: simulate an arm under a controller (docs/cli.md)."""
 
 import sys
 

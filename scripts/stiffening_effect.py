@@ -6,7 +6,7 @@
 Runs each shipped flex1 scenario with ``flex1.beam.geometric_stiffening``
 off (the thesis's model) and on, and prints the largest relative change
 of its settling time, final error and peak torque, and its peak hub
-speed. (flex2 refuses the option: see the README.)
+speed. (flex2 refuses the option: see docs/models.md.)
 """
 
 import copy
