@@ -45,7 +45,7 @@ docs: $(STAMP)
 	$(BIN)/mkdocs build --strict
 
 lint: $(STAMP)
-	$(BIN)/ruff check drake_flex scripts tests benchmarks
+	$(BIN)/ruff check drake_flex scripts tests benchmarks examples
 
 clean:
 	rm -rf $(VENV) results site .pytest_cache

@@ -35,7 +35,10 @@ from pydrake.common.yaml import yaml_load_typed
 from drake_flex.errors import first_line
 from drake_flex.outputs import write_text
 from drake_flex.scenario import Scenario
-from drake_flex.sweep_jobs import Job
+from drake_flex.sweep_jobs import Job, make_jobs
+
+__all__ = ["Job", "make_jobs", "run_sweep", "run_job", "table_row",
+           "write_table"]
 
 EXECUTORS = ("serial", "processes", "dask")
 

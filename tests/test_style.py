@@ -15,7 +15,7 @@ def test_ruff_is_clean():
     exe = str(ruff) if ruff.exists() else shutil.which("ruff")
     if exe is None:
         pytest.skip("ruff is not installed (pip install -e '.[test]')")
-    folders = ["drake_flex", "scripts", "tests", "benchmarks"]
+    folders = ["drake_flex", "scripts", "tests", "benchmarks", "examples"]
     res = subprocess.run([exe, "check", *folders], cwd=ROOT,
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
