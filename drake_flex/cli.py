@@ -213,7 +213,7 @@ def _meshcat(args):
     try:
         from drake_flex.visualization import start_meshcat
 
-        return start_meshcat(args.meshcat_host)
+        return start_meshcat(args.meshcat_host, quiet=not args.meshcat)
     except RuntimeError as err:  # e.g. DRAKE_ALLOW_NETWORK forbids it
         flag = "--meshcat" if args.meshcat else "--html"
         raise BadInput(f"{flag}: Meshcat cannot start here: "

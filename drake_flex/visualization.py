@@ -9,6 +9,8 @@ this module.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from pydrake.geometry import Box, Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
@@ -35,6 +37,15 @@ def _pose(a: np.ndarray, b: np.ndarray) -> RigidTransform:
                           [mid[0], 0.0, mid[1]])
 
 
+def frame(meshcat: Meshcat, reach: float) -> None:
+    """Point the camera at the hub from in front of the arm's plane, far
+    enough that the disc the arm can reach (radius ``reach``, m) fills
+    most of the view: Meshcat's perspective camera sees 75 degrees
+    vertically, so the disc just fits at reach / tan(37.5 deg) = 1.30
+    reach; 1.6 reach leaves a margin."""
+    meshcat.SetCameraPose(np.array([0.0, -1.6 * reach, 0.0]), np.zeros(3))
+
+
 class ArmDrawing:
     """The arm's Meshcat objects under ``prefix``: segments along
     ``model.link_points(q)``, the joints and the tip."""
@@ -55,6 +66,7 @@ class ArmDrawing:
             meshcat.SetObject(f"{prefix}/joint_{k}", Sphere(1.5 * width),
                               JOINT_COLOR)
         meshcat.SetObject(f"{prefix}/tip", Sphere(1.2 * width), TIP_COLOR)
+        frame(meshcat, scale)
 
     def draw(self, q: np.ndarray, t: float) -> None:
         """The arm at configuration ``q``, at time ``t`` of a recording."""
@@ -111,12 +123,20 @@ def record(meshcat: Meshcat, model, times: np.ndarray, states: np.ndarray,
     meshcat.PublishRecording()
 
 
-def start_meshcat(host: str = "localhost") -> Meshcat:
+def start_meshcat(host: str = "localhost", quiet: bool = False) -> Meshcat:
     """A Meshcat server (ports 7000-7099) listening on ``host`` only:
     localhost by default (Drake's own default, ``*``, answers on every
-    interface); "0.0.0.0" opens it deliberately (a container). Raises
-    RuntimeError where the network policy forbids one
-    (``DRAKE_ALLOW_NETWORK``)."""
+    interface); "0.0.0.0" opens it deliberately (a container). ``quiet``
+    drops Drake's "listening for connections" line (a run that only saves
+    a recording has no viewer to connect). Raises RuntimeError where the
+    network policy forbids one (``DRAKE_ALLOW_NETWORK``)."""
     params = MeshcatParams()
     params.host = host
-    return Meshcat(params)
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    if quiet:
+        drake_log.setLevel(logging.WARNING)
+    try:
+        return Meshcat(params)
+    finally:
+        drake_log.setLevel(level)

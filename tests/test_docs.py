@@ -13,7 +13,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", ROOT / "CHANGELOG.md",
-         *sorted((ROOT / "docs").rglob("*.md"))]
+         *sorted((ROOT / "docs").rglob("*.md")),
+         *sorted((ROOT / "examples").glob("*.md"))]
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 URL = re.compile(r"\b[a-z][a-z0-9+.-]*://[^\s)`'\"]+", re.I)
 # addresses on the user's own machine (Meshcat, a Dask scheduler) only

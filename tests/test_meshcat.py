@@ -76,6 +76,8 @@ def test_saved_recording_renders_in_headless_chromium(cli, tmp_path):
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["fast_path"] and metrics["backend"] != "python"
     assert "Python systems run" not in res.stderr
+    # no live viewer was asked for, so no "listening for connections"
+    assert "listening" not in res.stderr + res.stdout
     shot = tmp_path / "shot.png"
     # headless chromium now and then hangs on a loaded machine (seen once
     # in a clean-clone CI run, then 3 passes in 3 s each): a fresh
@@ -104,3 +106,9 @@ def test_saved_recording_renders_in_headless_chromium(cli, tmp_path):
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     blue = (b > 0.55) & (b - r > 0.3) & (b - g > 0.15)
     assert blue.sum() > 50, f"no arm in the screenshot ({blue.sum()} px)"
+    # framed on the arm: the camera sees the disc the arm can reach, so
+    # the arm (about one radius long, whatever its pose) spans more than a
+    # quarter of the 600 px view (Meshcat's default camera: about 90 px)
+    rows, cols = np.nonzero(blue)
+    span = max(rows.max() - rows.min(), cols.max() - cols.min())
+    assert span > 150, f"the arm spans only {span} px of the view"
