@@ -71,16 +71,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def format_summary(metrics: dict, out: Path) -> str:
-    """A short table of the run's metrics."""
+def format_summary(metrics: dict, out: Path, name: str | None = None) -> str:
+    """A short table of the run's metrics, headed by the scenario's
+    ``name`` where it says more than the plant and law."""
     status = "stable" if metrics["stable"] else "UNSTABLE"
     backend = metrics.get("backend", "python")
     scheme = metrics.get("integrator", {}).get("scheme")
     path = f"{backend} {'systems' if backend == 'python' else 'fast path'}"
     if scheme:  # the loop integrated itself
         path += f", {scheme.split(' ')[0]} in C"
+    arm = f"{metrics['plant']} + {metrics['ctrl']}"
+    if name and name != f"{metrics['plant']}_{metrics['ctrl']}":
+        arm = f"{name} ({arm})"
     lines = [
-        f"{metrics['plant']} + {metrics['ctrl']}: {status}, "
+        f"{arm}: {status}, "
         f"t_final = {metrics['t_final']:.3f} s ({path})",
     ]
     if metrics.get("fast_path_fallback"):
@@ -155,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: interrupted; nothing written to {out}",
               file=sys.stderr)
         return EXIT_INTERRUPTED
-    print(format_summary(result.metrics, out))
+    print(format_summary(result.metrics, out, name))
     if args.html:
         from drake_flex.outputs import write_text
 

@@ -66,9 +66,9 @@ ALIASES = (
     ("--K1", "{law}.K1", dict(type=numbers, metavar="K", help="dynamic: "
      "K1, one value or one per joint (default 40 on rigid2, 100 on the "
      "flexible arms)")),
-    ("--mu", "{law}.mu", dict(type=float, help="dynamic: the fast time "
-     "scale mu (default: the design rule, 0.01 or less on flexible arms; "
-     "see --poles)")),
+    ("--mu", "{law}.mu", dict(type=float, metavar="MU", help="dynamic: "
+     "the fast time scale mu (default: the design rule, 0.01 or less on "
+     "flexible arms; see --poles)")),
     ("--acceleration", "{law}.acceleration", dict(
         choices=ACCELERATIONS, help="dynamic: ydd from a differentiating "
         "filter (default) or the plant's exact acceleration")),
@@ -81,8 +81,9 @@ ALIASES = (
     ("--gravity-compensation", "{law}.gravity_compensation", dict(
         action="store_const", const=True, help="pd: add g(q) to the law "
         "(thesis 3.9; the dynamic law's is on by default)")),
-    ("--n-modes", "n_modes", dict(type=int, help="flexible arms: assumed "
-     "modes of the flexible link (default 2 on flex1, 3 on flex2)")),
+    ("--n-modes", "n_modes", dict(type=int, metavar="N", help="flexible "
+     "arms: assumed modes of the flexible link (default 2 on flex1, 3 on "
+     "flex2)")),
 )
 
 

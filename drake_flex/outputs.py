@@ -8,6 +8,7 @@ file by file at the end, so a failure leaves nothing half-written.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import errno
 import json
 import os
@@ -227,9 +228,9 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
     try:
         (tmp / "scenario.yaml").write_text(
             yaml_dump_typed(scenario, schema=Scenario))
-        (tmp / "metrics.json").write_text(
-            json.dumps(described(result.metrics, name), indent=2) + "\n"
-        )
+        metrics = described(result.metrics, name)
+        (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2)
+                                          + "\n")
         arrays = {}
         for signal, (t, values) in result.signals.items():
             arrays[f"{signal}_t"] = t
@@ -242,7 +243,8 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
         if plots:
             from drake_flex.plotting import save_figures
 
-            save_figures(result, tmp)
+            # the figures' titles name the scenario too
+            save_figures(dataclasses.replace(result, metrics=metrics), tmp)
         _write_diagram(result, tmp)
         files = sorted(p.name for p in tmp.iterdir())
         (tmp / MARKER).write_text(json.dumps({"name": name, "files": files}))

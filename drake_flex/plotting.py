@@ -23,9 +23,15 @@ def _reference(result) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _title(result, what: str) -> str:
+    """"flex2 + dynamic: what", led by the scenario's name where the
+    metrics carry one that says more (``table4-4 (flex2 + dynamic)``)."""
     m = result.metrics
     status = "" if m["stable"] else " (UNSTABLE)"
-    return f"{m['plant']} + {m['ctrl']}: {what}{status}"
+    arm = f"{m['plant']} + {m['ctrl']}"
+    name = m.get("scenario")
+    if name and name != f"{m['plant']}_{m['ctrl']}":
+        arm = f"{name} ({arm})"
+    return f"{arm}: {what}{status}"
 
 
 def plot_outputs(result):

@@ -40,8 +40,11 @@ def models(plant: str, payload: bool, n: int):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="results/zero_dynamics")
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0].replace("\n", " "))
+    ap.add_argument("--out", default="results/zero_dynamics", metavar="DIR",
+                    help="folder for zero_dynamics.png (default "
+                    "results/zero_dynamics)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -70,7 +73,10 @@ def main(argv=None) -> int:
         ax.set_ylim(-20, 20)
         ax.set_xlabel("alpha")
         ax.set_ylabel("Re(eigenvalue of A(alpha)) [1/s]")
-        ax.set_title(f"{plant}, 2 modes, thesis damping: zero dynamics")
+        payload = ("flex1 without payload" if plant == "flex1" else
+                   "flex2 with M_l = 0.251 kg, J_l = 1.1e-5 kg m^2")
+        ax.set_title(f"{payload}\n2 modes, thesis damping: zero dynamics",
+                     fontsize=10)
         ax.grid(True)
         ax.legend()
     fig.tight_layout()

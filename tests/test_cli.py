@@ -70,6 +70,9 @@ def test_scenario_file_and_overrides(cli, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert m["t_final"] == pytest.approx(4.0)
     assert m["final_error"][0] == pytest.approx(-10 / 400, rel=1e-4)
+    # the summary and metrics.json name the scenario the run came from
+    assert res.stdout.startswith("s (rigid2 + pd): stable")
+    assert m["scenario"] == "s"
 
 
 def test_diverged_run_exits_3_and_keeps_its_logs(cli, tmp_path):
