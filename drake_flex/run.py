@@ -23,6 +23,9 @@ from drake_flex.simulate import log_times
 from drake_flex.simulate import state_names as state_owners
 
 
+PROGRESS_DELAY = 2.0  # s of wall time before a compiled run shows its bar
+
+
 @dataclasses.dataclass
 class RunResult:
     """Logged signals (name -> (times, values[size, samples])), metrics."""
@@ -51,9 +54,9 @@ def run(scenario: Scenario, meshcat=None,
     With ``meshcat`` the arm is drawn while it runs and recorded (publish
     the recording, or save ``meshcat.StaticHtml()``, afterwards);
     ``realtime_rate`` overrides the scenario's target real-time rate.
-    ``progress``: when the Python systems run (the compiled loop takes
-    well under a second), say why on stderr and, on a terminal, show the
-    simulated time (tqdm). ``recording``: a Meshcat instance that gets
+    ``progress``: on a terminal, show the simulated time (tqdm): at once
+    when the Python systems run (and say why on stderr), after
+    ``PROGRESS_DELAY`` seconds on a compiled loop (most finish sooner). ``recording``: a Meshcat instance that gets
     the finished run's recording, replayed from the logged states (the
     run itself compiles; ``recording.StaticHtml()`` then saves it).
     """
@@ -66,9 +69,12 @@ def run(scenario: Scenario, meshcat=None,
     if use_fast_path(scenario, meshcat):
         loop, fallback = _compile(built, scenario)
     if loop is None:
-        loop = PythonLoop(built.diagram, built.loggers, initial,
-                          _progress(scenario, meshcat, fallback)
-                          if progress else None)
+        loop = PythonLoop(built.diagram, built.loggers, initial)
+        if progress:
+            _say_why(scenario, meshcat, fallback)
+    if progress:
+        loop.bar = _progress_bar(
+            scenario, 0.0 if loop.backend == "python" else PROGRESS_DELAY)
     ApplySimulatorConfig(scenario.simulator_config, loop.simulator)
     if realtime_rate is not None:
         loop.simulator.set_target_realtime_rate(realtime_rate)
@@ -84,7 +90,11 @@ def run(scenario: Scenario, meshcat=None,
     period = scenario.log_period
     loop.prepare(log_times(scenario.duration, period), limits, names)
     loop.set_state(initial.get_continuous_state_vector().CopyToVector())
-    stop = loop.advance(scenario.duration)
+    try:
+        stop = loop.advance(scenario.duration)
+    finally:
+        if loop.bar is not None:
+            loop.bar.close()
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
@@ -137,19 +147,24 @@ def _compile(built: BuiltDiagram, scenario: Scenario):
     return loop, loop.fallback
 
 
-def _progress(scenario: Scenario, meshcat, fallback):
-    """Say on stderr why the Python systems run and return a tqdm bar of
-    the simulated time (drawn on a terminal only, not into a log)."""
+def _say_why(scenario: Scenario, meshcat, fallback) -> None:
+    """Say on stderr why the Python systems run."""
     import sys
-
-    from tqdm import tqdm
 
     why = python_systems_reason(scenario, meshcat) or fallback
     print(f"note: the Python systems run, not the compiled loop: {why}",
           file=sys.stderr)
+
+
+def _progress_bar(scenario: Scenario, delay: float):
+    """A tqdm bar of the simulated time on stderr, drawn on a terminal
+    only (not into a log), from ``delay`` seconds of wall time on."""
+    from tqdm import tqdm
+
     return tqdm(total=scenario.duration, unit="s", mininterval=0.5,
-                disable=None, desc="simulated", bar_format="{desc}: "
-                "{n:.2f}/{total:g} s |{bar}| {elapsed}<{remaining}")
+                delay=delay, disable=None, desc="simulated",
+                bar_format="{desc}: {n:.2f}/{total:g} s |{bar}| "
+                "{elapsed}<{remaining}")
 
 
 def python_systems_reason(scenario: Scenario, meshcat=None) -> str | None:

@@ -3,6 +3,7 @@ path and gives Drake's Simulator's trajectory; a diagram that cannot be
 compiled runs on the Simulator, saying why; and without a C compiler the
 main command runs on the casadi backend."""
 
+import io
 import json
 import os
 from pathlib import Path
@@ -16,6 +17,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 import pytest
 
 from drake_flex import DynamicController, RigidFlexibleTwoLinkPlant, simulate
+from drake_flex.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -110,3 +112,26 @@ def test_without_a_compiler_the_main_command_runs_on_casadi(tmp_path):
     assert metrics["backend"] == "casadi" and metrics["fast_path"]
     assert "no C compiler" in metrics["fast_path_fallback"]
     assert not list((tmp_path / "cache").glob("*.so"))
+
+
+class _Terminal(io.StringIO):
+    """stderr as a terminal, so that tqdm draws its bar into it."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.mark.parametrize("fast_path", [True, False])
+def test_a_run_shows_its_simulated_time_on_a_terminal(monkeypatch,
+                                                      fast_path):
+    from drake_flex import run as run_module
+
+    monkeypatch.setattr(run_module, "PROGRESS_DELAY", 0.0)
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    scenario = load_scenario(data=f"duration: 0.5\nfast_path: {fast_path}")
+    result = run_module.run(scenario, progress=True)
+    assert result.fast_path == fast_path
+    text = terminal.getvalue()
+    assert "simulated: 0.50/0.5 s" in text, text  # moved to the end
+    assert ("Python systems run" in text) != fast_path

@@ -76,6 +76,12 @@ class Loop(abc.ABC):
 
     notes: tuple[str, ...] = ()  # e.g. a module cache passed over
     fallback: str | None = None  # why the asked-for backend did not run
+    bar = None  # a tqdm bar of the simulated time, moved by ``tick``
+
+    def tick(self, t: float) -> None:
+        """Move the progress bar (if any) to the simulated time ``t``."""
+        if self.bar is not None:
+            self.bar.update(t - self.bar.n)
 
 
 def violation(x: np.ndarray, limits: np.ndarray,

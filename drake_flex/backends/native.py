@@ -184,6 +184,7 @@ class DrakeLoop(_Signals, Loop):
         def monitor(root_context):
             x = root_context.get_continuous_state_vector().value()
             add(root_context.get_time(), x)
+            self.tick(root_context.get_time())
             if first(np.ascontiguousarray(x), lim) < 0:
                 return succeeded
             self._stop = Stop(root_context.get_time(),

@@ -13,13 +13,12 @@ from drake_flex.backends import Loop, Stop, violation
 class PythonLoop(Loop):
     """The diagram as built, integrated by Drake's Simulator (its
     SimulatorConfig applies); a monitor checks the divergence limits on
-    every step. ``bar``: a tqdm bar to move with the simulated time."""
+    every step."""
 
     backend = "python"
 
-    def __init__(self, diagram, loggers: dict, initial_context,
-                 bar=None) -> None:
-        self.diagram, self.loggers, self.bar = diagram, loggers, bar
+    def __init__(self, diagram, loggers: dict, initial_context) -> None:
+        self.diagram, self.loggers = diagram, loggers
         self.simulator = Simulator(diagram)
         self.context = self.simulator.get_mutable_context()
         self.context.SetTimeStateAndParametersFrom(initial_context)
@@ -27,15 +26,14 @@ class PythonLoop(Loop):
 
     def prepare(self, times, limits, names) -> None:
         super().prepare(times, limits, names)
-        n, bar = len(names), self.bar
+        n = len(names)
         succeeded = EventStatus.Succeeded()
 
         def monitor(root_context):
             # every continuous state of the diagram: a controller or
             # filter state can blow up before the plant's does
             x = root_context.get_continuous_state_vector().CopyToVector()[:n]
-            if bar is not None:
-                bar.update(root_context.get_time() - bar.n)
+            self.tick(root_context.get_time())
             why = violation(x, limits, names)
             if why is None:
                 return succeeded
@@ -56,9 +54,6 @@ class PythonLoop(Loop):
         except RuntimeError as err:
             self._stop = Stop(self.context.get_time(), "the integrator "
                               f"failed: {str(err).splitlines()[0]}")
-        finally:
-            if self.bar is not None:
-                self.bar.close()
         return self._stop
 
     def collect(self, times: np.ndarray) -> dict:

@@ -105,6 +105,7 @@ class SampledLoop(Loop):
         self.updates += 1
 
     def _monitor(self, root_context):
+        self.tick(root_context.get_time())
         if self._stop is None:
             return EventStatus.Succeeded()
         return EventStatus.ReachedTermination(self.system, self._stop.reason)
