@@ -191,6 +191,8 @@ def _compile(source: str, library: Path) -> None:
         if result.returncode != 0:
             first = (result.stderr.strip().splitlines() or ["?"])[0]
             raise CompileError(f"{cc} failed: {first}")
+        if not out.is_file():  # CC=true: "succeeded", built nothing
+            raise CompileError(f"{cc} exited 0 but wrote no library")
         os.chmod(out, 0o700)
         record = Path(tmp) / (library.name + ".sha256")
         record.write_text(_digest(out) + "\n")

@@ -6,6 +6,8 @@ Agg backend is used, so no display is needed.
 
 from __future__ import annotations
 
+import warnings
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -174,9 +176,11 @@ def save_figures(result, folder) -> list[str]:
     if hasattr(result.built.plant.model, "link"):
         figures["deflection"] = plot_deflection
     for name, make in figures.items():
-        fig = make(result)
         filename = f"{name}.png"
-        fig.savefig(f"{folder}/{filename}", dpi=110)
+        with warnings.catch_warnings():  # a run stopped at its start:
+            warnings.simplefilter("ignore", UserWarning)  # flat axes
+            fig = make(result)
+            fig.savefig(f"{folder}/{filename}", dpi=110)
         plt.close(fig)
         names.append(filename)
     return names

@@ -22,7 +22,6 @@ from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
 from drake_flex.simulate import state_names as state_owners
 
-
 PROGRESS_DELAY = 2.0  # s of wall time before a compiled run shows its bar
 
 
@@ -56,8 +55,9 @@ def run(scenario: Scenario, meshcat=None,
     ``realtime_rate`` overrides the scenario's target real-time rate.
     ``progress``: on a terminal, show the simulated time (tqdm): at once
     when the Python systems run (and say why on stderr), after
-    ``PROGRESS_DELAY`` seconds on a compiled loop (most finish sooner). ``recording``: a Meshcat instance that gets
-    the finished run's recording, replayed from the logged states (the
+    ``PROGRESS_DELAY`` seconds on a compiled loop (most finish sooner).
+    ``recording``: a Meshcat instance that gets the finished run's
+    recording, replayed from the logged states (the
     run itself compiles; ``recording.StaticHtml()`` then saves it).
     """
     scenario.validate()
@@ -69,7 +69,8 @@ def run(scenario: Scenario, meshcat=None,
     if use_fast_path(scenario, meshcat):
         loop, fallback = _compile(built, scenario)
     if loop is None:
-        loop = PythonLoop(built.diagram, built.loggers, initial)
+        loop = PythonLoop(built.diagram, built.loggers, initial,
+                          scenario.max_steps)
         if progress:
             _say_why(scenario, meshcat, fallback)
     if progress:

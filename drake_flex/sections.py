@@ -5,6 +5,7 @@ defaults; an arm with n joints takes the first n."""
 
 import dataclasses
 import math
+import sys
 
 from drake_flex.checks import (
     check_choice,
@@ -51,6 +52,10 @@ class ReferenceConfig:
         for name in ("T", "d"):
             check_positive(f"reference.prefilter.{name}",
                            getattr(self.prefilter, name))
+        if self.prefilter.T ** 2 < sys.float_info.min:  # (3.14): 1/T^2
+            raise ValueError("reference.prefilter.T must be at least "
+                             "1e-154 s (the prefilter divides by T^2), "
+                             f"got {self.prefilter.T!r}")
         check_positive("reference.spin_time", self.spin_time)
         if not math.isfinite(self.spin_rate):
             raise ValueError("reference.spin_rate must be finite, got "

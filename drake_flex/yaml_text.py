@@ -41,9 +41,25 @@ for _tag in DISTRIBUTIONS:  # a sweep's random draws: their fields as a map
         _tag, lambda loader, node: loader.construct_mapping(node))
 
 
+# the most YAML a scenario, a sweep or a --set value may hold: the
+# shipped files are a few kB, every field a few numbers per joint, and
+# PyYAML reads about 90 kB/s of a long list
+MAX_TEXT = 256 * 1024
+
+
+def check_size(text: str) -> None:
+    """ValueError when ``text`` holds more than MAX_TEXT characters."""
+    if len(text) > MAX_TEXT:
+        raise ValueError(f"{len(text) / 1024:.0f} kB of YAML is more than "
+                         f"the {MAX_TEXT // 1024} kB a scenario or sweep "
+                         "may hold (every field takes a few numbers per "
+                         "joint)")
+
+
 def parse(text: str):
     """The plain data of ``text``; ValueError with a one-line message for a
-    syntax error or a repeated key."""
+    syntax error, a repeated key or more than MAX_TEXT characters."""
+    check_size(text)
     try:
         return yaml.load(text, Loader=_Loader)  # noqa: S506 (safe loader)
     except yaml.YAMLError as err:
@@ -64,6 +80,7 @@ def parse_mapping(text: str, what: str) -> dict:
 def refuse_duplicate_keys(text: str) -> None:
     """ValueError naming the first repeated key of ``text`` (syntax errors
     are left to Drake's own parser)."""
+    check_size(text)
     try:
         yaml.load(text, Loader=_Loader)  # noqa: S506 (safe loader)
     except yaml.YAMLError:

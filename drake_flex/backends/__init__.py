@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import math
 
 import numpy as np
 
@@ -95,6 +96,58 @@ def violation(x: np.ndarray, limits: np.ndarray,
         return (f"|x| = {abs(x[i]):.3g} in {names[i]} exceeds its "
                 f"divergence limit {limits[i]:g}")
     return None
+
+
+# the largest |h lambda| at which Dormand-Prince 5(4) is stable along the
+# negative real axis (about 3.3; along the imaginary axis about 3.4)
+DOPRI5_STABILITY = 3.3
+
+
+def fastest_rate(f, t: float, x: np.ndarray) -> float:
+    """The spectral radius (1/s) of the Jacobian of x' = f(t, x) at x, by
+    forward differences: the rate of the loop's fastest mode there. inf
+    where the derivatives are not finite."""
+    x = np.asarray(x, float)
+    f0 = f(t, x)
+    if not np.all(np.isfinite(f0)):
+        return math.inf
+    J = np.empty((x.size, x.size))
+    for j in range(x.size):
+        h = 1e-7 * max(1.0, abs(x[j]))
+        xh = x.copy()
+        xh[j] += h
+        J[:, j] = (f(t, xh) - f0) / h
+    if not np.all(np.isfinite(J)):
+        return math.inf
+    return float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
+
+
+def too_stiff(f, t0: float, x0: np.ndarray, t_end: float,
+              max_steps: float) -> str | None:
+    """Why an explicit method cannot finish within ``max_steps`` (the
+    loop's fastest mode at the start needs steps below DOPRI5_STABILITY
+    / rate), or None when the estimate fits. An estimate from the start
+    only: it stops at once a run that would spend its whole budget."""
+    rate = fastest_rate(f, t0, x0)
+    steps = rate * (t_end - t0) / DOPRI5_STABILITY
+    if steps <= max_steps:
+        return None
+    return (f"the loop is too stiff for an explicit method: its fastest "
+            f"mode at t = {t0:g} s (rate {rate:.3g} 1/s) needs about "
+            f"{steps:.3g} steps over the run, more than max_steps = "
+            f"{max_steps:.3g} (raise max_steps, or slow the fastest "
+            f"part: a filter, a gain or a stiffness)")
+
+
+def over_budget(steps: int, max_steps: float, t: float) -> str | None:
+    """The reason to stop a loop Drake integrates after ``steps`` steps,
+    or None within its budget."""
+    if steps <= max_steps:
+        return None
+    return (f"the integrator needed more than max_steps = {max_steps:.3g} "
+            f"steps by t = {t:.4g} s: the loop is too stiff for this "
+            f"integrator at this accuracy (raise max_steps, loosen "
+            f"simulator_config.accuracy, or slow the fastest part)")
 
 
 def signal_table(sizes: dict[str, int], times: np.ndarray,

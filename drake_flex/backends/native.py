@@ -24,7 +24,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus, VectorSystem
 
 from drake_flex import codegen, native
-from drake_flex.backends import Loop, Stop, signal_table, violation
+from drake_flex.backends import (
+    Loop,
+    Stop,
+    over_budget,
+    signal_table,
+    too_stiff,
+    violation,
+)
 from drake_flex.backends.sampled import UPDATE_PERIOD, SampledLoop
 from drake_flex.backends.steps import StepLog, hermite
 from drake_flex.tracing import Trace
@@ -53,7 +60,7 @@ def native_loop(traced: Trace, name: str, integrator: str = "dopri5",
         return Dopri5Loop(lib, p, traced.signal_sizes, name, accuracy,
                           max_step_size, max_steps)
     if integrator == "drake":
-        return DrakeLoop(lib, p, traced.signal_sizes, name)
+        return DrakeLoop(lib, p, traced.signal_sizes, name, max_steps)
     raise ValueError(f"the native backend's integrator must be dopri5 or "
                      f"drake, got {integrator!r}")
 
@@ -108,6 +115,18 @@ class Dopri5Loop(_Signals, SampledLoop):
         self._advance = self.lib.fast_advance(
             self.p, self._opts, self.limits, self.times, self.samples,
             self._stats)
+
+    def advance(self, t_end: float) -> Stop | None:
+        if self.updates == 0:  # the start: can the budget do this run?
+            t0 = self.context.get_time()
+            x0 = self.context.get_discrete_state(self.system.x_index) \
+                .CopyToVector()
+            why = too_stiff(self.derivatives, t0, x0, t_end,
+                            self._opts[4])
+            if why is not None:
+                self.stopped(t0, x0, why)
+                return self._stop
+        return super().advance(t_end)
 
     def start(self, t0: float, x0: np.ndarray, w_size: int) -> np.ndarray:
         w = np.zeros(w_size)
@@ -164,10 +183,13 @@ class _Derivatives(VectorSystem):
 
 class DrakeLoop(_Signals, Loop):
     """The C derivatives integrated by Drake's Simulator (its
-    SimulatorConfig applies), each step's state kept by the monitor."""
+    SimulatorConfig applies), each step's state kept by the monitor,
+    which also holds the work budget ``max_steps`` (steps taken)."""
 
     def __init__(self, lib: native.Library, p: np.ndarray,
-                 sizes: dict[str, int], name: str) -> None:
+                 sizes: dict[str, int], name: str,
+                 max_steps: float = 1e9) -> None:
+        self.max_steps = max_steps
         self._init_signals(lib, p, sizes)
         self.system = _Derivatives(lib, p, name)
         self.simulator = Simulator(self.system)
@@ -183,12 +205,16 @@ class DrakeLoop(_Signals, Loop):
 
         def monitor(root_context):
             x = root_context.get_continuous_state_vector().value()
-            add(root_context.get_time(), x)
-            self.tick(root_context.get_time())
+            t = root_context.get_time()
+            add(t, x)
+            self.tick(t)
             if first(np.ascontiguousarray(x), lim) < 0:
-                return succeeded
-            self._stop = Stop(root_context.get_time(),
-                              violation(x, lim, names))
+                why = over_budget(len(steps), self.max_steps, t)
+                if why is None:
+                    return succeeded
+            else:
+                why = violation(x, lim, names)
+            self._stop = Stop(t, why)
             return EventStatus.ReachedTermination(self.system,
                                                   self._stop.reason)
 

@@ -7,18 +7,20 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_flex.backends import Loop, Stop, violation
+from drake_flex.backends import Loop, Stop, over_budget, violation
 
 
 class PythonLoop(Loop):
     """The diagram as built, integrated by Drake's Simulator (its
     SimulatorConfig applies); a monitor checks the divergence limits on
-    every step."""
+    every step, and the work budget ``max_steps`` (steps taken)."""
 
     backend = "python"
 
-    def __init__(self, diagram, loggers: dict, initial_context) -> None:
+    def __init__(self, diagram, loggers: dict, initial_context,
+                 max_steps: float = 1e9) -> None:
         self.diagram, self.loggers = diagram, loggers
+        self.max_steps = max_steps
         self.simulator = Simulator(diagram)
         self.context = self.simulator.get_mutable_context()
         self.context.SetTimeStateAndParametersFrom(initial_context)
@@ -28,13 +30,16 @@ class PythonLoop(Loop):
         super().prepare(times, limits, names)
         n = len(names)
         succeeded = EventStatus.Succeeded()
+        steps = [0]
 
         def monitor(root_context):
+            steps[0] += 1
             # every continuous state of the diagram: a controller or
             # filter state can blow up before the plant's does
             x = root_context.get_continuous_state_vector().CopyToVector()[:n]
             self.tick(root_context.get_time())
-            why = violation(x, limits, names)
+            why = violation(x, limits, names) or over_budget(
+                steps[0], self.max_steps, root_context.get_time())
             if why is None:
                 return succeeded
             self._stop = Stop(root_context.get_time(), why)

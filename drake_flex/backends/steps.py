@@ -25,6 +25,11 @@ class StepLog:
         self._x[-1][self._k] = x
         self._k += 1
 
+    def __len__(self) -> int:
+        """The steps kept so far."""
+        return max(len(self._t) - 1, 0) * self._block + \
+            (self._k if self._t else 0)
+
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(times[k], states[k, n]) of the steps so far."""
         if not self._t:

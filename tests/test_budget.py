@@ -1,0 +1,109 @@
+"""No hang and no endless run: a loop too stiff for its work budget stops
+at once (exit 3, the rate and the estimate in its reason), every
+integrator holds ``max_steps``, input that cannot be honoured is refused
+in one line, and a compiler that builds nothing is passed over."""
+
+import json
+
+from conftest import run_cli
+import numpy as np
+import pytest
+
+from drake_flex.backends import fastest_rate, too_stiff
+
+
+def test_the_fastest_rate_is_the_jacobians_spectral_radius():
+    """x' = A x with eigenvalues -3 and +-40i: rate 40; and too_stiff's
+    estimate is rate * duration / 3.3 steps."""
+    A = np.array([[-3.0, 0.0, 0.0], [0.0, 0.0, 40.0], [0.0, -40.0, 0.0]])
+
+    def f(t, x):
+        return A @ x
+
+    def inf(t, x):
+        return np.full(3, np.inf)
+
+    rate = fastest_rate(f, 0.0, np.array([1.0, 2.0, 3.0]))
+    assert rate == pytest.approx(40.0, rel=1e-6)
+    assert too_stiff(f, 0.0, np.ones(3), 10.0, 1000.0) is None
+    why = too_stiff(f, 0.0, np.ones(3), 10.0, 100.0)
+    assert "rate 40 1/s" in why and "121 steps" in why
+    assert "rate inf" in too_stiff(inf, 0.0, np.ones(3), 1.0, 1e9)
+
+
+@pytest.mark.parametrize("args,rate", [
+    # a beam of E = 1e308 Pa: bending modes near 1e151 rad/s
+    (["--plant", "flex2", "--set", "flex2.beam.youngs_modulus=1e308"],
+     1e150),
+    # a differentiating filter of 1e-12 s
+    (["--plant", "flex2", "--ctrl", "dynamic", "--set",
+      "dynamic.filter_mu=1e-12"], 1e11),
+    # a prefilter of 1e-100 s
+    (["--plant", "rigid2", "--ctrl", "ct", "--set",
+      "reference.prefilter.T=1e-100"], 1e99),
+])
+def test_a_loop_too_stiff_for_its_budget_stops_at_once(tmp_path, args,
+                                                       rate):
+    out = tmp_path / "out"
+    done = run_cli(*args, "--duration", "1", "--no-plots", "--out",
+                   str(out))
+    assert done.returncode == 3, done.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["diverged_at"] == 0.0 and not m["stable"]
+    assert "too stiff for an explicit method" in m["reason"]
+    found = float(m["reason"].split("(rate ")[1].split(" ")[0])
+    assert found > rate
+    assert m["integrator"]["num_derivative_evaluations"] == 0
+
+
+@pytest.mark.parametrize("setting,scheme", [
+    ("fast_path_integrator=drake", "native"),  # Drake's RK3 on the C
+    ("fast_path=false", "python"),  # Drake's RK3 on the Python systems
+])
+def test_every_integrator_holds_the_work_budget(tmp_path, setting, scheme):
+    out = tmp_path / "out"
+    done = run_cli("--plant", "flex1", "--ctrl", "ct", "--duration", "2",
+                   "--set", setting, "--set", "max_steps=1000",
+                   "--no-plots", "--out", str(out))
+    assert done.returncode == 3, done.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["backend"] == scheme
+    assert "needed more than max_steps = 1e+03 steps" in m["reason"]
+    assert 0 < m["diverged_at"] < 2
+    assert 1000 <= m["integrator"]["num_steps_taken"] <= 1002
+
+
+def test_a_prefilter_whose_square_underflows_is_refused(tmp_path):
+    done = run_cli("--plant", "rigid2", "--ctrl", "ct", "--set",
+                   "reference.prefilter.T=1e-200", "--out",
+                   str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [
+        "run_diagram.py: error: reference.prefilter.T must be at least "
+        "1e-154 s (the prefilter divides by T^2), got 1e-200"]
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_huge_scenario_is_refused_before_it_is_parsed(tmp_path):
+    """A 2.5-million-entry gain list (5 MB) took 161 s and 1.7 GB to be
+    refused; the size is checked first."""
+    scenario = tmp_path / "big.yaml"
+    scenario.write_text("pd:\n  kp: [" + ",".join(["1"] * 2_500_000) + "]\n")
+    done = run_cli("--scenario", str(scenario), "--out",
+                   str(tmp_path / "out"), timeout=30)
+    assert done.returncode == 2
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert "4883 kB of YAML is more than the 256 kB" in done.stderr
+
+
+def test_a_compiler_that_builds_nothing_is_passed_over(tmp_path):
+    """CC=true "succeeds" without writing the library: the run goes on
+    on the casadi backend and says why."""
+    out = tmp_path / "out"
+    done = run_cli("--duration", "1", "--no-plots", "--out", str(out),
+                   env={"CC": "true",
+                        "DRAKE_FLEX_CACHE": str(tmp_path / "cache")})
+    assert done.returncode == 0, done.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["backend"] == "casadi"
+    assert "true exited 0 but wrote no library" in m["fast_path_fallback"]
