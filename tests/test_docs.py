@@ -86,3 +86,16 @@ def test_api_reference_builds_strict(tmp_path: Path):
     html = page.read_text()
     # the reference holds the docstrings, not only the headings
     assert "design_dynamic" in html and "filter_mu" in html
+
+
+def test_the_readmes_count_of_fault_cases_is_the_tests():
+    text = (ROOT / "README.md").read_text()
+    claimed = int(re.search(r"The tests check (\d+) fault\s+cases", text)
+                  .group(1))
+    command = re.search(r"`python -m pytest --collect-only -q ([^`]+)`",
+                         text.replace("\n", " ")).group(1).split()
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "--collect-only", "-q", *command],
+        cwd=ROOT, capture_output=True, text=True, timeout=300)
+    found = int(re.search(r"(\d+) tests? collected", done.stdout).group(1))
+    assert claimed == found, f"README says {claimed}, the tests hold {found}"
