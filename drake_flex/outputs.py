@@ -68,8 +68,10 @@ def check_writable(out: str | os.PathLike, create: bool = False) -> Path:
         parent = parent.parent
     if not parent.is_dir():
         raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(parent))
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise PermissionError(errno.EACCES, "Permission denied", str(parent))
+    # a probe file meets the mode bits, a read-only file system or a full
+    # disk as the run would (access() answers for the mode bits only)
+    with tempfile.NamedTemporaryFile(dir=parent, prefix=".probe-"):
+        pass
     return path
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import sys
 import time
 
+from drake_flex.outputs import check_writable
 from drake_flex.reproduce import chapter3_rows, run_rows, write_report
 
 
@@ -47,6 +48,12 @@ def main(argv=None) -> int:
     if out.exists() and not out.is_dir():
         print(f"reproduce_thesis.py: error: --out {out} is a file, not a "
               "folder", file=sys.stderr)
+        return 2
+    try:
+        check_writable(out)
+    except OSError as err:
+        print(f"reproduce_thesis.py: error: --out {out} is not writable: "
+              f"{err.strerror or err}", file=sys.stderr)
         return 2
     tables = set(args.tables.split(",")) if args.tables else None
     rows = chapter3_rows(tables)

@@ -21,6 +21,7 @@ from drake_flex.analysis import (  # noqa: E402
 )
 from drake_flex.models.flex1 import FlexibleLinkModel  # noqa: E402
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel  # noqa: E402
+from drake_flex.outputs import check_writable  # noqa: E402
 from drake_flex.params import (  # noqa: E402
     BeamParams,
     FlexibleLinkParams,
@@ -47,7 +48,12 @@ def main(argv=None) -> int:
                     "results/zero_dynamics)")
     args = ap.parse_args(argv)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        check_writable(out, create=True)
+    except OSError as err:
+        print(f"zero_dynamics.py: error: --out {out} is not writable: "
+              f"{err.strerror or err}", file=sys.stderr)
+        return 2
     print("payloads: flex1 0.5 kg and 0.005 kg m^2 (ours); flex2 M_l = "
           "0.251 kg, J_l = 0.11e-4 kg m^2 (thesis)")
     print(f"{'plant':6} {'payload':8} {'modes':>5} {'alpha* undamped':>16} "
@@ -80,7 +86,7 @@ def main(argv=None) -> int:
         ax.grid(True)
         ax.legend()
     fig.tight_layout()
-    fig.savefig(out / "zero_dynamics.png", dpi=110)
+    fig.savefig(out / "zero_dynamics.png", dpi=110)  # one file, replaced
     print(f"wrote {out / 'zero_dynamics.png'}")
     return 0
 

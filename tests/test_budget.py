@@ -107,3 +107,54 @@ def test_a_compiler_that_builds_nothing_is_passed_over(tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert m["backend"] == "casadi"
     assert "true exited 0 but wrote no library" in m["fast_path_fallback"]
+
+
+@pytest.fixture
+def read_only(tmp_path):
+    """A folder no file can be written in: a read-only bind mount where
+    this process may mount (root), else a folder of mode 0555."""
+    import os
+    import subprocess
+
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        yield folder
+        folder.chmod(0o755)
+        return
+    mounted = subprocess.run(
+        f"mount --bind {folder} {folder} && "
+        f"mount -o remount,bind,ro {folder}", shell=True,
+        capture_output=True).returncode == 0
+    if not mounted:
+        subprocess.run(["umount", str(folder)], capture_output=True)
+        pytest.skip("no read-only mount here, and root writes any folder")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], capture_output=True)
+
+
+@pytest.mark.parametrize("script,args", [
+    ("run_diagram.py", ["--duration", "0.5"]),
+    ("sweep.py", ["diagrams/sweeps/flex2_payload.yaml"]),
+    ("reproduce_thesis.py", ["--tables", "3-1"]),
+    ("zero_dynamics.py", []),
+])
+def test_an_out_that_cannot_be_written_is_one_line(read_only, script, args):
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / script), *args, "--out",
+         str(read_only / "out")], capture_output=True, text=True,
+        cwd=ROOT, timeout=300)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert lines[0].startswith(
+        f"{script}: error: --out {read_only / 'out'} is not writable: ")
+    assert list(read_only.iterdir()) == []
