@@ -180,7 +180,7 @@ def run_name(args, scenario: Scenario) -> str:
     if args.scenario:
         path = Path(args.scenario)
         if path.name == "scenario.yaml":
-            from drake_flex.outputs import run_marker
+            from drake_flex.run_folder import run_marker
 
             marker = run_marker(path.parent)
             if marker is not None:
@@ -191,7 +191,7 @@ def run_name(args, scenario: Scenario) -> str:
 
 def _claim(out: Path, name: str) -> None:
     """BadInput unless ``out`` may take the run called ``name``."""
-    from drake_flex.outputs import OutputConflict, claim_folder
+    from drake_flex.run_folder import OutputConflict, claim_folder
 
     try:
         claim_folder(out, name)

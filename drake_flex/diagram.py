@@ -142,9 +142,28 @@ def add_reference(
     return prefilter.get_output_port(), prefilter
 
 
-def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
+def _connect_actuation(builder: DiagramBuilder, torque: OutputPort, plant,
+                       loop_input: bool) -> None:
+    """torque -> the plant's actuation; with ``loop_input`` through an
+    adder whose other input and whose output the diagram exports."""
+    if not loop_input:
+        builder.Connect(torque, plant.GetInputPort("actuation"))
+        return
+    n = plant.model.n_u
+    adder = builder.AddNamedSystem("loop_input", Adder(2, n))
+    builder.Connect(torque, adder.get_input_port(0))
+    builder.ExportInput(adder.get_input_port(1), "actuation_disturbance")
+    builder.Connect(adder.get_output_port(), plant.GetInputPort("actuation"))
+    builder.ExportOutput(adder.get_output_port(), "plant_input")
+
+
+def build_diagram(scenario: Scenario, meshcat=None,
+                  loop_input: bool = False) -> BuiltDiagram:
     """Wire plant, controller, reference, saturation and disturbance; with
-    a ``meshcat`` instance, also an ``ArmVisualizer`` drawing the arm."""
+    a ``meshcat`` instance, also an ``ArmVisualizer`` drawing the arm.
+    ``loop_input``: a torque added at the plant's input is the diagram's
+    input ``actuation_disturbance`` and the plant's input its output
+    ``plant_input`` (the loop broken there, for its sensitivity)."""
     period = scenario.log_period
     builder = DiagramBuilder()
     loggers: dict[str, VectorLogSink] = {}
@@ -201,14 +220,13 @@ def build_diagram(scenario: Scenario, meshcat=None) -> BuiltDiagram:
         builder.Connect(
             disturbance.get_output_port(), adder.get_input_port(1)
         )
-        builder.Connect(
-            adder.get_output_port(), plant.GetInputPort("actuation")
-        )
+        _connect_actuation(builder, adder.get_output_port(), plant,
+                           loop_input)
         loggers["disturbance"] = LogVectorOutput(
             disturbance.get_output_port(), builder, period
         )
     else:
-        builder.Connect(torque, plant.GetInputPort("actuation"))
+        _connect_actuation(builder, torque, plant, loop_input)
 
     loggers["torque"] = LogVectorOutput(torque, builder, period)
     loggers["reference"] = LogVectorOutput(reference, builder, period)

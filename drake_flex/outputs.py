@@ -21,6 +21,8 @@ import tempfile
 import numpy as np
 from scipy.io import savemat
 
+from drake_flex.run_folder import FolderWriter
+
 
 def signal_columns(name: str, size: int, model) -> list[str]:
     """Human-readable column names for a logged signal."""
@@ -130,8 +132,6 @@ def _write_diagram(result, folder: Path) -> list[str]:
     return names
 
 
-MARKER = ".drake_flex_run.json"  # in every run folder: name and files
-
 UNITS = {"t_final": "s", "settling_time": "s", "settling_time_5pct": "s",
          "settling_time_final_value": "s", "diverged_at": "s",
          "final_error": "rad", "tip_error": "rad",
@@ -154,61 +154,6 @@ def described(metrics: dict, name: str) -> dict:
             "versions": versions}
 
 
-class OutputConflict(ValueError):
-    """An output folder holds something a run must not replace."""
-
-
-def run_marker(folder: Path) -> dict | None:
-    """The marker of the run in ``folder`` (its name and files), or None."""
-    try:
-        data = json.loads((Path(folder) / MARKER).read_text())
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) and "name" in data else None
-
-
-def claim_folder(out: str | os.PathLike, name: str) -> None:
-    """Raise OutputConflict unless ``out`` is missing, empty, or an earlier
-    run of the scenario called ``name`` (which the new run replaces as a
-    whole). A folder of anything else is never written into."""
-    out = Path(out)
-    if not out.is_dir():
-        return
-    entries = sorted(p.name for p in out.iterdir()
-                     if not p.name.startswith(".partial-"))
-    if not entries:
-        return
-    marker = run_marker(out)
-    if marker is None:
-        shown = ", ".join(entries[:3]) + (", ..." if len(entries) > 3
-                                          else "")
-        raise OutputConflict(
-            f"{out} holds files that are not a run's ({shown}); use a new "
-            "or empty folder")
-    if marker["name"] != name:
-        raise OutputConflict(
-            f"{out} holds the run of {marker['name']!r}, not {name!r}; use "
-            "another --out")
-
-
-def _clean_partials(out: Path) -> None:
-    """Remove ``.partial-PID-*`` folders whose writer is gone (a killed
-    run's half-written outputs)."""
-    for item in out.glob(".partial-*"):
-        pid = item.name.split("-")[1]
-        if pid.isdigit() and int(pid) != os.getpid():
-            try:
-                os.kill(int(pid), 0)
-                continue  # still writing
-            except ProcessLookupError:
-                pass
-            except PermissionError:
-                continue
-        elif pid.isdigit():
-            continue
-        shutil.rmtree(item, ignore_errors=True)
-
-
 def write_outputs(result, out: str | os.PathLike, plots: bool = True,
                   name: str | None = None) -> list:
     """Write the contract's files, ``scenario.yaml`` (the resolved
@@ -222,12 +167,8 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
 
     scenario = result.scenario
     name = name or f"{scenario.plant}_{scenario.law_label()}"
-    claim_folder(out, name)
-    out = check_writable(out, create=True)
-    _clean_partials(out)
-    previous = run_marker(out)
-    tmp = Path(tempfile.mkdtemp(dir=out, prefix=f".partial-{os.getpid()}-"))
-    try:
+    folder = FolderWriter(out, name)
+    with folder as tmp:
         (tmp / "scenario.yaml").write_text(
             yaml_dump_typed(scenario, schema=Scenario))
         metrics = described(result.metrics, name)
@@ -248,21 +189,7 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
             # the figures' titles name the scenario too
             save_figures(dataclasses.replace(result, metrics=metrics), tmp)
         _write_diagram(result, tmp)
-        files = sorted(p.name for p in tmp.iterdir())
-        (tmp / MARKER).write_text(json.dumps({"name": name, "files": files}))
-        # the earlier run goes as a whole: no stale file of it stays
-        for old in (previous or {}).get("files", []):
-            if old not in files and "/" not in old and old != MARKER:
-                with contextlib.suppress(OSError):
-                    (out / old).unlink()
-        written = []
-        for item in [*files, MARKER]:  # the marker last
-            target = out / item
-            os.replace(tmp / item, target)
-            written.append(target)
-        return written[:-1]
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return folder.written
 
 
 def write_text(filename: Path, text: str) -> None:

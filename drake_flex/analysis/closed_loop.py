@@ -29,7 +29,9 @@ from pydrake.forwarddiff import jacobian
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import (
     DiagramBuilder,
+    InputPortIndex,
     InputPortSelection,
+    OutputPortIndex,
     OutputPortSelection,
 )
 from pydrake.systems.primitives import (
@@ -138,10 +140,14 @@ def _set_equilibrium(built: BuiltDiagram, scenario: Scenario,
         ctrl_context.SetContinuousState(np.concatenate([v, np.zeros(n)]))
 
 
-def linearize_closed_loop(scenario: Scenario, about: str = "final"):
+def linearize_closed_loop(scenario: Scenario, about: str = "final",
+                          loop_input: bool = False):
     """(LinearSystem, BuiltDiagram) of the scenario's whole diagram,
     linearised by Drake about ``final`` (the step's equilibrium) or
-    ``start`` (the initial state)."""
+    ``start`` (the initial state). ``loop_input``: with the loop broken at
+    the plant's input (``build_diagram``'s exported torque), as the
+    system from that torque to the plant's input (the input
+    sensitivity)."""
     from drake_flex.run import initialize
 
     if about not in ("final", "start"):
@@ -149,8 +155,11 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final"):
     if about == "final" and scenario.reference.kind != "step":
         raise ValueError("about=final needs a step reference (a sine has "
                          "no final equilibrium); use about=start")
-    built = build_diagram(scenario)
+    built = build_diagram(scenario, loop_input=loop_input)
     context = built.diagram.CreateDefaultContext()
+    if loop_input:
+        built.diagram.get_input_port(0).FixValue(
+            context, np.zeros(built.plant.model.n_u))
     initialize(built, scenario, context)
     if about == "final":
         _set_equilibrium(built, scenario, context)
@@ -160,9 +169,9 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final"):
                 "the law does not hold the step's target at rest (state "
                 f"derivatives up to {np.max(np.abs(xdot)):.3g}): linearise "
                 "about the start instead")
-    linear = FirstOrderTaylorApproximation(
-        built.diagram, context, InputPortSelection.kNoInput,
-        OutputPortSelection.kNoOutput)
+    ports = ((InputPortIndex(0), OutputPortIndex(0)) if loop_input else
+             (InputPortSelection.kNoInput, OutputPortSelection.kNoOutput))
+    linear = FirstOrderTaylorApproximation(built.diagram, context, *ports)
     return linear, built
 
 
