@@ -125,21 +125,53 @@ def add_reference(
         source = builder.AddSystem(SpinUpReference(ref.spin_rate,
                                                    ref.spin_time, n))
         return source.get_output_port(), None
+    shaped = _shaped_step(scenario)
     if not ref.prefilter.enabled:
-        source = builder.AddSystem(StepReference(ref.target))
-        return source.get_output_port(), None
+        source = builder.AddSystem(
+            shaped or StepReference(ref.target))
+        if shaped is not None:
+            loggers["command"] = LogVectorOutput(
+                shaped.GetOutputPort("command"), builder, period)
+        return source.GetOutputPort("reference") if shaped else \
+            source.get_output_port(), None
     target = builder.AddNamedSystem(
-        "target", ConstantVectorSource(np.asarray(ref.target, float))
-    )
+        "target", shaped or
+        ConstantVectorSource(np.asarray(ref.target, float)))
     prefilter = builder.AddNamedSystem(
         "prefilter",
         SecondOrderPrefilter(ref.prefilter.T, ref.prefilter.d, n),
     )
-    builder.Connect(target.get_output_port(), prefilter.get_input_port())
-    loggers["command"] = LogVectorOutput(
-        target.get_output_port(), builder, period
-    )
+    command = target.GetOutputPort("command") if shaped else \
+        target.get_output_port()
+    builder.Connect(command, prefilter.get_input_port())
+    loggers["command"] = LogVectorOutput(command, builder, period)
     return prefilter.get_output_port(), prefilter
+
+
+def _shaped_step(scenario: Scenario):
+    """The shaped step of ``reference.shaper`` (None without one), from
+    the initial joint angles to the target; its mode, where the scenario
+    leaves it null, is the closed loop's first flexible mode."""
+    shaper = scenario.reference.shaper
+    if shaper.kind == "none":
+        return None
+    from drake_flex.shaped_reference import ShapedStepReference
+    from drake_flex.shaping import design
+
+    omega, zeta = shaper.frequency, shaper.damping
+    if omega is None or zeta is None:
+        from drake_flex.analysis.shaper_mode import first_flexible_mode
+
+        found = first_flexible_mode(scenario)
+        omega = found[0] if omega is None else omega
+        zeta = found[1] if zeta is None else zeta
+    n = scenario.num_joints()
+    start = np.zeros(n)
+    q0 = scenario.initial_condition.q
+    start[:min(n, len(q0))] = q0[:n]
+    return ShapedStepReference(
+        scenario.reference.target,
+        design(shaper.kind, omega, zeta, shaper.tolerance), start)
 
 
 def _connect_actuation(builder: DiagramBuilder, torque: OutputPort, plant,

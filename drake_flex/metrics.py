@@ -8,12 +8,18 @@
 - for tracking (sine): ``tracking_error_bound``, max |r - y| after 5 s;
 - final errors r - y and tip errors r - tip angle at t_final;
 - peak torque: max |actuation| at the actuators (after saturation,
-  the external disturbance excluded, as in the thesis's tables).
+  the external disturbance excluded, as in the thesis's tables);
+- for a step: ``overshoot`` (% of the step), ``rise_time`` (10% to 90% of
+  the step), and for every run ``control_effort``, the integral of tau^2;
+- flexible arms: ``max_tip_deflection`` and ``residual_vibration``, the
+  largest |w(l)/l - its final value| of the flexible link's tip once
+  every output is inside its 5% band (rad).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import trapezoid
 
 BAND = 0.02
 BAND_5 = 0.05  # the band the thesis's computed-torque and dynamic t_s fit
@@ -27,6 +33,28 @@ def settling_time(t: np.ndarray, e: np.ndarray, band: float) -> float:
         return 0.0
     last = outside[-1]
     return float(t[min(last + 1, t.size - 1)])
+
+
+def overshoot(y: np.ndarray, target: float) -> float:
+    """How far y goes past ``target``, in % of the step from y[0]."""
+    step = target - y[0]
+    if step == 0.0:
+        return 0.0
+    return float(max(0.0, np.max((y - target) * np.sign(step)))
+                 / abs(step) * 100.0)
+
+
+def rise_time(t: np.ndarray, y: np.ndarray, target: float) -> float | None:
+    """From 10% to 90% of the step from y[0] (s); None if never at 90%."""
+    step = target - y[0]
+    if step == 0.0:
+        return 0.0
+    progress = (y - y[0]) / step
+    low, high = np.flatnonzero(progress >= 0.1), np.flatnonzero(
+        progress >= 0.9)
+    if high.size == 0:
+        return None
+    return float(t[high[0]] - t[low[0]])
 
 
 def is_growing(t: np.ndarray, e: np.ndarray) -> bool:
@@ -88,6 +116,9 @@ def compute_metrics(
             settling_time(t, y[i] - y[i, -1], BAND * step[i])
             for i in range(n)
         ]
+        metrics["overshoot"] = [overshoot(y[i], r[i, -1]) for i in range(n)]
+        metrics["rise_time"] = [rise_time(t, y[i], r[i, -1])
+                                for i in range(n)]
     else:
         metrics["settling_time"] = [None] * n
         late = t >= TRACKING_START
@@ -95,6 +126,10 @@ def compute_metrics(
             np.max(np.abs(e[:, late]), axis=1).tolist()
             if np.any(late) else [None] * n
         )
+    t_tau = signals["torque"][0]
+    metrics["control_effort"] = (
+        trapezoid(torque**2, t_tau, axis=1).tolist() if t_tau.size > 1
+        else [0.0] * torque.shape[0])
     growing = finite and k > 0 and is_growing(t, e)
     metrics["stable"] = bool(diverged_at is None and finite and not growing)
     if diverged_at is not None:
@@ -107,6 +142,38 @@ def compute_metrics(
 
 SMALL_DEFLECTION = 0.1  # of the link's length: the assumed-modes range
 MAX_DEFLECTION = 1.0  # of the link's length: no beam state at all
+
+
+def residual_vibration(metrics: dict, model, signals: dict) -> None:
+    """``residual_vibration`` of a flexible arm's step (rad): the largest
+    oscillation of the tip, w(l)/l less its average over one period of
+    the arm's first hub-free mode, after the command's last change (the
+    move's end: 0 for a plain step, the last impulse of a shaped one),
+    half a period of the average's edges left out."""
+    if model.n_q == model.n_u or "state" not in signals or \
+            metrics.get("reference") != "step":
+        return
+    from scipy.ndimage import uniform_filter1d
+
+    from drake_flex.analysis.zero_dynamics import natural_frequencies
+
+    t, x = signals["state"]
+    if t.size < 3:
+        return
+    w = model.link.phi_tip @ x[model.n_u:model.n_q] / model.link.length
+    omega = natural_frequencies(model)
+    period = 2.0 * np.pi / np.min(omega[omega > 0.0])
+    dt = float(t[1] - t[0])
+    window = max(1, int(round(period / dt)))
+    vibration = w - uniform_filter1d(w, window, mode="nearest")
+    tc, command = signals.get("command", signals["reference"])
+    command = command[:model.n_u]
+    moves = np.flatnonzero(np.any(np.diff(command, axis=1) != 0.0, axis=0))
+    end = float(tc[moves[-1] + 1]) if moves.size else 0.0
+    keep = (t >= end + 0.5 * period) & (t <= t[-1] - 0.5 * period)
+    if np.any(keep) and np.all(np.isfinite(vibration)):
+        metrics["residual_vibration"] = float(
+            np.max(np.abs(vibration[keep])))
 
 
 def flag_large_deflection(metrics: dict, model, signals: dict) -> None:

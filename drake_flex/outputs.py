@@ -135,7 +135,9 @@ def _write_diagram(result, folder: Path) -> list[str]:
 UNITS = {"t_final": "s", "settling_time": "s", "settling_time_5pct": "s",
          "settling_time_final_value": "s", "diverged_at": "s",
          "final_error": "rad", "tip_error": "rad",
-         "tracking_error_bound": "rad", "max_abs_torque": "N m"}
+         "tracking_error_bound": "rad", "max_abs_torque": "N m",
+         "overshoot": "%", "rise_time": "s", "control_effort": "N^2 m^2 s",
+         "residual_vibration": "rad", "max_tip_deflection": "1 (of l)"}
 
 
 def described(metrics: dict, name: str) -> dict:

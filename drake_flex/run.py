@@ -17,7 +17,11 @@ from drake_flex.backends import compile_loop
 from drake_flex.backends.python import PythonLoop
 from drake_flex.controllers.design_loop import damping_warning
 from drake_flex.diagram import BuiltDiagram, build_diagram
-from drake_flex.metrics import compute_metrics, flag_large_deflection
+from drake_flex.metrics import (
+    compute_metrics,
+    flag_large_deflection,
+    residual_vibration,
+)
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
 from drake_flex.simulate import state_names as state_owners
@@ -115,6 +119,7 @@ def run(scenario: Scenario, meshcat=None,
         reason=stop.reason if stop else None,
     )
     flag_large_deflection(metrics, plant.model, signals)
+    residual_vibration(metrics, plant.model, signals)
     metrics["fast_path"] = loop.backend != "python"
     metrics["integrator"] = loop.statistics()
     metrics["backend"] = loop.backend

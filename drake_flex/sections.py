@@ -28,6 +28,39 @@ class PrefilterConfig:
 
 
 @dataclasses.dataclass
+class ShaperConfig:
+    """An input shaper on the step (drake_flex.shaping): ``kind`` none,
+    zv, zvd or ei, designed for the mode of ``frequency`` [rad/s] and
+    ``damping`` (null: the closed loop's first flexible mode, linearised
+    by Drake about the target); ``tolerance`` is EI's residual at the
+    design frequency."""
+
+    kind: str = "none"
+    frequency: float | None = None
+    damping: float | None = None
+    tolerance: float = 0.05
+
+    def validate(self, reference_kind: str) -> None:
+        """ValueError naming the first invalid field."""
+        from drake_flex.shaping import KINDS
+
+        check_choice("reference.shaper.kind", self.kind, KINDS)
+        if self.kind == "none":
+            return
+        if reference_kind != "step":
+            raise ValueError("reference.shaper shapes a step; the "
+                             f"reference is {reference_kind!r}")
+        if self.frequency is not None:
+            check_positive("reference.shaper.frequency", self.frequency)
+        if self.damping is not None and not 0.0 <= self.damping < 1.0:
+            raise ValueError("reference.shaper.damping must be in [0, 1), "
+                             f"got {self.damping!r}")
+        if not 0.0 < self.tolerance < 1.0:
+            raise ValueError("reference.shaper.tolerance must be in (0, 1),"
+                             f" got {self.tolerance!r}")
+
+
+@dataclasses.dataclass
 class ReferenceConfig:
     """``step`` to ``target``; ``sine``: r = amplitude sin(frequency t);
     ``spin_up``: joint 1 spun up to ``spin_rate`` [rad/s] in ``spin_time``
@@ -43,6 +76,7 @@ class ReferenceConfig:
     prefilter: PrefilterConfig = dataclasses.field(
         default_factory=PrefilterConfig
     )
+    shaper: ShaperConfig = dataclasses.field(default_factory=ShaperConfig)
 
     def validate(self, n: int) -> None:
         """ValueError naming the first invalid field (n joints)."""
@@ -57,6 +91,7 @@ class ReferenceConfig:
                              "1e-154 s (the prefilter divides by T^2), "
                              f"got {self.prefilter.T!r}")
         check_positive("reference.spin_time", self.spin_time)
+        self.shaper.validate(self.kind)
         if not math.isfinite(self.spin_rate):
             raise ValueError("reference.spin_rate must be finite, got "
                              f"{self.spin_rate!r}")
