@@ -10,8 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_flex.analysis.closed_loop import linearize_closed_loop
-from drake_flex.analysis.shaper_mode import first_flexible_mode
+from drake_flex.analysis.shaping_study import modal_probe, same_time_ratio
 from drake_flex.analysis.study import scenario_for
 from drake_flex.overrides import set_value
 from drake_flex.run import run
@@ -44,58 +43,31 @@ def test_the_undamped_robustness_formulas():
 
 
 @pytest.fixture(scope="module")
-def loop():
+def probe():
     """flex1 under the hub PD, a 0.1 rad step (linear range), 1% beam
-    damping; its first flexible mode and that mode's left eigenvector."""
+    damping: its first flexible mode's amplitude at 0.3 s."""
     base = scenario_for("flex1", "pd", 2)
     for key, value in {"flex1.beam.damping_ratios": [0.01],
                        "reference.target": [0.1], "duration": 0.6}.items():
         base = set_value(base, key, value)
-    omega, zeta = first_flexible_mode(base)
-    linear, _ = linearize_closed_loop(base)
-    lam, vectors = np.linalg.eig(linear.A())
-    pole = complex(-zeta * omega, omega * math.sqrt(1.0 - zeta**2))
-    left = np.linalg.inv(vectors)[np.argmin(np.abs(lam - pole))]
-    x_final = np.zeros(lam.size)
-    x_final[0] = 0.1
-
-    def amplitude(kind: str, frequency: float, at: float = 0.3) -> float:
-        s = base
-        if kind != "none":
-            for key, value in {"reference.shaper.kind": kind,
-                               "reference.shaper.frequency": frequency,
-                               "reference.shaper.damping": zeta}.items():
-                s = set_value(s, key, value)
-        t, x = run(s).signals["state"]
-        return abs(left @ (x[:, np.searchsorted(t, at)] - x_final))
-
-    return omega, zeta, amplitude, amplitude("none", omega)
+    found = modal_probe(base)
+    return found, found.amplitude()
 
 
-def _formula(kind, frequency, omega, zeta):
-    """Singer and Seering's V, turned into the ratio to the unshaped
-    response at the same time after the last impulse (x exp(zeta w t_N)):
-    what the modal amplitude at 0.3 s measures."""
-    shaper = design(kind, frequency, zeta)
-    return residual_vibration(shaper, omega, zeta) * math.exp(
-        zeta * omega * shaper.duration)
+def test_an_exact_zv_leaves_under_5_percent(probe):
+    found, unshaped = probe
+    assert found.amplitude("zv") < 0.05 * unshaped
 
 
-def test_an_exact_zv_leaves_under_5_percent(loop):
-    omega, zeta, amplitude, unshaped = loop
-    assert amplitude("zv", omega) < 0.05 * unshaped
-
-
-def test_a_20_percent_frequency_error_follows_the_formula(loop):
-    omega, zeta, amplitude, unshaped = loop
-    design_frequency = omega / 1.2  # the mode is 20% above the design
-    zv = amplitude("zv", design_frequency) / unshaped
-    zvd = amplitude("zvd", design_frequency) / unshaped
-    assert zv == pytest.approx(_formula("zv", design_frequency, omega,
-                                        zeta), rel=0.1)
-    assert zvd == pytest.approx(_formula("zvd", design_frequency, omega,
-                                         zeta), rel=0.1)
-    assert zvd < 0.5 * zv  # ZVD: flatter
+def test_a_20_percent_frequency_error_follows_the_formula(probe):
+    found, unshaped = probe
+    design_frequency = found.omega / 1.2  # the mode 20% above the design
+    ratios = {}
+    for kind in ("zv", "zvd"):
+        ratios[kind] = found.amplitude(kind, design_frequency) / unshaped
+        assert ratios[kind] == pytest.approx(same_time_ratio(
+            kind, design_frequency, found.omega, found.zeta), rel=0.1)
+    assert ratios["zvd"] < 0.5 * ratios["zv"]  # ZVD: flatter
 
 
 def test_the_shaped_scenarios_cut_the_residual_vibration():
@@ -110,3 +82,28 @@ def test_the_shaped_scenarios_cut_the_residual_vibration():
         assert a.fast_path  # the staircase compiles
         assert a.metrics["residual_vibration"] < \
             factor * b.metrics["residual_vibration"], name
+
+
+def test_the_robustness_script_writes_its_curves(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    import matplotlib.image
+
+    from conftest import ROOT
+
+    out = tmp_path / "shaping"
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "shaper_robustness.py"),
+         "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    data = json.loads((out / "robustness.json").read_text())
+    for kind in ("zv", "zvd"):
+        curve = data["curves"][kind]
+        np.testing.assert_allclose(curve["measured"][:3] + curve[
+            "measured"][4:], curve["formula"][:3] + curve["formula"][4:],
+            rtol=0.1)
+    for figure in ("robustness", "tip_vibration"):
+        image = matplotlib.image.imread(out / f"{figure}.png")[..., :3]
+        assert image.std() > 0.05, f"{figure}.png is blank"
