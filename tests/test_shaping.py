@@ -89,9 +89,8 @@ def test_the_robustness_script_writes_its_curves(tmp_path):
     import subprocess
     import sys
 
-    import matplotlib.image
-
     from conftest import ROOT
+    import matplotlib.image
 
     out = tmp_path / "shaping"
     done = subprocess.run(
