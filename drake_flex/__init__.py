@@ -52,6 +52,10 @@ from drake_flex.plants import (
     RigidTwoLinkPlant,
     RigidTwoLinkPlant_,
 )
+from drake_flex.shaped_reference import (
+    ShapedStepReference,
+    ShapedStepReference_,
+)
 from drake_flex.simulate import Simulation, simulate
 
 try:
@@ -87,6 +91,8 @@ __all__ = [
     "RigidTwoLinkPlant",
     "RigidTwoLinkPlant_",
     "SecondOrderPrefilter",
+    "ShapedStepReference",
+    "ShapedStepReference_",
     "Simulation",
     "SineReference",
     "SpinUpReference",

@@ -54,9 +54,9 @@ def test_the_shipped_kinds_are_registered_once():
 def test_a_toy_law_runs_through_cli_fast_path_and_sweep(plugin_env,
                                                         tmp_path):
     # on flex1 about y = 0.3 rad, from rest
-    common = ["--plant", "flex1", "--ctrl", "lqr", "--duration", "3",
+    common = ["--plant", "flex1", "--ctrl", "toy_lqr", "--duration", "3",
               "--no-plots", "--set", "reference.target=[0.3]",
-              "--set", "lqr.q=400"]
+              "--set", "toy_lqr.q=400"]
     fast = _cli([*common, "--out", "fast"], plugin_env, tmp_path)
     assert fast.returncode == 0, fast.stderr
     slow = _cli([*common, "--out", "slow", "--set", "fast_path=false"],
@@ -65,13 +65,13 @@ def test_a_toy_law_runs_through_cli_fast_path_and_sweep(plugin_env,
     m_fast = json.loads((tmp_path / "fast" / "metrics.json").read_text())
     m_slow = json.loads((tmp_path / "slow" / "metrics.json").read_text())
     assert m_fast["fast_path"] and not m_slow["fast_path"]
-    assert m_fast["ctrl"] == "lqr" and m_fast["stable"]
+    assert m_fast["ctrl"] == "toy_lqr" and m_fast["stable"]
     # the LQR holds the target (no integral action, no disturbance)
     assert abs(m_fast["final_error"][0]) < 1e-3
     assert abs(m_fast["final_error"][0] - m_slow["final_error"][0]) < 1e-6
     sweep = tmp_path / "lqr_sweep.yaml"
-    sweep.write_text("base: {}\nset: {{'lqr.q': 400.0}}\ngrid: "
-                     "{{'lqr.r': [1.0, 4.0]}}\n".format(
+    sweep.write_text("base: {}\nset: {{'toy_lqr.q': 400.0}}\ngrid: "
+                     "{{'toy_lqr.r': [1.0, 4.0]}}\n".format(
                          tmp_path / "fast" / "scenario.yaml"))
     res = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
@@ -87,7 +87,7 @@ def test_a_toy_law_runs_through_cli_fast_path_and_sweep(plugin_env,
 
 
 def test_without_the_plugin_the_law_is_unknown(tmp_path):
-    res = _cli(["--plant", "flex1", "--ctrl", "lqr"],
+    res = _cli(["--plant", "flex1", "--ctrl", "toy_lqr"],
                dict(os.environ), tmp_path)
     assert res.returncode == 2
-    assert "invalid choice: 'lqr'" in res.stderr
+    assert "invalid choice: 'toy_lqr'" in res.stderr

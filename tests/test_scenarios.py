@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from drake_flex import beam
+from drake_flex import beam, kinds
 from drake_flex.catalog import listing, resolve, scenario_dir, scenario_names
 from drake_flex.diagram import make_plant
 from drake_flex.reproduce import base_scenario_name, chapter3_rows, scenario_for
@@ -18,7 +18,7 @@ def test_every_shipped_scenario_loads_and_validates():
     assert len(names) >= 20
     for name in names:
         s = load_scenario(filename=str(scenario_dir() / f"{name}.yaml"))
-        assert s.controller in ("pd", "ct", "loc", "dynamic", "rigid-dynamic")
+        assert s.controller in kinds.laws() or s.controller == "rigid-dynamic"
 
 
 def test_each_thesis_table_has_its_scenario_and_rows_start_from_it():

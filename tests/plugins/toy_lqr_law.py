@@ -27,7 +27,7 @@ class LqrConfig:
 
     def validate(self, arm) -> None:
         for name in ("q", "q_rest", "r"):
-            check_positive(f"lqr.{name}", getattr(self, name))
+            check_positive(f"toy_lqr.{name}", getattr(self, name))
 
 
 def make(cfg: LqrConfig, plant, model, scenario) -> LawSystems:
@@ -61,6 +61,6 @@ def make(cfg: LqrConfig, plant, model, scenario) -> LawSystems:
 
 
 KIND = register_law(LawKind(
-    name="lqr", config=LqrConfig, make=make,
+    name="toy_lqr", config=LqrConfig, make=make,
     description="joint-space LQR about the target (toy)",
 ))
