@@ -24,6 +24,31 @@ def _reference(result) -> tuple[np.ndarray, np.ndarray]:
     return t, r[:n]
 
 
+def _designed(result):
+    """(t, y_m[n, k]): what the law is designed to make y do, on a 10 ms
+    grid: the dynamic law's reference model (3.30) driven by the run's r;
+    None for the other laws (their designed trajectory is the prefilter's
+    output, drawn as the reference)."""
+    cfg = getattr(result.scenario, "dynamic", None)
+    if result.scenario.controller != "dynamic" or cfg is None:
+        return None
+    from drake_flex.analysis.closed_loop import reference_model_response
+
+    t, y = result.signals["controlled_output"]
+    n = y.shape[0] // 2
+    t_ref, ref = result.signals["reference"]
+    k = min(t.size, t_ref.size)
+    step = max(1, int(round(0.01 / max(t[1] - t[0], 1e-12)))) \
+        if t.size > 1 else 1
+    grid = np.arange(0, k, step)
+    if grid.size < 2:
+        return None
+    y_m = [reference_model_response(
+        t[grid], ref[i, grid], ref[n + i, grid], y[i, 0], y[n + i, 0],
+        cfg.Td, cfg.xi, cfg.b1, cfg.b0, accuracy=1e-8) for i in range(n)]
+    return t[grid], np.array(y_m)
+
+
 def _title(result, what: str) -> str:
     """"flex2 + dynamic: what", led by the scenario's name where the
     metrics carry one that says more (``table4-4 (flex2 + dynamic)``)."""
@@ -123,16 +148,28 @@ def plot_deflection(result):
 
 
 def plot_summary(result):
-    """The four figures in one: outputs against the reference, errors,
-    torques and the tip's path in the plane."""
-    n = result.built.plant.model.n_u
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    """The run on one page: outputs against the reference (the prefiltered
+    trajectory and the reference model where the law has them), errors,
+    torques, the tip's path; for a flexible arm also the tip's deflection
+    and the run's figures of merit."""
+    model = result.built.plant.model
+    n, flexible = model.n_u, model.n_q > model.n_u
+    fig, axes = plt.subplots(2, 3 if flexible else 2,
+                             figsize=(16 if flexible else 11, 8))
     t, y = result.signals["controlled_output"]
     tr, r = _reference(result)
     ax = axes[0, 0]
+    designed = _designed(result)
     for i in range(n):
         line, = ax.plot(t, y[i], label=f"y{i + 1}")
         ax.plot(tr, r[i], "--", color=line.get_color(), label=f"r{i + 1}")
+        if "command" in result.signals:
+            tq, qd = result.signals["reference"]
+            ax.plot(tq, qd[i], ":", color=line.get_color(),
+                    label=f"prefiltered r{i + 1}")
+        if designed is not None:
+            ax.plot(designed[0], designed[1][i], ":", color="k", lw=1,
+                    label="reference model" if i == 0 else None)
     ax.set(title="outputs and reference", xlabel="time [s]",
            ylabel="angle [rad]")
     ax = axes[0, 1]
@@ -152,12 +189,52 @@ def plot_summary(result):
     ax.plot(p[0, [0, -1]], p[1, [0, -1]], "o", color="0.3")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set(title="tip position", xlabel="x [m]", ylabel="y [m]")
+    if flexible:
+        ts, x = result.signals["state"]
+        ax = axes[0, 2]
+        ax.plot(ts, 1e3 * (model.link.phi_tip @ x[n:model.n_q]),
+                label="w(l), the tip's deflection")
+        ax.set(title="tip deflection", xlabel="time [s]",
+               ylabel="deflection [mm]")
+        _figures_of_merit(axes[1, 2], result.metrics)
     for ax in axes.flat:
-        ax.grid(True)
-        ax.legend(loc="best", fontsize="small")
+        if ax.has_data():
+            ax.grid(True)
+            ax.legend(loc="best", fontsize="small")
     fig.suptitle(_title(result, "summary"))
     fig.tight_layout()
     return fig
+
+
+def _figures_of_merit(ax, m: dict) -> None:
+    """The run's metrics as text in ``ax``."""
+    def cells(key, fmt="{:.3g}"):
+        values = m.get(key)
+        if values is None:
+            return "-"
+        values = values if isinstance(values, list) else [values]
+        return ", ".join("-" if v is None else fmt.format(v) for v in values)
+
+    settled = m.get("settled") or []
+    rows = [
+        ("settling time (2%) [s]", cells("settling_time") + (
+            "" if all(settled) else "  (not settled)")),
+        ("settling time (5%) [s]", cells("settling_time_5pct")),
+        ("rise time [s]", cells("rise_time")),
+        ("overshoot [%]", cells("overshoot")),
+        ("final error r - y [rad]", cells("final_error", "{:.2e}")),
+        ("peak |tau| [N m]", cells("max_abs_torque")),
+        ("effort, int tau^2 [N^2 m^2 s]", cells("control_effort")),
+        ("residual vibration [rad]", cells("residual_vibration", "{:.2e}")),
+        ("max tip deflection [of l]", cells("max_tip_deflection")),
+    ]
+    ax.axis("off")
+    ax.set_title("figures of merit")
+    for k, (name, value) in enumerate(rows):
+        ax.text(0.0, 0.95 - 0.1 * k, name, transform=ax.transAxes,
+                fontsize=9)
+        ax.text(0.62, 0.95 - 0.1 * k, value, transform=ax.transAxes,
+                fontsize=9, family="monospace")
 
 
 FIGURES = {
