@@ -194,18 +194,19 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
     return folder.written
 
 
-def write_text(filename: Path, text: str) -> None:
-    """Write ``text`` to ``filename`` atomically: a temporary file of a
-    unique name created exclusively beside it (``mkstemp``: O_EXCL, no
-    symlink followed, so neither a planted link nor a second writer can
-    redirect it), then renamed over ``filename`` (a link there is replaced,
-    not followed)."""
+def write_text(filename: Path, text: str | bytes) -> None:
+    """Write ``text`` (or bytes) to ``filename`` atomically: a temporary
+    file of a unique name created exclusively beside it (``mkstemp``:
+    O_EXCL, no symlink followed, so neither a planted link nor a second
+    writer can redirect it), then renamed over ``filename`` (a link there
+    is replaced, not followed)."""
     filename = Path(filename)
     fd, tmp = tempfile.mkstemp(dir=filename.parent,
                                prefix=f".{filename.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
+        data = text.encode("utf-8") if isinstance(text, str) else text
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, filename)
     except BaseException:
