@@ -16,6 +16,8 @@ nav:
       - Reproducing the thesis: reproduction.md
       - Thesis tables: thesis_tables.md
       - Reliability: reliability.md
+      - Analysis: analysis.md
+      - The laws compared: comparison.md
   - Models and laws:
       - The models: models.md
       - Controllers and blocks: controllers.md

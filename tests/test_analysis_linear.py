@@ -119,7 +119,10 @@ def test_the_analysis_script_writes_its_numbers_and_figures(tmp_path):
     data = json.loads((out / "analysis.json").read_text())
     assert data["alpha_star_zeros"] == pytest.approx(
         data["alpha_star_zero_dynamics"], abs=1e-3)
-    assert set(data["laws"]) == {"pd", "ct", "dynamic"}
+    assert set(data["laws"]) == {"pd", "ct", "dynamic", "lqr", "lqg"}
+    assert data["laws"]["lqr"]["phase_margin_deg"][0] > 60  # LQR: >= 60
+    assert "refused" in data["laws"]["lqg"]  # its observer has no
+    # equilibrium set by the linearisation (said in the report)
     for figure in ("modes", "zeros", "bode", "sensitivity"):
         image = matplotlib.image.imread(out / f"{figure}.png")[..., :3]
         assert image.std() > 0.05, f"{figure}.png is blank"

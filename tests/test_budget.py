@@ -158,3 +158,30 @@ def test_an_out_that_cannot_be_written_is_one_line(read_only, script, args):
     assert lines[0].startswith(
         f"{script}: error: --out {read_only / 'out'} is not writable: ")
     assert list(read_only.iterdir()) == []
+
+
+def test_dask_asked_for_where_it_is_missing_is_one_line(tmp_path):
+    """A dask package that cannot be imported (shadowed on PYTHONPATH):
+    the reproduction and a sweep refuse --dask in one line, exit 2."""
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    shadow = tmp_path / "shadow" / "dask"
+    shadow.mkdir(parents=True)
+    (shadow / "__init__.py").write_text(
+        "raise ImportError('No module named dask')\n")
+    env = dict(os.environ, PYTHONPATH=str(shadow.parent))
+    for script, args in (
+            ("reproduce_thesis.py", ["--tables", "3-1"]),
+            ("sweep.py", ["diagrams/sweeps/flex2_payload.yaml"])):
+        done = subprocess.run(
+            [sys.executable, str(ROOT / "scripts" / script), *args,
+             "--dask", "--out", str(tmp_path / script)], cwd=ROOT, env=env,
+            capture_output=True, text=True, timeout=300)
+        assert done.returncode == 2, (script, done.stderr)
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and "dask" in lines[0], lines
+        assert not (tmp_path / script).exists()
