@@ -11,7 +11,7 @@ from drake_flex.run import run, use_fast_path
 from drake_flex.scenario import Scenario
 
 CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
-         if law.supports(p)]
+         if law.supports(p) and law.symbolic is None]
 COMPILED = [("native", "dopri5"), ("native", "drake"), ("casadi", "cvodes")]
 
 
@@ -38,6 +38,15 @@ def _same_run(slow, fast) -> None:
     for key in ("final_error", "max_abs_torque"):
         np.testing.assert_allclose(fast.metrics[key], slow.metrics[key],
                                    rtol=1e-4, atol=1e-6)
+
+
+def test_a_law_without_a_symbolic_form_runs_the_python_systems(capsys):
+    s = Scenario.for_plant("flex1", "lqg")
+    s.duration = 0.05
+    result = run(s, progress=True)
+    assert result.metrics["backend"] == "python" and not result.fast_path
+    assert "sampled sensor noise has no symbolic form" in \
+        capsys.readouterr().err
 
 
 @pytest.mark.parametrize(("plant", "ctrl"), CASES)

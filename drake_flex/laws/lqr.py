@@ -114,6 +114,7 @@ LQG = register_law(LawKind(
     plants=("flex1", "flex2"),
     description="LQR on a steady-state Kalman filter's estimate from hub "
     "encoders and a strain gauge",
+    symbolic="the lqg law's sampled sensor noise has no symbolic form",
     defaults={"flex1": {"q_joint": [100.0], "r": [1.0]},
               "flex2": FLEX2},
 ))
