@@ -1,0 +1,130 @@
+"""The planar chain model: its instances reproduce the hand-written
+rigid2, flex1 and flex2 models, De Luca and Siciliano's arm has their
+clamped-mass frequencies, its energy changes by the torques' work, and it
+is scalar-generic."""
+
+import numpy as np
+from pydrake.autodiffutils import (
+    AutoDiffXd,
+    ExtractGradient,
+    InitializeAutoDiff,
+)
+from pydrake.symbolic import Expression, Variable
+import pytest
+import scipy.integrate
+import scipy.linalg
+
+from drake_flex.models import RigidTwoLinkModel
+from drake_flex.models.chains import (
+    deluca_siciliano,
+    flex1_chain,
+    flex2_chain,
+    rigid2_chain,
+)
+from drake_flex.models.flex1 import FlexibleLinkModel
+from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
+from drake_flex.params import (
+    FlexibleLinkParams,
+    RigidFlexibleParams,
+    RigidTwoLinkParams,
+)
+
+
+def _pairs():
+    flex1 = FlexibleLinkParams(gravity=9.81, hub_damping=0.1)
+    flex1.beam.payload_mass, flex1.beam.payload_inertia = 0.2, 0.002
+    flex2 = RigidFlexibleParams(gravity=9.81, hub_damping=[0.1, 0.2])
+    yield "rigid2", RigidTwoLinkModel(RigidTwoLinkParams(gravity=9.81)), \
+        rigid2_chain(RigidTwoLinkParams(gravity=9.81))
+    for n in (1, 2, 3):
+        yield f"flex1-{n}", FlexibleLinkModel(flex1, n), flex1_chain(flex1, n)
+        yield f"flex2-{n}", RigidFlexibleTwoLinkModel(flex2, n), \
+            flex2_chain(flex2, n)
+
+
+PAIRS = list(_pairs())
+
+
+@pytest.mark.parametrize("name,model,chain", PAIRS, ids=[p[0] for p in PAIRS])
+def test_the_chain_reproduces_the_hand_written_models(name, model, chain):
+    rng = np.random.default_rng(1)
+    assert chain.n_q == model.n_q
+    for _ in range(5):
+        q = rng.normal(size=model.n_q)
+        q[model.n_u:] *= 0.02
+        v = rng.normal(size=model.n_q)
+        v[model.n_u:] *= 0.5
+        tau = rng.normal(size=model.n_u)
+        for f in ("mass_matrix", "gravity", "forward_kinematics"):
+            ref = np.asarray(getattr(model, f)(q), float)
+            np.testing.assert_allclose(getattr(chain, f)(q), ref,
+                                       rtol=1e-10, atol=1e-10 * np.max(
+                                           np.abs(ref)), err_msg=f)
+        ref = np.asarray(model.bias(q, v), float)
+        np.testing.assert_allclose(chain.bias(q, v), ref, rtol=1e-10,
+                                   atol=1e-10 * np.max(np.abs(ref)))
+        ref = np.asarray(model.forward_dynamics(q, v, tau), float)
+        np.testing.assert_allclose(chain.forward_dynamics(q, v, tau), ref,
+                                   rtol=1e-9, atol=1e-9 * np.max(np.abs(ref)))
+
+
+def test_de_luca_and_sicilianos_clamped_mass_frequencies():
+    """Their nominal configuration: link 1 carrying everything beyond it,
+    0.48 and 1.80 Hz; link 2 carrying the payload, 2.18 and 15.91 Hz."""
+    arm = deluca_siciliano(2)
+    hz = [np.sqrt(scipy.linalg.eigh(m.K, m.M_dd, eigvals_only=True))
+          / (2 * np.pi) for m in arm.modal]
+    np.testing.assert_allclose(np.round(hz[0], 2), [0.48, 1.80])
+    np.testing.assert_allclose(np.round(hz[1], 2), [2.18, 15.91])
+
+
+def test_the_energy_changes_by_the_torques_work():
+    """Damping off, gravity on, a torque on each joint for 0.3 s:
+    E(t) - E(0) = the integral of tau . thetadot, to 1e-6 relative (12
+    quadrature nodes per link: exact enough for two modes, and quick)."""
+    arm = deluca_siciliano(2, gravity=9.81, damping_ratios=[0.0], nodes=12)
+    tau = np.array([0.3, -0.1])
+    n = arm.n_q
+
+    def f(t, z):
+        q, v = z[:n], z[n:2 * n]
+        a = arm.forward_dynamics(q, v, tau)
+        return np.concatenate([v, a, [tau @ v[:arm.n_u]]])
+
+    z0 = np.zeros(2 * n + 1)
+    z0[0] = 0.3
+    sol = scipy.integrate.solve_ivp(f, (0.0, 0.3), z0, rtol=1e-10,
+                                    atol=1e-12)
+    z = sol.y[:, -1]
+
+    def energy(z):
+        return arm.kinetic_energy(z[:n], z[n:2 * n]) + \
+            arm.potential_energy(z[:n])
+
+    change, work = energy(z) - energy(z0), z[-1]
+    assert abs(work) > 1e-2
+    assert change == pytest.approx(work, rel=1e-6)
+
+
+def test_the_chain_is_scalar_generic_and_its_mass_matrix_is_physical():
+    arm = deluca_siciliano(2)
+    rng = np.random.default_rng(2)
+    q = rng.normal(size=arm.n_q) * 0.1
+    v = rng.normal(size=arm.n_q)
+    M = arm.mass_matrix(q)
+    assert np.allclose(M, M.T) and np.all(np.linalg.eigvalsh(M) > 0)
+    x = [Variable(f"q{i}") for i in range(arm.n_q)]
+    sym = arm.mass_matrix(np.array([Expression(xi) for xi in x]))
+    env = dict(zip(x, q, strict=True))
+    np.testing.assert_allclose(
+        np.array([[e.Evaluate(env) for e in row] for row in sym]), M,
+        rtol=1e-12, atol=1e-14)
+    # Mdot - 2 C is skew: with h = C(q, v) v and Mdot from AutoDiff along v
+    qa = InitializeAutoDiff(q)[:, 0]
+    Ma = arm.mass_matrix(qa)
+    Mdot = np.array([[ExtractGradient(np.array([e]))[0] @ v for e in row]
+                     for row in Ma])
+    # v^T (Mdot - 2 C) v = 0 for every v (the power identity)
+    h = arm.bias(q, v)
+    assert abs(v @ Mdot @ v - 2.0 * v @ h) < 1e-10 * abs(v @ Mdot @ v) + 1e-12
+    assert isinstance(qa[0], AutoDiffXd)
