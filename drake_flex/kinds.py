@@ -99,9 +99,9 @@ class LawKind:
         adjust_plant: ``adjust_plant(config, params)`` -> the arm's
             parameters as this law needs them (e.g. the output y = q of a
             rigid-model design), or None.
-        symbolic: None when the law's systems convert to Expression (its
-            runs compile), else why not (its runs use the Python systems
-            and say so).
+        symbolic: ``symbolic(config)`` -> None when the law's systems
+            convert to Expression (its runs compile), else why not (its
+            runs use the Python systems and say so); None: always.
     """
 
     name: str
@@ -118,7 +118,7 @@ class LawKind:
     cli_defaults: dict = dataclasses.field(default_factory=dict)
     flags: dict = dataclasses.field(default_factory=dict)
     adjust_plant: Callable[[Any, Any], Any] | None = None
-    symbolic: str | None = None
+    symbolic: Callable[[Any], str | None] | None = None
 
     def supports(self, plant: str) -> bool:
         """Whether the law runs on the plant kind ``plant``."""

@@ -178,8 +178,10 @@ def python_systems_reason(scenario: Scenario, meshcat=None) -> str | None:
     diagram (drake_flex.backends), or None when it compiles."""
     if not scenario.fast_path:
         return "fast_path is false"
-    if scenario.law_kind().symbolic:
-        return scenario.law_kind().symbolic
+    kind = scenario.law_kind()
+    why = kind.symbolic(scenario.law_config()) if kind.symbolic else None
+    if why:
+        return why
     if meshcat is not None:
         return "Meshcat draws the arm as it runs (--meshcat, --html)"
     return None

@@ -120,9 +120,11 @@ def test_the_analysis_script_writes_its_numbers_and_figures(tmp_path):
     assert data["alpha_star_zeros"] == pytest.approx(
         data["alpha_star_zero_dynamics"], abs=1e-3)
     assert set(data["laws"]) == {"pd", "ct", "dynamic", "lqr", "lqg"}
-    assert data["laws"]["lqr"]["phase_margin_deg"][0] > 60  # LQR: >= 60
-    assert "refused" in data["laws"]["lqg"]  # its observer has no
-    # equilibrium set by the linearisation (said in the report)
+    lqr, lqg = data["laws"]["lqr"], data["laws"]["lqg"]
+    assert lqr["phase_margin_deg"][0] > 60  # LQR's guarantee: >= 60 deg
+    # LQG keeps no such guarantee (Doyle 1978): its margins are smaller
+    assert lqg["phase_margin_deg"][0] < lqr["phase_margin_deg"][0]
+    assert lqg["gain_margin"][0] < 1e3 <= float(lqr["gain_margin"][0])
     for figure in ("modes", "zeros", "bode", "sensitivity"):
         image = matplotlib.image.imread(out / f"{figure}.png")[..., :3]
         assert image.std() > 0.05, f"{figure}.png is blank"

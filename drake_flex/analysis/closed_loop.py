@@ -131,6 +131,9 @@ def _set_equilibrium(built: BuiltDiagram, scenario: Scenario,
         built.prefilter.set_initial_output(
             built.prefilter.GetMyMutableContextFromRoot(context), target)
     ctrl = built.controller
+    hold = getattr(ctrl, "hold_equilibrium", None)
+    if hold is not None:  # a law with an observer: its estimate at rest
+        hold(context, np.concatenate([q, np.zeros(nq)]))
     ctrl_context = ctrl.GetMyMutableContextFromRoot(context)
     if ctrl_context.num_continuous_states() == 2 * n and hasattr(ctrl, "K0"):
         # u = K0 v + (the law's gravity term) holds the static torque

@@ -84,9 +84,14 @@ def sensitivities(plant_name: str, n_modes=None) -> dict:
     for name, kind in kinds.laws().items():
         if kind.plants is not None and plant_name not in kind.plants:
             continue
+        scenario = scenario_for(plant_name, name, n_modes)
+        if hasattr(scenario.law_config(), "sensor_noise"):
+            from drake_flex.overrides import set_value
+
+            # linearised without its noise source (the same filter)
+            scenario = set_value(scenario, f"{name}.sensor_noise", False)
         try:
-            s = input_sensitivity(scenario_for(plant_name, name, n_modes),
-                                  OMEGA)
+            s = input_sensitivity(scenario, OMEGA)
         except ValueError as err:
             out[name] = {"refused": str(err).splitlines()[0]}
             continue

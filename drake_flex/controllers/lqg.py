@@ -102,21 +102,28 @@ def design_lqg(lqr: LqrDesign, model, encoder_std: float,
     return LqgDesign(lqr, C, std, period, W, V, L, P)
 
 
-def lqg_controller(design: LqgDesign, x0, seed: int = 0):
+def lqg_controller(design: LqgDesign, x0, seed: int = 0,
+                   noise: bool = True):
     """The law with its sensors as one Diagram: inputs ``estimated_state``
     (the true state, which only the sensors read) and ``reference``;
-    outputs ``actuation``, ``state_estimate`` and ``measurement``."""
+    outputs ``actuation``, ``state_estimate`` and ``measurement``. Without
+    ``noise`` the sensors read exactly (the same filter). Its
+    ``hold_equilibrium(context, x)`` puts the filter's estimate at the
+    plant's state x (for a linearisation about a rest)."""
     lin = design.lqr.linear
     A, B, C, L = lin.A, lin.B, design.C, design.L
     n_x, n_u = B.shape
     x_eq = np.concatenate([lin.q, np.zeros(n_x // 2)])
     builder = DiagramBuilder()
     sense = builder.AddNamedSystem("sensors", MatrixGain(C))
-    noise = builder.AddNamedSystem(
-        "sensor_noise", SampledNoise(design.std, design.period, seed))
-    measured = builder.AddNamedSystem("measured", Adder(2, C.shape[0]))
-    builder.Connect(sense.get_output_port(), measured.get_input_port(0))
-    builder.Connect(noise.get_output_port(), measured.get_input_port(1))
+    measured = sense
+    if noise:
+        source = builder.AddNamedSystem(
+            "sensor_noise", SampledNoise(design.std, design.period, seed))
+        measured = builder.AddNamedSystem("measured", Adder(2, C.shape[0]))
+        builder.Connect(sense.get_output_port(), measured.get_input_port(0))
+        builder.Connect(source.get_output_port(),
+                        measured.get_input_port(1))
     inputs = builder.AddNamedSystem("observer_inputs",
                                     Multiplexer([n_u, C.shape[0]]))
     observer = builder.AddNamedSystem("kalman_filter", AffineSystem(
@@ -138,6 +145,12 @@ def lqg_controller(design: LqgDesign, x0, seed: int = 0):
     diagram = builder.Build()
     diagram.set_name("lqg")
     diagram.regulator = design
+
+    def hold_equilibrium(context, x) -> None:
+        observer.GetMyMutableContextFromRoot(context).SetContinuousState(
+            np.asarray(x, float))
+
+    diagram.hold_equilibrium = hold_equilibrium
     return diagram
 
 

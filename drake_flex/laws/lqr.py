@@ -47,6 +47,9 @@ class LqgConfig(LqrConfig):
     noise_period: float = 2.0e-4
     process_noise: float = 1.0e-6
     seed: int = 0
+    # false: the filter is the same, the sensors read without noise (a
+    # noise-free loop compiles and linearises)
+    sensor_noise: bool = True
 
     def validate(self, arm) -> None:
         """ValueError naming the first invalid field."""
@@ -93,7 +96,8 @@ def make_lqg(cfg: LqgConfig, plant, model, scenario) -> LawSystems:
     x0 = np.zeros(2 * model.n_q)
     q0 = list(scenario.initial_condition.q)[:model.n_u]
     x0[:len(q0)] = q0
-    return LawSystems(lqg_controller(design, x0, cfg.seed))
+    return LawSystems(lqg_controller(design, x0, cfg.seed,
+                                     cfg.sensor_noise))
 
 
 # flex2's 0.9 mm link: lighter joint weights, a heavier deflection weight
@@ -114,7 +118,9 @@ LQG = register_law(LawKind(
     plants=("flex1", "flex2"),
     description="LQR on a steady-state Kalman filter's estimate from hub "
     "encoders and a strain gauge",
-    symbolic="the lqg law's sampled sensor noise has no symbolic form",
+    symbolic=lambda cfg: "the lqg law's sampled sensor noise has no "
+    "symbolic form (lqg.sensor_noise: false compiles)"
+    if cfg.sensor_noise else None,
     defaults={"flex1": {"q_joint": [100.0], "r": [1.0]},
               "flex2": FLEX2},
 ))
