@@ -43,7 +43,7 @@ class LqgConfig(LqrConfig):
     encoder_std: float = 1.0e-4
     strain_std: float = 1.0e-6
     # 5 kHz sampling: the noise stays white well beyond the filter's
-    # fastest pole (about 1.6e3 rad/s on flex2 with three modes)
+    # fastest poles (flex2's three-mode filter is the fastest shipped)
     noise_period: float = 2.0e-4
     process_noise: float = 1.0e-6
     seed: int = 0
