@@ -30,13 +30,11 @@ def require_writable(folder: Path, what: str, create: bool = False) -> None:
     """BadInput naming ``what`` when files cannot be written in ``folder``
     (created only with ``create``: a command refused later leaves no empty
     folder)."""
-    from drake_flex.outputs import check_writable
+    from drake_flex.run_folder import unwritable
 
-    try:
-        check_writable(folder, create)
-    except OSError as err:
-        raise BadInput(f"{what} is not writable: "
-                       f"{err.strerror or err}") from None
+    why = unwritable(folder, what, create)
+    if why is not None:
+        raise BadInput(why)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -96,7 +96,6 @@ def row(record: dict) -> dict:
     out["settled"] = bool(settled) and all(settled)
     out["stable"] = bool(m.get("stable"))
     out["status"] = record["status"]
-    out["wall_time"] = record.get("wall_time")
     return out
 
 

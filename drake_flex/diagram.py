@@ -126,14 +126,14 @@ def add_reference(
                                                    ref.spin_time, n))
         return source.get_output_port(), None
     shaped = _shaped_step(scenario)
-    if not ref.prefilter.enabled:
-        source = builder.AddSystem(
-            shaped or StepReference(ref.target))
-        if shaped is not None:
-            loggers["command"] = LogVectorOutput(
-                shaped.GetOutputPort("command"), builder, period)
-        return source.GetOutputPort("reference") if shaped else \
-            source.get_output_port(), None
+    if not ref.prefilter.enabled and shaped is None:
+        source = builder.AddSystem(StepReference(ref.target))
+        return source.get_output_port(), None
+    if not ref.prefilter.enabled:  # the staircase is the reference
+        builder.AddSystem(shaped)
+        loggers["command"] = LogVectorOutput(
+            shaped.GetOutputPort("command"), builder, period)
+        return shaped.GetOutputPort("reference"), None
     target = builder.AddNamedSystem(
         "target", shaped or
         ConstantVectorSource(np.asarray(ref.target, float)))

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import errno
 import json
 import os
 from pathlib import Path
@@ -46,35 +45,6 @@ def signal_columns(name: str, size: int, model) -> list[str]:
     prefix = {"torque": "tau", "disturbance": "tau_d", "tip_angle":
               "tip_angle"}.get(name, name)
     return [f"{prefix}{i + 1}" for i in range(size)]
-
-
-def check_writable(out: str | os.PathLike, create: bool = False) -> Path:
-    """Make sure files can be written in ``out``: an existing folder takes
-    a probe file; a missing one must be creatable (its nearest existing
-    parent a writable folder), and is created only with ``create``, so
-    that an input refused later leaves nothing behind.
-
-    Raises OSError with the reason when not.
-    """
-    path = Path(out)
-    if create:
-        path.mkdir(parents=True, exist_ok=True)
-    if path.exists():
-        if not path.is_dir():
-            raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(path))
-        with tempfile.NamedTemporaryFile(dir=path, prefix=".probe-"):
-            pass
-        return path
-    parent = path.absolute().parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir():
-        raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(parent))
-    # a probe file meets the mode bits, a read-only file system or a full
-    # disk as the run would (access() answers for the mode bits only)
-    with tempfile.NamedTemporaryFile(dir=parent, prefix=".probe-"):
-        pass
-    return path
 
 
 def _write_csv(result, filename: Path) -> None:

@@ -7,6 +7,7 @@ name (its marker says so), which is then replaced as a whole."""
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
 from pathlib import Path
@@ -14,6 +15,47 @@ import shutil
 import tempfile
 
 MARKER = ".drake_flex_run.json"  # in every run folder: name and files
+
+
+def check_writable(out: str | os.PathLike, create: bool = False) -> Path:
+    """Make sure files can be written in ``out``: an existing folder takes
+    a probe file; a missing one must be creatable (its nearest existing
+    parent a writable folder), and is created only with ``create``, so
+    that an input refused later leaves nothing behind.
+
+    Raises OSError with the reason when not.
+    """
+    path = Path(out)
+    if create:
+        path.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        if not path.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(path))
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".probe-"):
+            pass
+        return path
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(parent))
+    # a probe file meets the mode bits, a read-only file system or a full
+    # disk as the run would (access() answers for the mode bits only)
+    with tempfile.NamedTemporaryFile(dir=parent, prefix=".probe-"):
+        pass
+    return path
+
+
+def unwritable(out: str | os.PathLike, what: str,
+               create: bool = False) -> str | None:
+    """``"WHAT is not writable: reason"`` when files cannot be written in
+    ``out`` (check_writable), else None (``out`` created with
+    ``create``)."""
+    try:
+        check_writable(out, create)
+    except OSError as err:
+        return f"{what} is not writable: {err.strerror or err}"
+    return None
 
 
 class OutputConflict(ValueError):
@@ -76,11 +118,9 @@ class FolderWriter:
     on a clean exit they replace ``out``'s earlier output of ``name`` as a
     whole (``written``: their paths), on an error nothing is moved.
     OutputConflict (before anything is created) when ``out`` holds
-    something else."""
+    something else, OSError when it cannot be written."""
 
     def __init__(self, out: str | os.PathLike, name: str) -> None:
-        from drake_flex.outputs import check_writable
-
         claim_folder(out, name)
         self.out = check_writable(out, create=True)
         self.name = name
@@ -113,3 +153,13 @@ class FolderWriter:
         for item in [*files, MARKER]:  # the marker last
             os.replace(tmp / item, out / item)
         self.written = [out / item for item in files]
+
+
+def open_folder(out: str | os.PathLike, name: str) -> FolderWriter:
+    """The FolderWriter of a script's ``--out``; a ValueError of one line
+    (``--out OUT is not writable: ...``, or the OutputConflict) when the
+    folder cannot take it."""
+    why = unwritable(out, f"--out {out}")
+    if why is not None:
+        raise ValueError(why)
+    return FolderWriter(out, name)

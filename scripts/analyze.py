@@ -75,14 +75,14 @@ def main(argv=None) -> int:
 
     from drake_flex.analysis.figures import FIGURES
     from drake_flex.analysis.study import study
-    from drake_flex.run_folder import FolderWriter, OutputConflict
+    from drake_flex.errors import first_line
+    from drake_flex.run_folder import open_folder
 
     try:
-        writer = FolderWriter(out, name)
+        writer = open_folder(out, name)
         result = study(args.plant, args.n_modes)
-    except (OSError, OutputConflict, ValueError) as err:
-        reason = getattr(err, "strerror", None) or str(err).splitlines()[0]
-        print(f"analyze.py: error: {reason}", file=sys.stderr)
+    except ValueError as err:
+        print(f"analyze.py: error: {first_line(err)}", file=sys.stderr)
         return 2
     print(_table(result))
     import matplotlib.pyplot as plt

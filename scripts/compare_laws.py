@@ -33,7 +33,8 @@ def main(argv=None) -> int:
                     help="output folder (default results/comparison)")
     args = ap.parse_args(argv)
     from drake_flex import kinds
-    from drake_flex.outputs import check_writable, write_text
+    from drake_flex.outputs import write_text
+    from drake_flex.run_folder import unwritable
 
     arms = [a for a in args.arms.split(",") if a]
     laws = [x for x in args.laws.split(",") if x] if args.laws else None
@@ -49,11 +50,9 @@ def main(argv=None) -> int:
     if args.workers is not None and args.workers < 1:
         problems.append(f"--workers must be >= 1, got {args.workers}")
     out = Path(args.out)
-    try:
-        check_writable(out)
-    except OSError as err:
-        problems.append(f"--out {out} is not writable: "
-                        f"{err.strerror or err}")
+    why = unwritable(out, f"--out {out}")
+    if why is not None:
+        problems.append(why)
     if problems:
         print(f"compare_laws.py: error: {problems[0]}", file=sys.stderr)
         return 2

@@ -14,8 +14,8 @@ from pathlib import Path
 import sys
 import time
 
-from drake_flex.outputs import check_writable
 from drake_flex.reproduce import chapter3_rows, run_rows, write_report
+from drake_flex.run_folder import unwritable
 
 
 def main(argv=None) -> int:
@@ -49,11 +49,9 @@ def main(argv=None) -> int:
         print(f"reproduce_thesis.py: error: --out {out} is a file, not a "
               "folder", file=sys.stderr)
         return 2
-    try:
-        check_writable(out)
-    except OSError as err:
-        print(f"reproduce_thesis.py: error: --out {out} is not writable: "
-              f"{err.strerror or err}", file=sys.stderr)
+    why = unwritable(out, f"--out {out}")
+    if why is not None:
+        print(f"reproduce_thesis.py: error: {why}", file=sys.stderr)
         return 2
     tables = set(args.tables.split(",")) if args.tables else None
     rows = chapter3_rows(tables)

@@ -29,14 +29,13 @@ def main(argv=None) -> int:
     from drake_flex.catalog import resolve
     from drake_flex.overrides import set_value
     from drake_flex.run import run
-    from drake_flex.run_folder import FolderWriter, OutputConflict
+    from drake_flex.run_folder import open_folder
     from drake_flex.scenario import load_scenario
 
     try:
-        writer = FolderWriter(out, "shaper_robustness")
-    except (OSError, OutputConflict) as err:
-        reason = getattr(err, "strerror", None) or str(err).splitlines()[0]
-        print(f"shaper_robustness.py: error: {reason}", file=sys.stderr)
+        writer = open_folder(out, "shaper_robustness")
+    except ValueError as err:
+        print(f"shaper_robustness.py: error: {err}", file=sys.stderr)
         return 2
     scenario = load_scenario(str(resolve("flex1_shaping_pd")))
     probe = modal_probe(scenario)

@@ -21,12 +21,12 @@ from drake_flex.analysis import (  # noqa: E402
 )
 from drake_flex.models.flex1 import FlexibleLinkModel  # noqa: E402
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel  # noqa: E402
-from drake_flex.outputs import check_writable  # noqa: E402
 from drake_flex.params import (  # noqa: E402
     BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,
 )
+from drake_flex.run_folder import unwritable  # noqa: E402
 
 
 def models(plant: str, payload: bool, n: int):
@@ -48,11 +48,9 @@ def main(argv=None) -> int:
                     "results/zero_dynamics)")
     args = ap.parse_args(argv)
     out = Path(args.out)
-    try:
-        check_writable(out, create=True)
-    except OSError as err:
-        print(f"zero_dynamics.py: error: --out {out} is not writable: "
-              f"{err.strerror or err}", file=sys.stderr)
+    why = unwritable(out, f"--out {out}", create=True)
+    if why is not None:
+        print(f"zero_dynamics.py: error: {why}", file=sys.stderr)
         return 2
     print("payloads: flex1 0.5 kg and 0.005 kg m^2 (ours); flex2 M_l = "
           "0.251 kg, J_l = 0.11e-4 kg m^2 (thesis)")

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from drake_flex.analysis.closed_loop import linearize_closed_loop
-from drake_flex.analysis.shaper_mode import first_flexible_mode
+from drake_flex.analysis.shaper_mode import first_flexible_pole, unshaped
 from drake_flex.overrides import set_value
 from drake_flex.shaping import design, residual_vibration
 
@@ -52,11 +52,11 @@ class ModalProbe:
 def modal_probe(scenario, at: float = 0.3) -> ModalProbe:
     """The probe of ``scenario`` (a step; its loop's state is the plant's:
     a law without states of its own, such as PD)."""
-    plain = set_value(scenario, "reference.shaper.kind", "none")
-    omega, zeta = first_flexible_mode(plain)
+    plain = unshaped(scenario)
     linear, built = linearize_closed_loop(plain)
+    pole = first_flexible_pole(linear, built.plant.model)
+    omega, zeta = abs(pole), -pole.real / abs(pole)
     lam, vectors = np.linalg.eig(linear.A())
-    pole = complex(-zeta * omega, omega * math.sqrt(1.0 - zeta**2))
     left = np.linalg.inv(vectors)[np.argmin(np.abs(lam - pole))]
     if lam.size != 2 * built.plant.model.n_q:
         raise ValueError("the modal probe reads the plant's state: the "

@@ -7,6 +7,7 @@ drake_flex.analysis.sensitivity)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -132,6 +133,4 @@ def study(plant_name: str, n_modes=None) -> dict:
 
 def _column(lin, j: int):
     """The linearisation with only input ``j`` (one torque's channel)."""
-    import dataclasses
-
     return dataclasses.replace(lin, B=lin.B[:, j:j + 1])

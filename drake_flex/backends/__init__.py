@@ -85,6 +85,27 @@ class Loop(abc.ABC):
             self.bar.update(t - self.bar.n)
 
 
+class SimulatorLoop(Loop):
+    """A loop whose continuous state Drake's Simulator integrates itself
+    (``simulator``, its ``context``; ``_stop`` set by the monitor): the
+    start and the run, an integrator's failure a Stop at its time."""
+
+    _stop: Stop | None = None
+
+    def set_state(self, x0: np.ndarray) -> None:
+        self.context.SetTime(0.0)
+        self.context.SetContinuousState(x0)
+
+    def advance(self, t_end: float) -> Stop | None:
+        try:
+            self.simulator.Initialize()
+            self.simulator.AdvanceTo(t_end)
+        except RuntimeError as err:
+            self._stop = Stop(self.context.get_time(), "the integrator "
+                              f"failed: {str(err).splitlines()[0]}")
+        return self._stop
+
+
 def violation(x: np.ndarray, limits: np.ndarray,
               names: list[str]) -> str | None:
     """Why the state ``x`` is out of its divergence limits, or None."""

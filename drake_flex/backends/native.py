@@ -26,6 +26,7 @@ from pydrake.systems.framework import EventStatus, VectorSystem
 from drake_flex import codegen, native
 from drake_flex.backends import (
     Loop,
+    SimulatorLoop,
     Stop,
     over_budget,
     signal_table,
@@ -181,7 +182,7 @@ class _Derivatives(VectorSystem):
         self._rhs(context.get_time(), x, xdot)
 
 
-class DrakeLoop(_Signals, Loop):
+class DrakeLoop(_Signals, SimulatorLoop):
     """The C derivatives integrated by Drake's Simulator (its
     SimulatorConfig applies), each step's state kept by the monitor,
     which also holds the work budget ``max_steps`` (steps taken)."""
@@ -219,19 +220,6 @@ class DrakeLoop(_Signals, Loop):
                                                   self._stop.reason)
 
         self.simulator.set_monitor(monitor)
-
-    def set_state(self, x0: np.ndarray) -> None:
-        self.context.SetTime(0.0)
-        self.context.SetContinuousState(x0)
-
-    def advance(self, t_end: float) -> Stop | None:
-        self.simulator.Initialize()
-        try:
-            self.simulator.AdvanceTo(t_end)
-        except RuntimeError as err:
-            self._stop = Stop(self.context.get_time(), "the integrator "
-                              f"failed: {str(err).splitlines()[0]}")
-        return self._stop
 
     def collect(self, times: np.ndarray) -> dict:
         times = np.ascontiguousarray(times, float)

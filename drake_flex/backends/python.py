@@ -7,10 +7,10 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_flex.backends import Loop, Stop, over_budget, violation
+from drake_flex.backends import SimulatorLoop, Stop, over_budget, violation
 
 
-class PythonLoop(Loop):
+class PythonLoop(SimulatorLoop):
     """The diagram as built, integrated by Drake's Simulator (its
     SimulatorConfig applies); a monitor checks the divergence limits on
     every step, and the work budget ``max_steps`` (steps taken)."""
@@ -47,19 +47,6 @@ class PythonLoop(Loop):
             return EventStatus.ReachedTermination(self.diagram, why)
 
         self.simulator.set_monitor(monitor)
-
-    def set_state(self, x0: np.ndarray) -> None:
-        self.context.SetTime(0.0)
-        self.context.SetContinuousState(x0)
-
-    def advance(self, t_end: float) -> Stop | None:
-        try:
-            self.simulator.Initialize()
-            self.simulator.AdvanceTo(t_end)
-        except RuntimeError as err:
-            self._stop = Stop(self.context.get_time(), "the integrator "
-                              f"failed: {str(err).splitlines()[0]}")
-        return self._stop
 
     def collect(self, times: np.ndarray) -> dict:
         """The loggers' own samples (``times`` is their grid)."""
