@@ -1,28 +1,39 @@
 """A planar serial chain of rigid and flexible links, derived once for any
-chain by d'Alembert's principle over its mass points (the Lagrangian of
-the chain's kinematics; cf. De Luca and Siciliano 1991).
+chain from the kinetic energy of its mass (the Lagrangian of the chain's
+kinematics; cf. De Luca and Siciliano 1991).
 
 Coordinates q = [theta_1 .. theta_N, delta_1, .., delta_N] (the joints,
 then each flexible link's modal amplitudes). Link i's base frame turns by
 
     phi_i = phi_{i-1} + theta_i + s_{i-1},   s_j = Phi_j'(1)^T delta_j / l_j
 
-(s_j the tip slope of a flexible link j, 0 for a rigid one), and its point
-at xi in [0, 1] is p = o_i + R(phi_i) [l_i xi, w_i(xi)], w_i = Phi_i^T
-delta_i; o_{i+1} = p(1). Each link is a set of mass points: Gauss-Legendre
-nodes of its uniform mass (flexible), or its centre of mass with its
-inertia (rigid); a hub at joint i (mass at o_i, inertia turning with
-phi_i) and the payload at the last tip (inertia turning with phi_N + s_N)
-complete it. With J_k = d p_k / dq and the velocity-product acceleration
-a_k = J_k' qd = -phid^2 R r + 2 phid z x R rd (+ the base's),
+(s_j the tip slope of a flexible link j, 0 for a rigid one), so
+phi_i = c_i^T q with a constant c_i. The link's point at x in [0, l_i]
+is p = o_i + R(phi_i) r(x), r = [x, w_i(x)], w_i = Phi_i^T delta_i, and
+o_{i+1} = p(l_i). With A = R^T J_o (J_o = d o_i / dq), b_o = R^T of the
+base's velocity-product acceleration and the link's moments of mass in
+its own frame (computed once, by quadrature)
 
-    M = sum_k m_k J_k^T J_k + sum_b I_b c_b^T c_b,
-    h = sum_k m_k J_k^T a_k,   G = g sum_k m_k J_{k,y}^T,
+    m, S = [S_x, S_v^T delta], I = I_0 + delta^T N delta, W = int x Phi dm,
 
-plus [0; K delta] and the damping [E1 qd_j; E2 deltad] per link. Each
-flexible link's shapes are clamped-mass shapes for the load it carries
-(the mass of everything beyond it and that load's inertia about its tip,
-the arm stretched out). Scalar-generic: float, AutoDiffXd, Expression.
+the link contributes (z x S = [-S_y, S_x]; F = [0; S_v^T] and W, N
+placed at the link's own modal columns)
+
+    M_i = m A^T A + A^T (z x S) c^T + c (z x S)^T A + A^T F + F^T A
+          + I c c^T + c W^T + W c^T + N,
+    h_i = A^T (m b_o - phid^2 S + 2 phid z x [0, S_v^T deltad])
+          + c ((z x S)^T b_o + 2 phid delta^T N deltad) + F^T b_o
+          - phid^2 N delta,
+    G_i = g (m J_o + R (z x S) c^T + R F)_y,
+
+a rigid link the same with S = [m l_c, 0], I = its inertia about the
+joint and no modal terms. Hubs (mass at o_i, inertia turning with phi_i)
+and the payload (at the last tip, turning with the tip's slope) are point
+masses and inertias; [0; K delta] and the damping [E1 qd_j; E2 deltad]
+complete M qdd + h + G + [0; K delta] + damping = [tau; 0]. Each flexible
+link's shapes are clamped-mass shapes for the load it carries (the mass of
+everything beyond it and that load's inertia about its tip, the arm
+stretched out). Scalar-generic: float, AutoDiffXd, Expression.
 Limits: small strains and rotations, no axial or shear deformation, no
 geometric stiffening.
 """
@@ -34,42 +45,14 @@ import dataclasses
 import numpy as np
 
 from drake_flex.beam import damping_matrix
+from drake_flex.models.chain_parts import (
+    FlexibleLink,
+    Hub,
+    Moments,
+    RigidLink,
+    leggauss01,
+)
 from drake_flex.models.flexible import make_link
-from drake_flex.params import BeamParams
-
-
-@dataclasses.dataclass
-class RigidLink:
-    """A rigid link: length, mass, centre of mass (from its joint) and
-    inertia about the centre of mass (SI)."""
-
-    length: float
-    mass: float
-    com: float
-    inertia: float
-
-
-@dataclasses.dataclass
-class FlexibleLink:
-    """An Euler-Bernoulli link by ``n_modes`` assumed modes; ``beam``'s
-    payload fields are ignored (the chain sets the load it carries)."""
-
-    beam: BeamParams
-    n_modes: int = 2
-
-
-@dataclasses.dataclass
-class Hub:
-    """The body at a joint: mass (at the joint) and inertia (turning with
-    the link it drives)."""
-
-    mass: float = 0.0
-    inertia: float = 0.0
-
-
-def _leggauss01(n: int) -> tuple[np.ndarray, np.ndarray]:
-    x, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * (x + 1.0), 0.5 * w
 
 
 def _cross_z(r):
@@ -77,15 +60,23 @@ def _cross_z(r):
     return np.array([-r[1], r[0]])
 
 
+def _rotation(phi):
+    return np.array([[np.cos(phi), -np.sin(phi)],
+                     [np.sin(phi), np.cos(phi)]])
+
+
 class PlanarChain:
     """The chain's model (module doc): ``mass_matrix``, ``bias``,
     ``gravity``, ``elastic_forces``, ``damping_forces``, ``point``
     (kinematics of any point along a link), ``kinetic_energy``,
-    ``potential_energy``, ``forward_dynamics``."""
+    ``potential_energy``, ``forward_dynamics``.
+
+    ``shapes``: per link, a ModeShapes basis to keep (None: the
+    clamped-mass shapes of the load the link carries)."""
 
     def __init__(self, links, hubs=None, payload_mass: float = 0.0,
                  payload_inertia: float = 0.0, gravity: float = 0.0,
-                 hub_damping=0.0, nodes: int = 40) -> None:
+                 hub_damping=0.0, nodes: int = 40, shapes=None) -> None:
         self.links = list(links)
         n = len(self.links)
         self.hubs = list(hubs) if hubs is not None else [Hub()] * n
@@ -96,29 +87,21 @@ class PlanarChain:
             payload_inertia
         self.g, self.n_u = float(gravity), n
         self.E1 = np.broadcast_to(np.asarray(hub_damping, float), (n,))
-        self.modal = [None] * n
-        self.offsets, start = [], n
+        shapes = list(shapes) if shapes is not None else [None] * n
+        self.modal, self.offsets, start = [None] * n, [], n
         for i, link in enumerate(self.links):
             if isinstance(link, FlexibleLink):
                 mass, inertia = self._load(i)
                 beam = dataclasses.replace(link.beam, payload_mass=mass,
                                            payload_inertia=inertia)
-                self.modal[i] = make_link(beam, link.n_modes)
+                self.modal[i] = make_link(beam, link.n_modes, shapes[i])
                 self.offsets.append(slice(start, start + link.n_modes))
                 start += link.n_modes
             else:
                 self.offsets.append(slice(start, start))
         self.n_q = start
-        self.xi, weights = _leggauss01(nodes)
-        self._points = []  # per flexible link: masses, shapes, tip slope
-        for i in range(n):
-            if self.modal[i] is None:
-                self._points.append(None)
-                continue
-            m = self.modal[i]
-            self._points.append((m.mass * weights, m.shapes.phi(self.xi),
-                                 m.shapes.dphi(np.ones(1))[:, 0]
-                                 / m.length))
+        xi, weights = leggauss01(nodes)
+        self.moments = [self._moments(i, xi, weights) for i in range(n)]
         self.K = np.zeros((self.n_q, self.n_q))
         self.E2 = np.zeros((self.n_q, self.n_q))
         for i, link in enumerate(self.links):
@@ -127,6 +110,16 @@ class PlanarChain:
                 self.K[sl, sl] = self.modal[i].K
                 self.E2[sl, sl] = damping_matrix(self.modal[i],
                                                  link.beam.damping_ratios)
+
+    def _moments(self, i: int, xi, weights) -> Moments:
+        link = self.links[i]
+        if isinstance(link, RigidLink):
+            return Moments(link.mass, link.mass * link.com,
+                            link.inertia + link.mass * link.com**2)
+        m = self.modal[i]
+        dm, x, phi = m.mass * weights, m.length * xi, m.shapes.phi(xi)
+        return Moments(m.mass, dm @ x, dm @ x**2, phi @ dm,
+                        phi @ (dm * x), (phi * dm) @ phi.T, self.offsets[i])
 
     def _load(self, i: int) -> tuple[float, float]:
         """Mass beyond link i and its inertia about link i's tip, the arm
@@ -152,114 +145,109 @@ class PlanarChain:
         return mass, inertia
 
     # --- kinematics -------------------------------------------------------
-    def _walk(self, q, v):
-        """Yield per body: (kind, mass or inertia, J (2 x n) or c (n,),
-        the point's velocity-product acceleration), and collect the tip."""
+    def _frames(self, q, v):
+        """Per link: (R, c, o, J_o, a_o) of its base frame, then the
+        payload's; a_o is the base's velocity-product acceleration."""
         q, v = np.asarray(q), np.asarray(v)
-        n = self.n_q
-        phi, c = 0.0 * q[0], np.zeros(n)  # the base angle and d phi/dq
-        o, Jo, ao = np.array([0.0 * q[0]] * 2), np.zeros((2, n)), \
-            np.array([0.0 * q[0]] * 2)
+        n, zero = self.n_q, 0.0 * q[0]
+        phi, c = zero, np.zeros(n)
+        o, Jo, ao = np.array([zero, zero]), np.zeros((2, n)), \
+            np.array([zero, zero])
         for i, link in enumerate(self.links):
             c = c.copy()
             c[i] += 1.0
             phi = phi + q[i]
-            phid = c @ v
-            hub = self.hubs[i]
-            yield "point", hub.mass, Jo, ao, o
-            yield "inertia", hub.inertia, c, None, None
-            R = np.array([[np.cos(phi), -np.sin(phi)],
-                          [np.sin(phi), np.cos(phi)]])
+            R = _rotation(phi)
+            yield R, c, o, Jo, ao
+            dr = np.zeros((2, n))
             if isinstance(link, RigidLink):
-                bodies = [(np.array([link.com, 0.0]), np.zeros(2),
-                           np.zeros((2, n)), link.mass)]
-                tip = (np.array([link.length, 0.0]), np.zeros(2),
-                       np.zeros((2, n)))
-                yield "inertia", link.inertia, c, None, None
+                r, rd = np.array([link.length, zero]), np.zeros(2)
             else:
-                sl = self.offsets[i]
-                masses, shapes, slope = self._points[i]
-                delta, deltad = q[sl], v[sl]
-                L = self.modal[i].length
-                bodies = []
-                for k in range(self.xi.size):
-                    dr = np.zeros((2, n))
-                    dr[1, sl] = shapes[:, k]
-                    bodies.append((np.array([L * self.xi[k],
-                                             shapes[:, k] @ delta]),
-                                   np.array([0.0, shapes[:, k] @ deltad]),
-                                   dr, masses[k]))
-                phi_tip = self.modal[i].phi_tip
-                dr = np.zeros((2, n))
-                dr[1, sl] = phi_tip
-                tip = (np.array([L, phi_tip @ delta]),
-                       np.array([0.0, phi_tip @ deltad]), dr)
-            for r, rd, dr, mass in bodies:
-                p, J, a = self._point(o, Jo, ao, R, c, phid, r, rd, dr)
-                yield "point", mass, J, a, p
-            o, Jo, ao = self._point(o, Jo, ao, R, c, phid, *tip)
+                sl, m = self.offsets[i], self.modal[i]
+                dr[1, sl] = m.phi_tip
+                r = np.array([m.length + zero, m.phi_tip @ q[sl]])
+                rd = np.array([zero, m.phi_tip @ v[sl]])
+            phid, Rr = c @ v, R @ r
+            o = o + Rr
+            Jo = Jo + np.outer(_cross_z(Rr), c) + R @ dr
+            ao = ao - phid * phid * Rr + 2.0 * phid * _cross_z(R @ rd)
             if not isinstance(link, RigidLink):  # the next base turns
                 c = c.copy()                       # with the tip's slope
+                slope = self.modal[i].dphi_tip / self.modal[i].length
                 c[self.offsets[i]] += slope
                 phi = phi + slope @ q[self.offsets[i]]
-        yield "point", self.payload_mass, Jo, ao, o
-        yield "inertia", self.payload_inertia, c, None, None
+        yield _rotation(phi), c, o, Jo, ao
 
-    @staticmethod
-    def _point(o, Jo, ao, R, c, phid, r, rd, dr):
-        """Position, Jacobian and velocity-product acceleration of o + R r
-        (r with velocity rd = dr qd)."""
-        Rr, Rrd = R @ r, R @ rd
-        p = o + Rr
-        J = Jo + np.outer(_cross_z(Rr), c) + R @ dr
-        a = ao - phid * phid * Rr + 2.0 * phid * _cross_z(Rrd)
-        return p, J, a
+    def _link_terms(self, body: Moments, q):
+        """(S, z x S, F, placed W, placed N, I) of a link at q."""
+        n, zero = self.n_q, 0.0 * np.asarray(q)[0]
+        F, Wn, Nn = np.zeros((2, n)), np.zeros(n), np.zeros((n, n))
+        S, I = np.array([body.Sx + zero, zero]), body.I0 + zero
+        if body.columns is not None:
+            sl, delta = body.columns, np.asarray(q)[body.columns]
+            S[1] = body.Sv @ delta
+            I = I + delta @ body.N @ delta
+            F[1, sl], Wn[sl], Nn[sl, sl] = body.Sv, body.W, body.N
+        return S, _cross_z(S), F, Wn, Nn, I
 
     def point(self, q, link: int, xi: float):
         """The position of link ``link``'s point at ``xi`` in [0, 1]."""
         q = np.asarray(q)
-        o, phi = np.zeros(2) * (0.0 * q[0]), 0.0 * q[0]
-        for i, body in enumerate(self.links[:link + 1]):
-            phi = phi + q[i]
-            R = np.array([[np.cos(phi), -np.sin(phi)],
-                          [np.sin(phi), np.cos(phi)]])
-            at = xi if i == link else 1.0
-            if isinstance(body, RigidLink):
-                r = np.array([body.length * at, 0.0])
-            else:
-                sl, m = self.offsets[i], self.modal[i]
-                r = np.array([m.length * at, m.shapes.phi(np.array([at]))
-                              [:, 0] @ q[sl]])
-                if i < link:
-                    phi = phi + self._points[i][2] @ q[sl]
-            if i < link:
-                o = o + R @ r
+        R, _, o, _, _ = list(self._frames(q, 0.0 * q))[link]
+        body = self.links[link]
+        if isinstance(body, RigidLink):
+            r = np.array([body.length * xi, 0.0 * q[0]])
+        else:
+            m = self.modal[link]
+            r = np.array([m.length * xi, m.shapes.phi(np.array([xi]))[:, 0]
+                          @ q[self.offsets[link]]])
         return o + R @ r
 
     # --- equations of motion ---------------------------------------------
     def mass_matrix(self, q):
-        v = np.zeros(self.n_q)
+        q = np.asarray(q)
+        frames = list(self._frames(q, 0.0 * q))
         M = np.zeros((self.n_q, self.n_q)) * (0.0 * q[0])
-        for kind, m, J, _, _ in self._walk(q, v):
-            if m == 0.0:
-                continue
-            M = M + (m * (J.T @ J) if kind == "point" else
-                     m * np.outer(J, J))
-        return M
+        for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
+                                               frames, strict=False):
+            A = R.T @ Jo
+            _, zS, F, Wn, Nn, I = self._link_terms(body, q)
+            AzS, AF = A.T @ zS, A.T @ F
+            M = M + (body.m + hub.mass) * (A.T @ A) + np.outer(AzS, c) \
+                + np.outer(c, AzS) + AF + AF.T \
+                + (I + hub.inertia) * np.outer(c, c) + np.outer(c, Wn) \
+                + np.outer(Wn, c) + Nn
+        _, c, _, Jo, _ = frames[-1]
+        return M + self.payload_mass * (Jo.T @ Jo) \
+            + self.payload_inertia * np.outer(c, c)
 
     def bias(self, q, v):
+        q, v = np.asarray(q), np.asarray(v)
+        frames = list(self._frames(q, v))
         h = np.zeros(self.n_q) * (0.0 * q[0])
-        for kind, m, J, a, _ in self._walk(q, v):
-            if kind == "point" and m != 0.0:
-                h = h + m * (J.T @ a)
-        return h
+        for body, hub, (R, c, _, Jo, ao) in zip(self.moments, self.hubs,
+                                                frames, strict=False):
+            A, b, phid = R.T @ Jo, R.T @ ao, c @ v
+            S, zS, F, _, Nn, _ = self._link_terms(body, q)
+            zSd = np.array([-(F[1] @ v), 0.0])
+            h = h + A.T @ ((body.m + hub.mass) * b - phid * phid * S
+                           + 2.0 * phid * zSd) \
+                + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
+                - phid * phid * (Nn @ q)
+        _, _, _, Jo, ao = frames[-1]
+        return h + self.payload_mass * (Jo.T @ ao)
 
     def gravity(self, q):
+        q = np.asarray(q)
+        frames = list(self._frames(q, 0.0 * q))
         G = np.zeros(self.n_q) * (0.0 * q[0])
-        for kind, m, J, _, _ in self._walk(q, np.zeros(self.n_q)):
-            if kind == "point" and m != 0.0:
-                G = G + self.g * m * J[1]
-        return G
+        for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
+                                               frames, strict=False):
+            _, zS, F, _, _, _ = self._link_terms(body, q)
+            G = G + (body.m + hub.mass) * Jo[1] + (R @ zS)[1] * c \
+                + (R @ F)[1]
+        _, _, _, Jo, _ = frames[-1]
+        return self.g * (G + self.payload_mass * Jo[1])
 
     def elastic_forces(self, q):
         return self.K @ np.asarray(q)
@@ -287,11 +275,14 @@ class PlanarChain:
         return 0.5 * v @ self.mass_matrix(q) @ v
 
     def potential_energy(self, q):
-        V = 0.5 * np.asarray(q) @ self.K @ np.asarray(q)
-        for kind, m, _, _, p in self._walk(q, np.zeros(self.n_q)):
-            if kind == "point" and m != 0.0:
-                V = V + self.g * m * p[1]
-        return V
+        q = np.asarray(q)
+        V = 0.5 * q @ self.K @ q
+        frames = list(self._frames(q, 0.0 * q))
+        for body, hub, (R, _, o, _, _) in zip(self.moments, self.hubs,
+                                              frames, strict=False):
+            S = self._link_terms(body, q)[0]
+            V = V + self.g * ((body.m + hub.mass) * o[1] + (R @ S)[1])
+        return V + self.g * self.payload_mass * frames[-1][2][1]
 
     def forward_kinematics(self, q):
         """The tip's position (the last link's end)."""
