@@ -69,15 +69,16 @@ def controller_model(scenario: Scenario, plant):
     """The model a model-based law uses: the plant's own object, or a copy
     with the scenario's deliberate payload error or fewer modes."""
     err = scenario.model_error
-    if not hasattr(plant.model, "link") or (
+    model = plant.model
+    if not hasattr(model, "flexible_links") or (
             err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0
-            and err.n_modes in (None, plant.model.n_modes)):
-        return plant.model
-    params = copy.deepcopy(plant.model.params)
-    params.beam.payload_mass *= err.payload_mass_scale
-    params.beam.payload_inertia *= err.payload_inertia_scale
-    n_modes = plant.model.n_modes if err.n_modes is None else err.n_modes
-    return type(plant.model)(params, n_modes)
+            and err.n_modes in (None, model.modes_per_link)):
+        return model
+    mass, inertia = model.payload
+    params = model.params_with(payload=(mass * err.payload_mass_scale,
+                                        inertia * err.payload_inertia_scale))
+    n_modes = model.modes_per_link if err.n_modes is None else err.n_modes
+    return type(model)(params, n_modes)
 
 
 def make_law(scenario: Scenario, plant) -> LawSystems:

@@ -237,7 +237,8 @@ def check_log_memory(scenario: Scenario) -> None:
     memory (every logged channel, 8 bytes per sample)."""
     samples = scenario.duration / scenario.log_period + 1.0
     n = scenario.num_joints()
-    n_q = n + (scenario.n_modes if scenario.plant_kind().flexible else 0)
+    arm = scenario.plant_kind()
+    n_q = n + (arm.flexible_links * scenario.n_modes if arm.flexible else 0)
     channels = 4 * n_q + 10 * n + 8  # state, outputs, tip, torques, ...
     need = samples * channels * 8.0
     try:

@@ -41,6 +41,7 @@ class PlantKind:
         description: one line for ``--list`` and help texts.
         flexible: whether the arm has assumed modes (``n_modes``, payload
             changes, deflection plots).
+        flexible_links: how many links carry ``n_modes`` modes each.
         defaults: dotted scenario keys and values this arm starts from
             (applied by the override engine on top of the dataclasses'
             defaults, before the laws' own ``defaults``).
@@ -53,6 +54,7 @@ class PlantKind:
     make_plant: Callable[[Any, int], Any]
     description: str
     flexible: bool = False
+    flexible_links: int = 1
     defaults: dict = dataclasses.field(default_factory=dict)
     initial_conditions: dict = dataclasses.field(default_factory=dict)
 

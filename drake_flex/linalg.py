@@ -2,7 +2,9 @@
 
 ``np.linalg.solve`` works on float arrays only; ``pydrake.math.inv`` is
 limited on Expression. Mass matrices are symmetric positive definite, so an
-unpivoted LDL^T factorisation is exact and works for every scalar type.
+unpivoted LDL^T factorisation is exact and works for every scalar type
+(``solve_spd``; a system of Expressions larger than 2 x 2 without shared
+values is left unformed, see ``_unformed``).
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import contextlib
 
 import numpy as np
+from pydrake.symbolic import Expression, uninterpreted_function
 
 # Set by drake_flex.tracing while it traces a diagram symbolically
 # (``sharing``): called with an array of Expressions that will be used more
@@ -53,14 +56,18 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     if M.dtype != object and b.dtype != object:
         return np.linalg.solve(M, b)
     n = M.shape[0]
+    if _share is None and any(isinstance(e, Expression) for e in M.flat):
+        return _unformed(M, b)
     L = np.eye(n, dtype=object)
     d = np.empty(n, dtype=object)
-    for j in range(n):
-        d[j] = M[j, j] - sum(L[j, k] * L[j, k] * d[k] for k in range(j))
-        for i in range(j + 1, n):
-            L[i, j] = (
-                M[i, j] - sum(L[i, k] * L[j, k] * d[k] for k in range(j))
-            ) / d[j]
+    for j in range(n):  # each pivot and column is read again: shared
+        d[j] = shared(np.array([M[j, j] - sum(
+            L[j, k] * L[j, k] * d[k] for k in range(j))]))[0]
+        column = [(M[i, j] - sum(L[i, k] * L[j, k] * d[k]
+                                 for k in range(j))) / d[j]
+                  for i in range(j + 1, n)]
+        if column:
+            L[j + 1:, j] = shared(np.array(column, dtype=object))
     x = np.array(b, dtype=object)
     for i in range(n):  # L y = b
         for k in range(i):
@@ -71,6 +78,25 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         for k in range(i + 1, n):
             x[i] = x[i] - L[k, i] * x[k]
     return x
+
+
+def _unformed(M, b):
+    """M^-1 b of Expressions outside the fast path's tracing (more than 2
+    unknowns): uninterpreted functions of M's and b's entries. Their
+    variables are the solve's (all that Drake's feedthrough analysis
+    reads, when a diagram is built); their value is not formed, since an
+    elimination without shared values grows exponentially with its size.
+    The fast path traces with shared values and forms it exactly."""
+    args = [e if isinstance(e, Expression) else Expression(float(e))
+            for e in np.asarray(M).flat]
+    cols = b.reshape(b.shape[0], -1)
+    x = np.empty(cols.shape, dtype=object)
+    for k in range(cols.shape[1]):
+        column = args + [e if isinstance(e, Expression) else
+                         Expression(float(e)) for e in cols[:, k]]
+        for i in range(M.shape[0]):
+            x[i, k] = uninterpreted_function(f"solve_{i}", column)
+    return x[:, 0] if b.ndim == 1 else x
 
 
 def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:

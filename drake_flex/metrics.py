@@ -144,6 +144,12 @@ SMALL_DEFLECTION = 0.1  # of the link's length: the assumed-modes range
 MAX_DEFLECTION = 1.0  # of the link's length: no beam state at all
 
 
+def relative_tip_deflections(model, delta) -> np.ndarray:
+    """w_i(l_i) / l_i of each flexible link (rows)."""
+    lengths = np.array([link.length for _, link, _ in model.flexible_links])
+    return model.tip_deflections(delta) / lengths[:, None]
+
+
 def residual_vibration(metrics: dict, model, signals: dict) -> None:
     """``residual_vibration`` of a flexible arm's step (rad): the largest
     oscillation of the tip, w(l)/l less its average over one period of
@@ -160,12 +166,12 @@ def residual_vibration(metrics: dict, model, signals: dict) -> None:
     t, x = signals["state"]
     if t.size < 3:
         return
-    w = model.link.phi_tip @ x[model.n_u:model.n_q] / model.link.length
+    w = relative_tip_deflections(model, x[model.n_u:model.n_q])
     omega = natural_frequencies(model)
     period = 2.0 * np.pi / np.min(omega[omega > 0.0])
     dt = float(t[1] - t[0])
     window = max(1, int(round(period / dt)))
-    vibration = w - uniform_filter1d(w, window, mode="nearest")
+    vibration = w - uniform_filter1d(w, window, axis=-1, mode="nearest")
     tc, command = signals.get("command", signals["reference"])
     command = command[:model.n_u]
     moves = np.flatnonzero(np.any(np.diff(command, axis=1) != 0.0, axis=0))
@@ -173,7 +179,7 @@ def residual_vibration(metrics: dict, model, signals: dict) -> None:
     keep = (t >= end + 0.5 * period) & (t <= t[-1] - 0.5 * period)
     if np.any(keep) and np.all(np.isfinite(vibration)):
         metrics["residual_vibration"] = float(
-            np.max(np.abs(vibration[keep])))
+            np.max(np.abs(vibration[:, keep])))
 
 
 def flag_large_deflection(metrics: dict, model, signals: dict) -> None:
@@ -188,7 +194,7 @@ def flag_large_deflection(metrics: dict, model, signals: dict) -> None:
     delta = x[model.n_u:model.n_q]
     if delta.size == 0:
         return
-    w = np.abs(model.link.phi_tip @ delta) / model.link.length
+    w = np.abs(relative_tip_deflections(model, delta))
     peak = float(np.max(w)) if np.all(np.isfinite(w)) else float("inf")
     metrics["max_tip_deflection"] = peak
     what = (f"the tip deflection reached {100 * peak:.3g}% of the link's "

@@ -223,3 +223,67 @@ class RigidFlexibleParams:
             raise ValueError("RigidFlexibleParams.alpha must have 2 entries "
                              f"(one per link), got {self.alpha!r}")
         _check_alpha(self)
+
+
+def deluca_siciliano_beam() -> BeamParams:
+    """A link of De Luca and Siciliano's arm (1991): rho A = 0.2 kg/m,
+    l = 0.5 m, EI = 1 N m^2 (a 2 cm wide aluminium-density section with
+    E chosen to give that EI)."""
+    width, density, length = 0.02, 2700.0, 0.5
+    thickness = 0.2 / (density * width)
+    return BeamParams(length=length, density=density,
+                      youngs_modulus=1.0 / (width * thickness**3 / 12.0),
+                      width=width, thickness=thickness)
+
+
+def _deluca_siciliano_tip() -> BeamParams:
+    beam = deluca_siciliano_beam()
+    beam.payload_mass, beam.payload_inertia = 0.1, 0.0005
+    return beam
+
+
+@dataclasses.dataclass
+class TwoFlexibleParams:
+    """Two flexible links (the ``flexflex`` arm), De Luca and Siciliano's
+    parameters: links of 0.1 kg and 0.5 m with EI = 1 N m^2, hub inertia
+    0.1 kg m^2, a second hub of 1 kg and 0.1 kg m^2 at the elbow, and a
+    payload of 0.1 kg and 0.0005 kg m^2 (``beam2``'s payload fields).
+    ``beam1`` carries the elbow, link 2 and the payload (its clamped-mass
+    load follows from them), so its own payload fields must be 0.
+    ``alpha`` places y_i = theta_i + alpha_i w_i(l_i) / l_i per link."""
+
+    beam1: BeamParams = dataclasses.field(
+        default_factory=deluca_siciliano_beam)
+    beam2: BeamParams = dataclasses.field(
+        default_factory=_deluca_siciliano_tip)
+    hub_inertia: float = 0.1
+    elbow_mass: float = 1.0
+    elbow_inertia: float = 0.1
+    hub_damping: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0])
+    gravity: float = 0.0
+    alpha: list[float] = dataclasses.field(
+        default_factory=lambda: [0.4, 0.4])
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        self.beam1.validate()
+        self.beam2.validate()
+        if self.beam1.payload_mass or self.beam1.payload_inertia:
+            raise ValueError(
+                "TwoFlexibleParams.beam1's payload fields must be 0: link "
+                "1 carries the rest of the arm; the payload is beam2's")
+        check_nonnegative(self, "hub_inertia", "elbow_mass",
+                          "elbow_inertia", "gravity")
+        for name in ("hub_damping", "alpha"):
+            if len(getattr(self, name)) != 2:
+                raise ValueError(
+                    f"TwoFlexibleParams.{name} must have 2 entries (one "
+                    f"per link), got {getattr(self, name)!r}")
+        if any(not (math.isfinite(e) and e >= 0) for e in self.hub_damping):
+            raise ValueError("TwoFlexibleParams.hub_damping must be >= 0, "
+                             f"got {self.hub_damping!r}")
+        _check_alpha(self)

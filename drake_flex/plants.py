@@ -25,11 +25,13 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from drake_flex.documented import documented
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
+from drake_flex.models.flexflex import TwoFlexibleLinkModel
 from drake_flex.models.rigid2 import RigidTwoLinkModel
 from drake_flex.params import (
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,
+    TwoFlexibleParams,
 )
 
 
@@ -216,3 +218,11 @@ RigidFlexibleTwoLinkPlant_ = _define_flexible_plant(
     "x = [q1, q2, delta, q1d, q2d, deltad].",
 )
 RigidFlexibleTwoLinkPlant = RigidFlexibleTwoLinkPlant_[None]
+
+TwoFlexibleLinkPlant_ = _define_flexible_plant(
+    "TwoFlexibleLinkPlant_", TwoFlexibleLinkModel, TwoFlexibleParams,
+    "Two flexible links (a planar chain, drake_flex.models.chain), "
+    "x = [theta1, theta2, delta1, delta2, thetadots, deltadots]; "
+    "``n_modes`` per link.",
+)
+TwoFlexibleLinkPlant = TwoFlexibleLinkPlant_[None]

@@ -139,12 +139,19 @@ def plot_tip(result):
 
 
 def plot_deflection(result):
-    """Tip deflection w_e = Phi(1)^T delta of the flexible link [m]."""
+    """Tip deflection w_e = Phi(1)^T delta of each flexible link [m]."""
     model = result.built.plant.model
     t, x = result.signals["state"]
-    w_e = model.link.phi_tip @ x[model.n_u:model.n_q]
-    return _time_plot(result, t, [1e3 * w_e], ["w_e (tip deflection)"],
+    w_e = model.tip_deflections(x[model.n_u:model.n_q])
+    return _time_plot(result, t, 1e3 * w_e, _deflection_labels(model),
                       "deflection [mm]", "tip deflection")
+
+
+def _deflection_labels(model) -> list[str]:
+    links = model.flexible_links
+    if len(links) == 1:
+        return ["w(l), the tip's deflection"]
+    return [f"w{j + 1}(l{j + 1}), link {j + 1}'s tip" for j, _, _ in links]
 
 
 def plot_summary(result):
@@ -192,8 +199,9 @@ def plot_summary(result):
     if flexible:
         ts, x = result.signals["state"]
         ax = axes[0, 2]
-        ax.plot(ts, 1e3 * (model.link.phi_tip @ x[n:model.n_q]),
-                label="w(l), the tip's deflection")
+        for w, label in zip(model.tip_deflections(x[n:model.n_q]),
+                            _deflection_labels(model), strict=True):
+            ax.plot(ts, 1e3 * w, label=label)
         ax.set(title="tip deflection", xlabel="time [s]",
                ylabel="deflection [mm]")
         _figures_of_merit(axes[1, 2], result.metrics)

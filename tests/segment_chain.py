@@ -25,7 +25,11 @@ from pydrake.systems.analysis import (
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from drake_flex.params import FlexibleLinkParams, RigidFlexibleParams
+from drake_flex.params import (
+    FlexibleLinkParams,
+    RigidFlexibleParams,
+    TwoFlexibleParams,
+)
 
 ROOT_FACTOR = 2.0
 
@@ -48,20 +52,22 @@ def _hub(plant, name: str, parent, inertia: float):
     return hub.body_frame()
 
 
-def _add_beam(plant, parent, beam, N: int) -> None:
+def _add_beam(plant, parent, beam, N: int, prefix: str = ""):
     """The flexible link clamped to ``parent``: N bars and springs, the
-    payload welded at the tip."""
+    payload welded at the tip; returns the tip's frame."""
     h = beam.length / N
     for i in range(N):
-        body = plant.AddRigidBody(f"segment{i}", _rod(beam.mass / N, h))
+        body = plant.AddRigidBody(f"{prefix}segment{i}",
+                                  _rod(beam.mass / N, h))
         revolute = plant.AddJoint(RevoluteJoint(
-            f"bend{i}", parent, body.body_frame(), [0, 0, 1]))
+            f"{prefix}bend{i}", parent, body.body_frame(), [0, 0, 1]))
         # EI / h between segments; the clamped root's spring spans half a
         # segment (the bar-chain's usual lumping), 2 EI / h
         k = (ROOT_FACTOR if i == 0 else 1.0) * beam.EI / h
         plant.AddForceElement(RevoluteSpring(revolute, 0.0, k))
         parent = plant.AddFrame(FixedOffsetFrame(
-            f"end{i}", body.body_frame(), RigidTransform([h, 0.0, 0.0])))
+            f"{prefix}end{i}", body.body_frame(),
+            RigidTransform([h, 0.0, 0.0])))
     if beam.payload_mass > 0 or beam.payload_inertia > 0:
         J = max(beam.payload_inertia, 1e-12)
         payload = plant.AddRigidBody(
@@ -69,6 +75,7 @@ def _add_beam(plant, parent, beam, N: int) -> None:
                 max(beam.payload_mass, 1e-12), [0.0, 0.0, 0.0],
                 RotationalInertia(J, J, J)))
         plant.WeldFrames(parent, payload.body_frame())
+    return parent
 
 
 def _finalized(plant) -> MultibodyPlant:
@@ -103,6 +110,23 @@ def segment_chain_flex2(params: RigidFlexibleParams,
     plant.WeldFrames(elbow, mass.body_frame())
     hub2 = _hub(plant, "elbow_hub", elbow, params.elbow_inertia)
     _add_beam(plant, hub2, params.beam, N)
+    return _finalized(plant)
+
+
+def segment_chain_flexflex(params: TwoFlexibleParams,
+                           N: int) -> MultibodyPlant:
+    """The two-flexible-link arm: the base hub, link 1 as N segments, the
+    second hub's mass welded at its tip and its inertia on joint 2's
+    child, then link 2 as N segments with the payload."""
+    plant = MultibodyPlant(0.0)
+    hub = _hub(plant, "hub", plant.world_frame(), params.hub_inertia)
+    tip = _add_beam(plant, hub, params.beam1, N, prefix="link1_")
+    mass = plant.AddRigidBody(
+        "elbow_mass", SpatialInertia.MakeFromCentralInertia(
+            params.elbow_mass, [0.0, 0.0, 0.0], RotationalInertia(0, 0, 0)))
+    plant.WeldFrames(tip, mass.body_frame())
+    hub2 = _hub(plant, "elbow_hub", tip, params.elbow_inertia)
+    _add_beam(plant, hub2, params.beam2, N)
     return _finalized(plant)
 
 

@@ -14,7 +14,8 @@ eigenvalues (two frequencies merge, or A_z turns singular).
 import numpy as np
 
 
-def _zero_dynamics_batch(model, alphas: np.ndarray, damped: bool):
+def _zero_dynamics_batch(model, alphas: np.ndarray, damped: bool,
+                         link: int | None = -1):
     """(A_z[k], A[k]) for each alpha of ``alphas`` (see the module doc)."""
     n, m = model.n_u, model.n_modes
     M = np.asarray(model.mass_matrix(np.zeros(model.n_q)), float)
@@ -22,7 +23,7 @@ def _zero_dynamics_batch(model, alphas: np.ndarray, damped: bool):
     alpha_vec = np.array(model.alpha, float)
     A_z = np.empty((alphas.size, m, m))
     for k, a in enumerate(alphas):
-        alpha_vec[-1] = a
+        alpha_vec[slice(None) if link is None else link] = a
         A_z[k] = M_dd - M_dq @ model.psi(alpha_vec)
     E2 = model.E2 if damped else np.zeros((m, m))
     P0 = -np.linalg.inv(A_z)
@@ -33,16 +34,20 @@ def _zero_dynamics_batch(model, alphas: np.ndarray, damped: bool):
     return A_z, A
 
 
-def zero_dynamics_matrices(model, alpha: float, damped: bool = True):
-    """(A_z, A(alpha)) for the flexible link's output weight ``alpha``."""
-    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped)
+def zero_dynamics_matrices(model, alpha: float, damped: bool = True,
+                           link: int | None = -1):
+    """(A_z, A(alpha)) for the output weight ``alpha`` of joint ``link``'s
+    flexible link (the other links keep the model's alpha)."""
+    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped,
+                                  link)
     return A_z[0], A[0]
 
 
-def zero_dynamics_eigenvalues(model, alpha: float,
-                              damped: bool = True) -> np.ndarray:
+def zero_dynamics_eigenvalues(model, alpha: float, damped: bool = True,
+                              link: int | None = -1) -> np.ndarray:
     """Eigenvalues of A(alpha)."""
-    return np.linalg.eigvals(zero_dynamics_matrices(model, alpha, damped)[1])
+    return np.linalg.eigvals(
+        zero_dynamics_matrices(model, alpha, damped, link)[1])
 
 
 def _stable(model, A_z: np.ndarray, A: np.ndarray,
@@ -57,46 +62,53 @@ def _stable(model, A_z: np.ndarray, A: np.ndarray,
                   axis=1)
 
 
-def is_minimum_phase(model, alpha: float, damped: bool = True) -> bool:
+def is_minimum_phase(model, alpha: float, damped: bool = True,
+                     link: int | None = -1) -> bool:
     """A(alpha) Hurwitz (damped), or A_z^-1 K with real positive
     eigenvalues (undamped: a stable oscillation)."""
-    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped)
+    A_z, A = _zero_dynamics_batch(model, np.array([float(alpha)]), damped,
+                                  link)
     try:
         return bool(_stable(model, A_z, A, damped)[0])
     except np.linalg.LinAlgError:
         return False
 
 
-def _minimum_phase_many(model, alphas: np.ndarray,
-                        damped: bool) -> np.ndarray:
+def _minimum_phase_many(model, alphas: np.ndarray, damped: bool,
+                        link: int | None = -1) -> np.ndarray:
     """is_minimum_phase for many alphas at once (batched eigenvalues)."""
     try:
-        return _stable(model, *_zero_dynamics_batch(model, alphas, damped),
-                       damped)
+        return _stable(model, *_zero_dynamics_batch(model, alphas, damped,
+                                                    link), damped)
     except np.linalg.LinAlgError:  # a singular A_z: one at a time
-        return np.array([is_minimum_phase(model, a, damped) for a in alphas])
+        return np.array([is_minimum_phase(model, a, damped, link)
+                         for a in alphas])
 
 
 def alpha_star(model, damped: bool = True, step: float = 1e-3,
-               tol: float = 1e-7, alpha_max: float = 4.0) -> float:
-    """The first alpha > 0 at which the zero dynamics stop being stable.
+               tol: float = 1e-7, alpha_max: float = 4.0,
+               link: int | None = -1) -> float:
+    """The first alpha > 0 of joint ``link``'s flexible link (the others
+    at the model's alpha; ``link`` None: every link's alpha together) at
+    which the zero dynamics stop being stable.
 
     Scans alpha upwards in ``step`` (in batches) and bisects the first
     change to ``tol``. Returns ``inf`` when no change is found below
     ``alpha_max``.
     """
-    if not is_minimum_phase(model, 0.0, damped):
+    if not is_minimum_phase(model, 0.0, damped, link):
         return 0.0
     grid = step * np.arange(1, int(np.floor(alpha_max / step + 1e-9)) + 1)
     for start in range(0, grid.size, 250):
         chunk = grid[start:start + 250]
-        unstable = np.flatnonzero(~_minimum_phase_many(model, chunk, damped))
+        unstable = np.flatnonzero(
+            ~_minimum_phase_many(model, chunk, damped, link))
         if unstable.size:
             k = start + int(unstable[0])
             lo, hi = (grid[k - 1] if k else 0.0), grid[k]
             while hi - lo > tol:
                 mid = 0.5 * (lo + hi)
-                if is_minimum_phase(model, mid, damped):
+                if is_minimum_phase(model, mid, damped, link):
                     lo = mid
                 else:
                     hi = mid

@@ -28,16 +28,15 @@ def is_flexible(model) -> bool:
 def refined(model, n_modes: int = REFINE_MODES):
     """The same flexible arm with ``n_modes`` modes (its own damping rule);
     the model itself when it is rigid or already has as many."""
-    if not is_flexible(model) or model.n_modes >= n_modes:
+    if not is_flexible(model) or model.modes_per_link >= n_modes:
         return model
     return type(model)(copy.deepcopy(model.params), n_modes)
 
 
 def with_damping(model, zeta: float):
     """The same flexible arm with every mode damped by the ratio ``zeta``."""
-    params = copy.deepcopy(model.params)
-    params.beam.damping_ratios = [float(zeta)]
-    return type(model)(params, model.n_modes)
+    return type(model)(model.params_with(damping_ratio=zeta),
+                       model.modes_per_link)
 
 
 def at_rest(model, q) -> np.ndarray:
@@ -190,8 +189,7 @@ def required_damping(design: DynamicDesign, model, q=None,
 
 def modal_damping_ratios(model) -> np.ndarray:
     """zeta_i = E2_ii / (2 omega_i (M_dd)_ii) of a flexible model."""
-    link = model.link
-    return np.diag(model.E2) / (2.0 * link.omega * np.diag(link.M_dd))
+    return model.modal_damping_ratios()
 
 
 def damping_warning(design: DynamicDesign, plant_model) -> str | None:
@@ -210,5 +208,5 @@ def damping_warning(design: DynamicDesign, plant_model) -> str | None:
              math.isinf(need) else f"it needs a modal damping ratio of at "
              f"least {100 * need:.2f}%")
     return (f"the dynamic design is unstable on this beam refined to "
-            f"{fine.n_modes} modes: {needs} (this beam's smallest: "
+            f"{fine.modes_per_link} modes: {needs} (this beam's smallest: "
             f"{100 * have:.2f}%); see --poles")

@@ -3,6 +3,7 @@ their parameters, and De Luca and Siciliano's two-flexible-link arm."""
 
 from __future__ import annotations
 
+from drake_flex import params
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain, RigidLink
 from drake_flex.params import (
     BeamParams,
@@ -43,15 +44,11 @@ def flex2_chain(p: RigidFlexibleParams | None = None,
 
 
 def deluca_siciliano_beam(damping_ratios=()) -> BeamParams:
-    """A link of De Luca and Siciliano (1991): rho = 0.2 kg/m, l = 0.5 m,
-    EI = 1 N m^2 (a 2 cm wide section with E chosen to give that EI);
+    """A link of De Luca and Siciliano (params.deluca_siciliano_beam);
     ``damping_ratios`` as BeamParams' (empty: the thesis's E2)."""
-    width, density, length = 0.02, 2700.0, 0.5
-    thickness = 0.2 / (density * width)  # rho A = 0.2 kg/m
-    E = 1.0 / (width * thickness**3 / 12.0)
-    return BeamParams(length=length, density=density, youngs_modulus=E,
-                      width=width, thickness=thickness,
-                      damping_ratios=list(damping_ratios))
+    beam = params.deluca_siciliano_beam()
+    beam.damping_ratios = list(damping_ratios)
+    return beam
 
 
 def deluca_siciliano(n_modes: int = 2, gravity: float = 0.0,

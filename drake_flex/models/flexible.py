@@ -49,6 +49,7 @@ class FlexibleArmModel:
         self.link = make_link(beam, n_modes, shapes)
         self._Mdd_inv = np.linalg.inv(self.link.M_dd)
         self.n_modes = n_modes
+        self.modes_per_link = n_modes
         self.n_q = self.n_u + n_modes
         self.g = float(gravity)
         self.K = self.link.K
@@ -70,19 +71,57 @@ class FlexibleArmModel:
             raise ValueError(
                 f"the arm's mass matrix at rest has condition number "
                 f"{cond:.3g}, above {MAX_CONDITION:.0e}: its masses and "
-                f"inertias (link {self.link.mass:.3g} kg) are too far apart "
-                "for double precision")
+                "inertias are too far apart for double precision")
+
+    @property
+    def flexible_links(self) -> list:
+        """Per flexible link: (its joint, its ModalLink, its columns of
+        delta); here the last link is the flexible one."""
+        return [(self.n_u - 1, self.link, slice(0, self.n_modes))]
+
+    @property
+    def payload(self) -> tuple[float, float]:
+        """The payload at the tip (kg, kg m^2)."""
+        return self.params.beam.payload_mass, \
+            self.params.beam.payload_inertia
+
+    def params_with(self, payload=None, damping_ratio=None):
+        """A copy of the arm's parameters with another payload (mass,
+        inertia) or every mode damped by ``damping_ratio``."""
+        params = copy.deepcopy(self.params)
+        if payload is not None:
+            params.beam.payload_mass, params.beam.payload_inertia = \
+                map(float, payload)
+        if damping_ratio is not None:
+            params.beam.damping_ratios = [float(damping_ratio)]
+        return params
+
+    def mode_basis(self):
+        """The mode shapes the model keeps (``shapes`` of its class)."""
+        return self.link.shapes
 
     def with_payload(self, mass: float, inertia: float):
         """This arm carrying another payload (kg, kg m^2) in the same mode
         basis and with the same beam damping E2, so that a plant can switch
         to it mid-run with its state keeping its meaning."""
-        params = copy.deepcopy(self.params)
-        params.beam.payload_mass = float(mass)
-        params.beam.payload_inertia = float(inertia)
-        other = type(self)(params, self.n_modes, shapes=self.link.shapes)
+        other = type(self)(self.params_with(payload=(mass, inertia)),
+                           self.n_modes, shapes=self.mode_basis())
         other.E2 = self.E2.copy()
         return other
+
+    def tip_deflections(self, delta) -> np.ndarray:
+        """w_i(l_i) of each flexible link [m] (rows), delta a vector or
+        columns of one (float)."""
+        delta = np.asarray(delta, float)
+        return np.array([link.phi_tip @ delta[cols]
+                         for _, link, cols in self.flexible_links])
+
+    def modal_damping_ratios(self) -> np.ndarray:
+        """zeta_i = E2_ii / (2 omega_i (M_dd)_ii) of each link's modes."""
+        zeta = [np.diag(self.E2)[cols] / (2.0 * link.omega
+                                          * np.diag(link.M_dd))
+                for _, link, cols in self.flexible_links]
+        return np.concatenate(zeta)
 
     # --- pieces of the equations of motion -------------------------------
     def split(self, q):
@@ -153,12 +192,13 @@ class FlexibleArmModel:
 
     # --- outputs ----------------------------------------------------------
     def psi(self, alpha=None) -> np.ndarray:
-        """psi (n_u x m) of y = q_joints + psi delta; the last link is the
-        flexible one: its row is alpha Phi(1)^T / L."""
+        """psi (n_u x m) of y = q_joints + psi delta: a flexible link j's
+        row is alpha_j Phi_j(1)^T / l_j at its own modes."""
         alpha = self.alpha if alpha is None else np.broadcast_to(
             np.asarray(alpha, float), (self.n_u,))
         psi = np.zeros((self.n_u, self.n_modes))
-        psi[-1] = alpha[-1] * self.link.phi_tip / self.link.length
+        for j, link, cols in self.flexible_links:
+            psi[j, cols] = alpha[j] * link.phi_tip / link.length
         return psi
 
     def controlled_output(self, x, alpha=None) -> np.ndarray:

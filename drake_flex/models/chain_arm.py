@@ -1,0 +1,115 @@
+"""A flexible arm model on a planar chain (drake_flex.models.chain): the
+interface the plants and the laws use (M, h, G, [0; K delta], damping,
+the redefined output per flexible link, kinematics, energies), for an arm
+with any number of flexible links."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_flex.linalg import shared, solve_spd
+from drake_flex.models.chain import PlanarChain
+from drake_flex.models.flexible import FlexibleArmModel
+
+
+class ChainArmModel(FlexibleArmModel):
+    """The arm of ``chain`` with the output weights ``alpha`` (per joint;
+    a rigid link's entry has no effect).
+
+    Unlike the one-flexible-link models, M_dd depends on the
+    configuration (link 1's modes carry link 2), so a symbolic solve is
+    an LDL^T of the whole M with each pivot and column shared.
+    """
+
+    def __init__(self, chain: PlanarChain, alpha) -> None:
+        self.chain = chain
+        self.n_u = self.n_links = chain.n_u
+        self.n_q = chain.n_q
+        self.n_modes = chain.n_q - chain.n_u
+        self.g = chain.g
+        n = self.n_u
+        self.K = chain.K[n:, n:]
+        self.E2 = chain.E2[n:, n:]
+        self.E1 = np.array(chain.E1, float)
+        self.alpha = np.broadcast_to(np.asarray(alpha, float), (n,)).copy()
+        self.stiffening = False
+        self.elbow_arm = 0.0
+        self._split = self._constant_block()
+        self._Mdd_inv = np.linalg.inv(np.asarray(self.mass_matrix(
+            np.zeros(self.n_q)), float)[self._split:, self._split:])
+
+    @property
+    def flexible_links(self) -> list:
+        n = self.n_u
+        return [(i, m, slice(c.start - n, c.stop - n)) for i, (m, c) in
+                enumerate(zip(self.chain.modal, self.chain.offsets,
+                              strict=True)) if m is not None]
+
+    def mode_basis(self):
+        return [m.shapes if m is not None else None
+                for m in self.chain.modal]
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """M(q) of the chain (drake_flex.models.chain)."""
+        return self.chain.mass_matrix(q)
+
+    def bias(self, q, v) -> np.ndarray:
+        """h(q, qd): Coriolis and centrifugal terms."""
+        return self.chain.bias(q, v)
+
+    def gravity(self, q) -> np.ndarray:
+        """G(q) = dV_g/dq."""
+        return self.chain.gravity(q)
+
+    def gravity_potential(self, q):
+        """V_g (zero at the base's height)."""
+        _, delta = self.split(q)
+        return self.chain.potential_energy(q) - 0.5 * delta @ self.K @ delta
+
+    def _constant_block(self) -> int:
+        """The first row of M's trailing constant block: the last link's
+        modes when it is flexible (its own mass in its own frame), checked
+        at two configurations; n_q when there is none."""
+        links = self.flexible_links
+        if not links or links[-1][0] != self.n_u - 1:
+            return self.n_q
+        start = self.n_u + links[-1][2].start
+        rng = np.random.default_rng(0)
+        a, b = (np.asarray(self.mass_matrix(rng.normal(size=self.n_q)),
+                           float)[start:, start:] for _ in range(2))
+        return start if np.allclose(a, b, rtol=1e-13, atol=0.0) \
+            else self.n_q
+
+    def solve_mass(self, q, b) -> np.ndarray:
+        """M(q)^-1 b: ``np.linalg.solve`` on floats; other scalars: the
+        Schur complement on the constant trailing block (the last link's
+        modes, its inverse a float matrix computed once), then an LDL^T of
+        the rest (n_u + the other links' modes), its pivots shared
+        (``linalg.solve_spd``)."""
+        M, b = self.mass_matrix(q), np.asarray(b)
+        if M.dtype != object and b.dtype != object:
+            return np.linalg.solve(M, b)
+        k = self._split
+        cols = b.reshape(b.shape[0], -1)
+        if k == self.n_q:
+            x = solve_spd(shared(M), cols)
+        else:
+            Mjd = shared(M[:k, k:])
+            W = shared(Mjd @ self._Mdd_inv)
+            xj = solve_spd(shared(M[:k, :k] - W @ Mjd.T),
+                           shared(cols[:k] - W @ cols[k:]))
+            x = np.vstack([xj, self._Mdd_inv @ (cols[k:] - Mjd.T @ xj)])
+        return x[:, 0] if b.ndim == 1 else x
+
+    def forward_kinematics(self, q) -> np.ndarray:
+        """The tip's position including the deflections."""
+        return self.chain.forward_kinematics(q)
+
+    def link_points(self, q, samples: int = 21) -> np.ndarray:
+        """The base, then points along each deflected link (float)."""
+        q = np.asarray(q, float)
+        xi = np.linspace(0.0, 1.0, samples)
+        points = [np.zeros(2)]
+        for i in range(self.n_u):
+            points += [self.chain.point(q, i, x) for x in xi[1:]]
+        return np.array(points)
