@@ -15,6 +15,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig
 
 from drake_flex.backends import compile_loop
 from drake_flex.backends.python import PythonLoop
+from drake_flex.controllers.design import gain_growth_warning
 from drake_flex.controllers.design_loop import damping_warning
 from drake_flex.diagram import BuiltDiagram, build_diagram
 from drake_flex.metrics import (
@@ -125,9 +126,12 @@ def run(scenario: Scenario, meshcat=None,
     metrics["backend"] = loop.backend
     warnings = list(loop.notes)
     design = getattr(built.controller, "design", None)
-    warning = design and damping_warning(design, plant.model)
-    if warning:
-        warnings.append(warning)
+    if design is not None:
+        warnings += [w for w in (
+            damping_warning(design, plant.model),
+            built.controller.acceleration == "filter" and
+            gain_growth_warning(design, plant.model,
+                                built.controller.nominal_q)) if w]
     if warnings:
         metrics["warnings"] = warnings
     if fallback:

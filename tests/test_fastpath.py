@@ -10,8 +10,13 @@ from drake_flex import kinds, native
 from drake_flex.run import run, use_fast_path
 from drake_flex.scenario import Scenario
 
+# flexflex + dynamic: its exact-acceleration loop takes the backends over
+# 100 s to trace and compile; tests/test_flexflex.py checks its compiled
+# runs against the reference model and computed torque's against the
+# Python systems
 CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
-         if law.supports(p) and law.symbolic is None]
+         if law.supports(p) and law.symbolic is None
+         and (p, c) != ("flexflex", "dynamic")]
 COMPILED = [("native", "dopri5"), ("native", "drake"), ("casadi", "cvodes")]
 
 

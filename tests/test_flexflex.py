@@ -16,6 +16,8 @@ from drake_flex.analysis.zero_dynamics import (
     natural_frequencies,
 )
 from drake_flex.catalog import scenario_dir
+from drake_flex.controllers.design import gain_growth_warning
+from drake_flex.diagram import build_diagram
 from drake_flex.models.chains import deluca_siciliano
 from drake_flex.models.flexflex import TwoFlexibleLinkModel
 from drake_flex.params import TwoFlexibleParams
@@ -154,9 +156,28 @@ def test_dynamic_realises_its_reference_model():
     s.duration = 1.5
     filtered = run(s)
     assert filtered.metrics["stable"]
+    assert any("follows the refinement" in w
+               for w in filtered.metrics["warnings"])
     t, y = filtered.signals["controlled_output"]
     te, ye = exact.signals["controlled_output"]
     k = t.size
     np.testing.assert_allclose(te[:k], t)
     assert np.max(np.abs(y[:2] - ye[:2, :k])) < 1e-4
     assert max(reference_model_deviation(filtered)) < 1e-3
+
+
+@pytest.mark.parametrize("plant", ["flex1", "flex2", "flexflex"])
+def test_the_design_says_when_its_refined_model_has_not_converged(plant):
+    """The output's high-frequency gain eig(B K0) on 6 and 12 modes per
+    link: flex1 and flex2 converge (no warning); on flexflex it grows
+    about tenfold, and the design says its filter follows the
+    refinement."""
+    s = Scenario.for_plant(plant, "dynamic")
+    built = build_diagram(s)
+    c = built.controller
+    warning = gain_growth_warning(c.design, built.plant.model, c.nominal_q)
+    if plant == "flexflex":
+        assert warning and "follows the refinement" in warning
+        assert c.design.lam_refined[-1] > 5.0 * c.design.lam[-1]
+    else:
+        assert warning is None

@@ -55,6 +55,7 @@ import math
 import numpy as np
 
 from drake_flex.controllers.design_loop import (
+    REFINE_MODES,
     at_rest,
     design_filter_mu,
     is_flexible,
@@ -166,3 +167,32 @@ def design_dynamic(model, K1: float | Sequence[float],
     else:
         design.filter_mu = design.mu / (2.0 * math.sqrt(K1v.max()))
     return design
+
+
+# eig(B K0) growing more than this from half the refinement's modes to all
+# of them: the refined model has not converged for the filter rule
+GAIN_GROWTH = 2.0
+
+
+def gain_growth_warning(design: DynamicDesign, model,
+                        q=None) -> str | None:
+    """A one-line warning when the filter rule's refined model has not
+    converged: the largest eig(B K0) (the output's high-frequency gain)
+    grows by more than GAIN_GROWTH from REFINE_MODES / 2 modes per link to
+    REFINE_MODES. Then the rule's filter is set by the refinement's
+    truncation, not by the arm (e.g. a flexible link carrying a joint,
+    whose tip rotation answers the joint's moment ever faster in higher
+    modes); None when it has converged, or on a rigid arm."""
+    if not is_flexible(model) or design.lam_refined is None:
+        return None
+    half = refined(model, REFINE_MODES // 2)
+    lam_half = gain_eigenvalues(half, design.K0, at_rest(half, q))
+    growth = float(design.lam_refined[-1] / lam_half[-1])
+    if growth <= GAIN_GROWTH:
+        return None
+    return (f"the output's high-frequency gain eig(B K0) grows with the "
+            f"modes ({lam_half[-1]:.3g} with {REFINE_MODES // 2}, "
+            f"{design.lam_refined[-1]:.3g} with {REFINE_MODES} per link): "
+            f"a filter sized on the refined model (filter_mu = "
+            f"{design.filter_mu:.3g} s) follows the refinement, not the "
+            "arm; dynamic.acceleration: exact avoids it")
