@@ -127,9 +127,10 @@ def run(scenario: Scenario, meshcat=None,
     warnings = list(loop.notes)
     design = getattr(built.controller, "design", None)
     if design is not None:
+        acceleration = built.controller.acceleration
         warnings += [w for w in (
-            damping_warning(design, plant.model),
-            built.controller.acceleration == "filter" and
+            damping_warning(design, plant.model, acceleration),
+            acceleration == "filter" and
             gain_growth_warning(design, plant.model,
                                 built.controller.nominal_q)) if w]
     if warnings:

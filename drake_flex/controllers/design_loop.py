@@ -192,17 +192,19 @@ def modal_damping_ratios(model) -> np.ndarray:
     return model.modal_damping_ratios()
 
 
-def damping_warning(design: DynamicDesign, plant_model) -> str | None:
-    """A one-line warning when the design is unstable on the plant refined
-    to REFINE_MODES modes with the plant's own damping (the modes a
-    truncated plant leaves out would go unstable), with the modal damping
-    ratio it needs; None when it is stable there."""
+def damping_warning(design: DynamicDesign, plant_model,
+                    acceleration: str = "filter") -> str | None:
+    """A one-line warning when the design (with its ``acceleration``) is
+    unstable on the plant refined to REFINE_MODES modes with the plant's
+    own damping (the modes a truncated plant leaves out would go
+    unstable), with the modal damping ratio it needs; None when it is
+    stable there."""
     if not is_flexible(plant_model):
         return None
     fine = refined(plant_model)
-    if max_real_part(design, fine, at_rest(fine, None)) < 0.0:
+    if max_real_part(design, fine, at_rest(fine, None), acceleration) < 0.0:
         return None
-    need = required_damping(design, fine)
+    need = required_damping(design, fine, acceleration=acceleration)
     have = float(np.min(modal_damping_ratios(plant_model)))
     needs = ("no modal damping up to 50% makes it stable" if
              math.isinf(need) else f"it needs a modal damping ratio of at "
