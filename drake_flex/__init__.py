@@ -36,13 +36,16 @@ from drake_flex.kinds import (
     register_plant,
 )
 from drake_flex.models import RigidTwoLinkModel
+from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
+from drake_flex.models.flexflex import TwoFlexibleLinkModel
 from drake_flex.params import (
     BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,
+    TwoFlexibleParams,
 )
 from drake_flex.plants import (
     FlexibleLinkPlant,
@@ -51,6 +54,8 @@ from drake_flex.plants import (
     RigidFlexibleTwoLinkPlant_,
     RigidTwoLinkPlant,
     RigidTwoLinkPlant_,
+    TwoFlexibleLinkPlant,
+    TwoFlexibleLinkPlant_,
 )
 from drake_flex.shaped_reference import (
     ShapedStepReference,
@@ -65,6 +70,7 @@ except _metadata.PackageNotFoundError:  # a source tree not installed
 
 __all__ = [
     "BeamParams",
+    "ChainArmModel",
     "ComputedTorqueController",
     "ComputedTorqueController_",
     "DifferentiatingFilter",
@@ -99,6 +105,10 @@ __all__ = [
     "SpinUpReference_",
     "StepDisturbance",
     "StepReference",
+    "TwoFlexibleLinkModel",
+    "TwoFlexibleLinkPlant",
+    "TwoFlexibleLinkPlant_",
+    "TwoFlexibleParams",
     "register_law",
     "register_plant",
     "simulate",
