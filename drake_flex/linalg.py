@@ -69,15 +69,27 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
         if column:
             L[j + 1:, j] = shared(np.array(column, dtype=object))
     x = np.array(b, dtype=object)
+    # each unknown is read by every later row: shared, or the substitution
+    # doubles the expression per row
     for i in range(n):  # L y = b
         for k in range(i):
             x[i] = x[i] - L[i, k] * x[k]
+        x[i] = _share_row(x[i])
     for i in range(n):  # D z = y
         x[i] = x[i] / d[i]
     for i in reversed(range(n)):  # L^T x = z
         for k in range(i + 1, n):
             x[i] = x[i] - L[k, i] * x[k]
+        x[i] = _share_row(x[i])
     return x
+
+
+def _share_row(row):
+    """``shared`` for one unknown (a scalar, or a row of several
+    right-hand sides)."""
+    if isinstance(row, np.ndarray):
+        return shared(row)
+    return shared(np.array([row], dtype=object))[0]
 
 
 def _unformed(M, b):

@@ -10,10 +10,11 @@ from drake_flex import kinds, native
 from drake_flex.run import run, use_fast_path
 from drake_flex.scenario import Scenario
 
-# flexflex + dynamic: its exact-acceleration loop takes the backends over
-# 100 s to trace and compile; tests/test_flexflex.py checks its compiled
-# runs against the reference model and computed torque's against the
-# Python systems
+# flexflex + dynamic is left out: even with the exact acceleration its
+# fast loop makes the Python systems' reference run take about 100 s
+# (53 k steps of Drake's integrator for 0.1 s at accuracy 1e-8);
+# tests/test_flexflex.py checks its compiled runs against the reference
+# model, and computed torque's against the Python systems
 CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
          if law.supports(p) and law.symbolic is None
          and (p, c) != ("flexflex", "dynamic")]

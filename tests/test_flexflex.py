@@ -48,14 +48,15 @@ def test_the_plant_integrates_de_luca_and_sicilianos_chain():
         atol=1e-10 * np.max(np.abs(xdot)))
 
 
-def test_the_compiled_loop_is_the_python_systems():
+@pytest.mark.parametrize("n_modes", [2, 3])
+def test_the_compiled_loop_is_the_python_systems(n_modes):
     """Computed torque, 0.5 s at accuracy 1e-8: the compiled loop (the
     symbolic Schur and LDL^T solves, traced with shared values) gives the
     Python systems' (float) trajectory to 1e-6 of its largest state."""
     runs = []
     for fast in (True, False):
         s = load_scenario(scenario_dir() / "flexflex_ct.yaml")
-        s.duration, s.fast_path = 0.5, fast
+        s.duration, s.fast_path, s.n_modes = 0.5, fast, n_modes
         s.simulator_config.accuracy = 1e-8
         runs.append(run(s))
     assert runs[0].metrics["fast_path"] and not runs[1].metrics["fast_path"]
