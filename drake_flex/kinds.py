@@ -42,6 +42,8 @@ class PlantKind:
         flexible: whether the arm has assumed modes (``n_modes``, payload
             changes, deflection plots).
         flexible_links: how many links carry ``n_modes`` modes each.
+        payload_beam: the field of ``params`` (a BeamParams) whose payload
+            fields are the arm's payload.
         defaults: dotted scenario keys and values this arm starts from
             (applied by the override engine on top of the dataclasses'
             defaults, before the laws' own ``defaults``).
@@ -55,6 +57,7 @@ class PlantKind:
     description: str
     flexible: bool = False
     flexible_links: int = 1
+    payload_beam: str = "beam"
     defaults: dict = dataclasses.field(default_factory=dict)
     initial_conditions: dict = dataclasses.field(default_factory=dict)
 

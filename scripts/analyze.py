@@ -62,8 +62,9 @@ def main(argv=None) -> int:
     flexible = [k.name for k in kinds.plants().values() if k.flexible]
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0].replace("\n", " "))
-    ap.add_argument("--plant", choices=flexible, default=flexible[-1],
-                    help=f"the arm (default {flexible[-1]})")
+    default = "flex2" if "flex2" in flexible else flexible[-1]
+    ap.add_argument("--plant", choices=flexible, default=default,
+                    help=f"the arm (default {default})")
     ap.add_argument("--n-modes", type=int, metavar="N",
                     help="assumed modes of the flexible link (default: "
                     "the arm's)")

@@ -10,6 +10,7 @@ from segment_chain import free_frequencies, segment_chain_flexflex
 from test_dynamic_design import assert_realises_reference_model
 
 from drake_flex.analysis import closed_loop_poles, reference_model_deviation
+from drake_flex.analysis.linear import modes
 from drake_flex.analysis.zero_dynamics import (
     alpha_star,
     is_minimum_phase,
@@ -182,3 +183,19 @@ def test_the_design_says_when_its_refined_model_has_not_converged(plant):
         assert c.design.lam_refined[-1] > 5.0 * c.design.lam[-1]
     else:
         assert warning is None
+
+
+def test_the_analysis_reads_both_links():
+    """analysis.linear.modes on flexflex: the hub-free frequencies are
+    natural_frequencies', and each shape spans both links (xi on [0, 2],
+    link 1 clamped at its root, both links deflected in the first
+    mode)."""
+    model = TwoFlexibleLinkModel()
+    m = modes(model)
+    np.testing.assert_allclose(m.free, _free(model), rtol=1e-9)
+    assert m.xi[0] == 0.0 and m.xi[-1] == 2.0
+    first = m.free_shapes[0]
+    half = first.size // 2
+    assert first[0] == 0.0
+    assert np.max(np.abs(first[:half])) > 0.05
+    assert np.max(np.abs(first[half:])) > 0.05

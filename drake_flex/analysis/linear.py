@@ -121,9 +121,9 @@ def alpha_star_from_zeros(plant, q_joints=None, tol: float = 1e-5,
 @dataclasses.dataclass
 class Modes:
     """Undamped natural frequencies [rad/s] and the deflected shapes of
-    the flexible link w(xi) [m] for each mode (unit modal amplitude of its
-    largest entry), hub free (joints free) and hub clamped (joints
-    held)."""
+    the flexible links w(xi) [m] for each mode (unit modal amplitude of
+    its largest entry; link k's xi on [k, k + 1]), hub free (joints free)
+    and hub clamped (joints held)."""
 
     free: np.ndarray
     clamped: np.ndarray
@@ -143,7 +143,12 @@ def modes(model, q_joints=None, samples: int = 41) -> Modes:
     Kfull = np.zeros_like(M)
     Kfull[n:, n:] = model.K
     xi = np.linspace(0.0, 1.0, samples)
-    phi = model.link.shapes.phi(xi)  # (modes, xi)
+    links = model.flexible_links
+    # w along the flexible links, link k's xi on [k, k + 1]
+    phi = np.zeros((model.n_modes, samples * len(links)))
+    for k, (_, link, cols) in enumerate(links):
+        phi[cols, k * samples:(k + 1) * samples] = link.shapes.phi(xi)
+    xi = np.concatenate([k + xi for k in range(len(links))])
 
     def solve(K, Mass, take):
         lam, vec = scipy.linalg.eigh(K, Mass)

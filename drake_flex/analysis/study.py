@@ -39,7 +39,8 @@ def scenario_for(plant: str, law: str | None = None,
     if n_modes is not None:
         scenario = set_value(scenario, "n_modes", n_modes)
     if payload is not None:
-        scenario = set_value(scenario, f"{plant}.beam.payload_mass",
+        beam = scenario.plant_kind().payload_beam
+        scenario = set_value(scenario, f"{plant}.{beam}.payload_mass",
                              payload)
     scenario.validate()
     return scenario
@@ -63,7 +64,7 @@ def configurations(plant) -> list[np.ndarray]:
 def frequency_table(plant_name: str, n_modes=None) -> list[dict]:
     """Rows: configuration, payload [kg], hub-free and hub-clamped
     frequencies [rad/s]."""
-    nominal = _plant(plant_name, n_modes).model.link.payload_mass
+    nominal = _plant(plant_name, n_modes).model.payload[0]
     payloads = sorted({0.0, nominal, max(2.0 * nominal, 0.2)})
     rows = []
     for payload in payloads:

@@ -7,6 +7,7 @@ from drake_flex.plants import TwoFlexibleLinkPlant
 KIND = register_plant(PlantKind(
     name="flexflex", params=TwoFlexibleParams, num_joints=2,
     make_plant=TwoFlexibleLinkPlant, flexible=True, flexible_links=2,
+    payload_beam="beam2",
     description="two flexible links, assumed modes per link (De Luca "
     "and Siciliano's arm)",
     defaults={
