@@ -199,3 +199,16 @@ def test_the_analysis_reads_both_links():
     assert first[0] == 0.0
     assert np.max(np.abs(first[:half])) > 0.05
     assert np.max(np.abs(first[half:])) > 0.05
+
+
+def test_a_payload_change_keeps_the_mode_basis():
+    """with_payload (a payload change mid-run): the same shapes on both
+    links and the same E2, so the state keeps its meaning; a heavier
+    payload lowers every hub-free frequency."""
+    model = TwoFlexibleLinkModel()
+    heavy = model.with_payload(0.3, 0.001)
+    for a, b in zip(model.chain.modal, heavy.chain.modal, strict=True):
+        assert a.shapes is b.shapes
+    np.testing.assert_array_equal(heavy.E2, model.E2)
+    assert heavy.payload == (0.3, 0.001)
+    assert np.all(_free(heavy)[:4] < _free(model)[:4])

@@ -17,8 +17,9 @@ class ChainArmModel(FlexibleArmModel):
     a rigid link's entry has no effect).
 
     Unlike the one-flexible-link models, M_dd depends on the
-    configuration (link 1's modes carry link 2), so a symbolic solve is
-    an LDL^T of the whole M with each pivot and column shared.
+    configuration (link 1's modes carry link 2): a symbolic solve takes
+    the Schur complement on the last link's own block, which is constant,
+    and an LDL^T of the rest (``solve_mass``).
     """
 
     def __init__(self, chain: PlanarChain, alpha) -> None:

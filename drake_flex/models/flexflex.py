@@ -5,6 +5,8 @@ Luca and Siciliano's arm by default."""
 
 from __future__ import annotations
 
+import copy
+
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain
 from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.params import TwoFlexibleParams
@@ -34,7 +36,7 @@ class TwoFlexibleLinkModel(ChainArmModel):
             self.params.beam2.payload_inertia
 
     def params_with(self, payload=None, damping_ratio=None):
-        params = self._copy_params()
+        params = copy.deepcopy(self.params)
         if payload is not None:
             params.beam2.payload_mass, params.beam2.payload_inertia = \
                 map(float, payload)
@@ -42,8 +44,3 @@ class TwoFlexibleLinkModel(ChainArmModel):
             for beam in (params.beam1, params.beam2):
                 beam.damping_ratios = [float(damping_ratio)]
         return params
-
-    def _copy_params(self) -> TwoFlexibleParams:
-        import copy
-
-        return copy.deepcopy(self.params)

@@ -105,7 +105,7 @@ class FlexibleArmModel:
         basis and with the same beam damping E2, so that a plant can switch
         to it mid-run with its state keeping its meaning."""
         other = type(self)(self.params_with(payload=(mass, inertia)),
-                           self.n_modes, shapes=self.mode_basis())
+                           self.modes_per_link, shapes=self.mode_basis())
         other.E2 = self.E2.copy()
         return other
 
