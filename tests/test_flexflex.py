@@ -5,6 +5,11 @@ its zero dynamics, and PD, computed torque and the dynamic controller run
 on it, the last realising its reference model."""
 
 import numpy as np
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    Simulator,
+    SimulatorConfig,
+)
 import pytest
 from segment_chain import free_frequencies, segment_chain_flexflex
 from test_dynamic_design import assert_realises_reference_model
@@ -212,3 +217,46 @@ def test_a_payload_change_keeps_the_mode_basis():
     np.testing.assert_array_equal(heavy.E2, model.E2)
     assert heavy.payload == (0.3, 0.001)
     assert np.all(_free(heavy)[:4] < _free(model)[:4])
+
+
+def _pulse_response(system, port, tip, tau, t_on=0.3, t_end=1.0,
+                    dt=0.01) -> np.ndarray:
+    """The tip's path [m] while ``tau`` acts on the joints for t_on s,
+    then while the undamped arm swings freely."""
+    simulator = Simulator(system)
+    ApplySimulatorConfig(SimulatorConfig(
+        integration_scheme="runge_kutta5", accuracy=1e-6,
+        max_step_size=1e-2), simulator)
+    context = simulator.get_mutable_context()
+    port.FixValue(context, tau)
+    path = []
+    for t in np.arange(0.0, t_end + dt / 2, dt):
+        if t >= t_on:
+            port.FixValue(context, [0.0, 0.0])
+        simulator.AdvanceTo(t)
+        path.append(tip(context))
+    return np.array(path)
+
+
+def test_a_torque_pulse_moves_the_tip_as_the_segment_chain_does():
+    """0.1 and 0.03 N m on the joints for 0.3 s, then 0.7 s of free swing
+    (undamped, 3 modes per link): the tip's path stays within 2% of its
+    travel (about 37 mm) of Drake's 10-bar-per-link chain's (0.84%
+    measured; 20 bars give the same)."""
+    params = TwoFlexibleParams()
+    params.beam1.damping_ratios = params.beam2.damping_ratios = [0.0]
+    tau = [0.1, 0.03]
+    ours = TwoFlexibleLinkPlant(params, 3)
+    n_q = ours.model.n_q
+    a = _pulse_response(
+        ours, ours.get_input_port(0), lambda c: ours.model.forward_kinematics(
+            c.get_continuous_state_vector().CopyToVector()[:n_q]), tau)
+    chain = segment_chain_flexflex(params, 10)
+    end = chain.GetFrameByName("end9")
+    b = _pulse_response(
+        chain, chain.get_actuation_input_port(),
+        lambda c: chain.CalcPointsPositions(
+            c, end, [0.0, 0.0, 0.0], chain.world_frame()).ravel()[:2], tau)
+    travel = np.max(np.linalg.norm(a - a[0], axis=1))
+    assert travel > 0.02
+    assert np.max(np.linalg.norm(a - b, axis=1)) < 0.02 * travel
