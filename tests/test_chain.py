@@ -15,8 +15,10 @@ import scipy.integrate
 import scipy.linalg
 
 from drake_flex.models import RigidTwoLinkModel
+from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain
 from drake_flex.models.chains import (
     deluca_siciliano,
+    deluca_siciliano_beam,
     flex1_chain,
     flex2_chain,
     rigid2_chain,
@@ -128,3 +130,84 @@ def test_the_chain_is_scalar_generic_and_its_mass_matrix_is_physical():
     h = arm.bias(q, v)
     assert abs(v @ Mdot @ v - 2.0 * v @ h) < 1e-10 * abs(v @ Mdot @ v) + 1e-12
     assert isinstance(qa[0], AutoDiffXd)
+
+
+def _spinning_frequency(chain, spin: float) -> float:
+    """The first frequency of the deflections [rad/s] with the joint held
+    at a steady spin: eig of (M_dd, K + d h_delta / d delta)."""
+    n = chain.n_q
+    v = np.zeros(n)
+    v[0] = spin
+    stiffness = np.zeros((n - 1, n - 1))
+    for j in range(1, n):
+        dq = np.zeros(n)
+        dq[j] = 1e-6
+        f = (chain.bias(dq, v) + chain.K @ dq
+             - chain.bias(-dq, v) - chain.K @ (-dq)) / 2e-6
+        stiffness[:, j - 1] = f[1:]
+    M = np.asarray(chain.mass_matrix(np.zeros(n)), float)[1:, 1:]
+    lam = scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), M,
+                            eigvals_only=True)
+    return float(np.sqrt(lam[0]))
+
+
+@pytest.mark.parametrize("stiffening", [True, False])
+def test_a_stiffened_chain_follows_southwell(stiffening):
+    """flex1's link as a chain, spinning at 5 rad/s with its joint held:
+    with geometric_stiffening the first frequency rises as omega^2 =
+    omega0^2 + (S1 - 1) Omega^2, S1 - 1 = 0.193 (Southwell, a uniform
+    cantilever), to 1%; without it falls with slope -1."""
+    params = FlexibleLinkParams()
+    params.beam.geometric_stiffening = stiffening
+    chain = flex1_chain(params, 3)
+    w0, w = _spinning_frequency(chain, 0.0), _spinning_frequency(chain, 5.0)
+    slope = (w * w - w0 * w0) / 25.0
+    assert slope == pytest.approx(0.193 if stiffening else -1.0, rel=0.01)
+
+
+def test_a_stiffened_chain_conserves_energy_and_stays_positive():
+    """De Luca and Siciliano's arm with both links stiffened, gravity on,
+    damping off: the energy changes by the torques' work to 1e-6; M =
+    sum m J^T J stays positive definite where the hand-written flex2's
+    second-order M_G is refused (its light elbow hub, mode 2 bent to a
+    slope of 0.1 rad); v^T (Mdot - 2C) v = 0 (AutoDiff)."""
+    beams = [deluca_siciliano_beam([0.0]) for _ in range(2)]
+    for b in beams:
+        b.geometric_stiffening = True
+    arm = PlanarChain([FlexibleLink(b, 2) for b in beams],
+                      [Hub(0.0, 0.1), Hub(1.0, 0.1)], 0.1, 0.0005, 9.81,
+                      nodes=12)
+    tau, n = np.array([0.3, -0.1]), arm.n_q
+
+    def f(t, z):
+        q, v = z[:n], z[n:2 * n]
+        return np.concatenate([v, arm.forward_dynamics(q, v, tau),
+                               [tau @ v[:arm.n_u]]])
+
+    z0 = np.zeros(2 * n + 1)
+    z0[0], z0[2] = 0.3, 0.05
+    z = scipy.integrate.solve_ivp(f, (0.0, 0.3), z0, rtol=1e-10,
+                                  atol=1e-12).y[:, -1]
+
+    def energy(z):
+        return arm.kinetic_energy(z[:n], z[n:2 * n]) + \
+            arm.potential_energy(z[:n])
+
+    assert abs(z[-1]) > 1e-2
+    assert energy(z) - energy(z0) == pytest.approx(z[-1], rel=1e-6)
+    params = RigidFlexibleParams()
+    params.beam.geometric_stiffening = True
+    with pytest.raises(ValueError, match="geometric_stiffening"):
+        RigidFlexibleTwoLinkModel(params, 2)
+    chain = flex2_chain(params, 2)
+    slope = chain.modal[1].dphi_tip[1] / chain.modal[1].length
+    for q2 in (0.0, 1.0, 2.0, 3.0):
+        q = np.array([0.0, q2, 0.0, 0.1 / slope])
+        assert np.min(np.linalg.eigvalsh(chain.mass_matrix(q))) > 0.0
+    q = np.random.default_rng(4).normal(size=n) * 0.1
+    v = np.random.default_rng(5).normal(size=n)
+    Ma = arm.mass_matrix(InitializeAutoDiff(q)[:, 0])
+    Mdot = np.array([[ExtractGradient(np.array([e]))[0] @ v for e in row]
+                     for row in Ma])
+    h = arm.bias(q, v)
+    assert abs(v @ Mdot @ v - 2.0 * v @ h) < 1e-10 * abs(v @ Mdot @ v)

@@ -34,8 +34,10 @@ complete M qdd + h + G + [0; K delta] + damping = [tau; 0]. Each flexible
 link's shapes are clamped-mass shapes for the load it carries (the mass of
 everything beyond it and that load's inertia about its tip, the arm
 stretched out). Scalar-generic: float, AutoDiffXd, Expression.
-Limits: small strains and rotations, no axial or shear deformation, no
-geometric stiffening.
+A flexible link whose beam has ``geometric_stiffening`` keeps its axial
+foreshortening to second order in its kinematics, its mass as mass points
+(drake_flex.models.chain_stiffening). Limits: small strains and
+rotations, no axial or shear deformation.
 """
 
 from __future__ import annotations
@@ -50,14 +52,17 @@ from drake_flex.models.chain_parts import (
     Hub,
     Moments,
     RigidLink,
+    carried_load,
+    cross_z,
     leggauss01,
 )
+from drake_flex.models.chain_stiffening import (
+    foreshortening,
+    g_matrix,
+    stiff_points,
+    tip_point,
+)
 from drake_flex.models.flexible import make_link
-
-
-def _cross_z(r):
-    """z x r for a planar vector r."""
-    return np.array([-r[1], r[0]])
 
 
 def _rotation(phi):
@@ -91,7 +96,9 @@ class PlanarChain:
         self.modal, self.offsets, start = [None] * n, [], n
         for i, link in enumerate(self.links):
             if isinstance(link, FlexibleLink):
-                mass, inertia = self._load(i)
+                mass, inertia = carried_load(self.links, self.hubs, i,
+                                             self.payload_mass,
+                                             self.payload_inertia)
                 beam = dataclasses.replace(link.beam, payload_mass=mass,
                                            payload_inertia=inertia)
                 self.modal[i] = make_link(beam, link.n_modes, shapes[i])
@@ -101,7 +108,13 @@ class PlanarChain:
                 self.offsets.append(slice(start, start))
         self.n_q = start
         xi, weights = leggauss01(nodes)
-        self.moments = [self._moments(i, xi, weights) for i in range(n)]
+        self.stiff = [foreshortening(m, self.offsets[i], xi, weights)
+                      if m is not None and link.beam.geometric_stiffening
+                      else None for i, (m, link) in
+                      enumerate(zip(self.modal, self.links, strict=True))]
+        # a stiffened link's mass enters as mass points (_stiff_points)
+        self.moments = [Moments(0.0, 0.0, 0.0) if self.stiff[i] else
+                        self._moments(i, xi, weights) for i in range(n)]
         self.K = np.zeros((self.n_q, self.n_q))
         self.E2 = np.zeros((self.n_q, self.n_q))
         for i, link in enumerate(self.links):
@@ -121,29 +134,6 @@ class PlanarChain:
         return Moments(m.mass, dm @ x, dm @ x**2, phi @ dm,
                         phi @ (dm * x), (phi * dm) @ phi.T, self.offsets[i])
 
-    def _load(self, i: int) -> tuple[float, float]:
-        """Mass beyond link i and its inertia about link i's tip, the arm
-        stretched out (the clamped-mass shapes' load)."""
-        mass, inertia, x = 0.0, 0.0, 0.0  # x: distance from the tip
-        for j in range(i + 1, len(self.links)):
-            hub = self.hubs[j]
-            mass += hub.mass
-            inertia += hub.inertia + hub.mass * x * x
-            link = self.links[j]
-            if isinstance(link, RigidLink):
-                c = x + link.com
-                mass += link.mass
-                inertia += link.inertia + link.mass * c * c
-                x += link.length
-            else:
-                m, L = link.beam.mass, link.beam.length
-                mass += m
-                inertia += m * (L * L / 3.0 + x * L + x * x)
-                x += L
-        mass += self.payload_mass
-        inertia += self.payload_inertia + self.payload_mass * x * x
-        return mass, inertia
-
     # --- kinematics -------------------------------------------------------
     def _frames(self, q, v):
         """Per link: (R, c, o, J_o, a_o) of its base frame, then the
@@ -159,9 +149,11 @@ class PlanarChain:
             phi = phi + q[i]
             R = _rotation(phi)
             yield R, c, o, Jo, ao
-            dr = np.zeros((2, n))
+            dr, edot = np.zeros((2, n)), np.zeros(2)
             if isinstance(link, RigidLink):
                 r, rd = np.array([link.length, zero]), np.zeros(2)
+            elif self.stiff[i] is not None:
+                r, rd, dr, edot = tip_point(self.stiff[i], q, v, n)
             else:
                 sl, m = self.offsets[i], self.modal[i]
                 dr[1, sl] = m.phi_tip
@@ -169,8 +161,9 @@ class PlanarChain:
                 rd = np.array([zero, m.phi_tip @ v[sl]])
             phid, Rr = c @ v, R @ r
             o = o + Rr
-            Jo = Jo + np.outer(_cross_z(Rr), c) + R @ dr
-            ao = ao - phid * phid * Rr + 2.0 * phid * _cross_z(R @ rd)
+            Jo = Jo + np.outer(cross_z(Rr), c) + R @ dr
+            ao = ao - phid * phid * Rr + 2.0 * phid * cross_z(R @ rd) \
+                + R @ edot
             if not isinstance(link, RigidLink):  # the next base turns
                 c = c.copy()                       # with the tip's slope
                 slope = self.modal[i].dphi_tip / self.modal[i].length
@@ -188,7 +181,7 @@ class PlanarChain:
             S[1] = body.Sv @ delta
             I = I + delta @ body.N @ delta
             F[1, sl], Wn[sl], Nn[sl, sl] = body.Sv, body.W, body.N
-        return S, _cross_z(S), F, Wn, Nn, I
+        return S, cross_z(S), F, Wn, Nn, I
 
     def point(self, q, link: int, xi: float):
         """The position of link ``link``'s point at ``xi`` in [0, 1]."""
@@ -198,9 +191,11 @@ class PlanarChain:
         if isinstance(body, RigidLink):
             r = np.array([body.length * xi, 0.0 * q[0]])
         else:
-            m = self.modal[link]
-            r = np.array([m.length * xi, m.shapes.phi(np.array([xi]))[:, 0]
-                          @ q[self.offsets[link]]])
+            m, delta = self.modal[link], q[self.offsets[link]]
+            u = 0.0 if self.stiff[link] is None else \
+                -0.5 * delta @ g_matrix(m, xi) @ delta
+            r = np.array([m.length * xi + u,
+                          m.shapes.phi(np.array([xi]))[:, 0] @ delta])
         return o + R @ r
 
     # --- equations of motion ---------------------------------------------
@@ -217,6 +212,8 @@ class PlanarChain:
                 + np.outer(c, AzS) + AF + AF.T \
                 + (I + hub.inertia) * np.outer(c, c) + np.outer(c, Wn) \
                 + np.outer(Wn, c) + Nn
+        for m, J, _, _ in stiff_points(self.stiff, frames, q, 0.0 * q):
+            M = M + m * (J.T @ J)
         _, c, _, Jo, _ = frames[-1]
         return M + self.payload_mass * (Jo.T @ Jo) \
             + self.payload_inertia * np.outer(c, c)
@@ -234,6 +231,8 @@ class PlanarChain:
                            + 2.0 * phid * zSd) \
                 + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
                 - phid * phid * (Nn @ q)
+        for m, J, a, _ in stiff_points(self.stiff, frames, q, v):
+            h = h + m * (J.T @ a)
         _, _, _, Jo, ao = frames[-1]
         return h + self.payload_mass * (Jo.T @ ao)
 
@@ -246,6 +245,8 @@ class PlanarChain:
             _, zS, F, _, _, _ = self._link_terms(body, q)
             G = G + (body.m + hub.mass) * Jo[1] + (R @ zS)[1] * c \
                 + (R @ F)[1]
+        for m, J, _, _ in stiff_points(self.stiff, frames, q, 0.0 * q):
+            G = G + m * J[1]
         _, _, _, Jo, _ = frames[-1]
         return self.g * (G + self.payload_mass * Jo[1])
 
@@ -282,6 +283,8 @@ class PlanarChain:
                                               frames, strict=False):
             S = self._link_terms(body, q)[0]
             V = V + self.g * ((body.m + hub.mass) * o[1] + (R @ S)[1])
+        for m, _, _, p in stiff_points(self.stiff, frames, q, 0.0 * q):
+            V = V + self.g * m * p[1]
         return V + self.g * self.payload_mass * frames[-1][2][1]
 
     def forward_kinematics(self, q):

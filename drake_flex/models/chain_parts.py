@@ -56,3 +56,33 @@ class Moments:
 def leggauss01(n: int) -> tuple[np.ndarray, np.ndarray]:
     x, w = np.polynomial.legendre.leggauss(n)
     return 0.5 * (x + 1.0), 0.5 * w
+
+
+def carried_load(links, hubs, i: int, payload_mass: float,
+                 payload_inertia: float) -> tuple[float, float]:
+    """Mass beyond link i and its inertia about link i's tip, the arm
+    stretched out (the clamped-mass shapes' load)."""
+    mass, inertia, x = 0.0, 0.0, 0.0  # x: distance from the tip
+    for j in range(i + 1, len(links)):
+        hub = hubs[j]
+        mass += hub.mass
+        inertia += hub.inertia + hub.mass * x * x
+        link = links[j]
+        if isinstance(link, RigidLink):
+            c = x + link.com
+            mass += link.mass
+            inertia += link.inertia + link.mass * c * c
+            x += link.length
+        else:
+            m, L = link.beam.mass, link.beam.length
+            mass += m
+            inertia += m * (L * L / 3.0 + x * L + x * x)
+            x += L
+    mass += payload_mass
+    inertia += payload_inertia + payload_mass * x * x
+    return mass, inertia
+
+
+def cross_z(r):
+    """z x r for a planar vector r."""
+    return np.array([-r[1], r[0]])
