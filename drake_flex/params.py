@@ -215,25 +215,34 @@ class RigidFlexibleParams:
         check_nonnegative(self, "elbow_mass", "elbow_inertia",
                           "hub_inertia", "gravity")
         self.beam.validate()
-        if len(self.hub_damping) != 2 or any(
-                not (math.isfinite(e) and e >= 0) for e in self.hub_damping):
-            raise ValueError("RigidFlexibleParams.hub_damping must be 2 "
-                             f"values >= 0, got {self.hub_damping!r}")
-        if len(self.alpha) != 2:
-            raise ValueError("RigidFlexibleParams.alpha must have 2 entries "
-                             f"(one per link), got {self.alpha!r}")
-        _check_alpha(self)
+        _check_per_link(self)
 
 
-def deluca_siciliano_beam() -> BeamParams:
+def _check_per_link(obj) -> None:
+    """A two-link arm's hub_damping (2 values >= 0) and alpha (2 entries
+    in [-1, 1])."""
+    name = type(obj).__name__
+    if len(obj.hub_damping) != 2 or any(
+            not (math.isfinite(e) and e >= 0) for e in obj.hub_damping):
+        raise ValueError(f"{name}.hub_damping must be 2 values >= 0, got "
+                         f"{obj.hub_damping!r}")
+    if len(obj.alpha) != 2:
+        raise ValueError(f"{name}.alpha must have 2 entries (one per "
+                         f"link), got {obj.alpha!r}")
+    _check_alpha(obj)
+
+
+def deluca_siciliano_beam(damping_ratios=()) -> BeamParams:
     """A link of De Luca and Siciliano's arm (1991): rho A = 0.2 kg/m,
     l = 0.5 m, EI = 1 N m^2 (a 2 cm wide aluminium-density section with
-    E chosen to give that EI)."""
+    E chosen to give that EI); ``damping_ratios`` as BeamParams' (empty:
+    the thesis's E2)."""
     width, density, length = 0.02, 2700.0, 0.5
     thickness = 0.2 / (density * width)
     return BeamParams(length=length, density=density,
                       youngs_modulus=1.0 / (width * thickness**3 / 12.0),
-                      width=width, thickness=thickness)
+                      width=width, thickness=thickness,
+                      damping_ratios=list(damping_ratios))
 
 
 def _deluca_siciliano_tip() -> BeamParams:
@@ -278,12 +287,4 @@ class TwoFlexibleParams:
                 "1 carries the rest of the arm; the payload is beam2's")
         check_nonnegative(self, "hub_inertia", "elbow_mass",
                           "elbow_inertia", "gravity")
-        for name in ("hub_damping", "alpha"):
-            if len(getattr(self, name)) != 2:
-                raise ValueError(
-                    f"TwoFlexibleParams.{name} must have 2 entries (one "
-                    f"per link), got {getattr(self, name)!r}")
-        if any(not (math.isfinite(e) and e >= 0) for e in self.hub_damping):
-            raise ValueError("TwoFlexibleParams.hub_damping must be >= 0, "
-                             f"got {self.hub_damping!r}")
-        _check_alpha(self)
+        _check_per_link(self)

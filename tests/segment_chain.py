@@ -78,6 +78,13 @@ def _add_beam(plant, parent, beam, N: int, prefix: str = ""):
     return parent
 
 
+def _weld_point_mass(plant, name: str, frame, mass: float) -> None:
+    """A point mass welded at ``frame``'s origin."""
+    body = plant.AddRigidBody(name, SpatialInertia.MakeFromCentralInertia(
+        mass, [0.0, 0.0, 0.0], RotationalInertia(0, 0, 0)))
+    plant.WeldFrames(frame, body.body_frame())
+
+
 def _finalized(plant) -> MultibodyPlant:
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
@@ -104,10 +111,7 @@ def segment_chain_flex2(params: RigidFlexibleParams,
     plant.WeldFrames(hub, link1.body_frame())
     elbow = plant.AddFrame(FixedOffsetFrame(
         "elbow", link1.body_frame(), RigidTransform([params.l1, 0.0, 0.0])))
-    mass = plant.AddRigidBody(
-        "elbow_mass", SpatialInertia.MakeFromCentralInertia(
-            params.elbow_mass, [0.0, 0.0, 0.0], RotationalInertia(0, 0, 0)))
-    plant.WeldFrames(elbow, mass.body_frame())
+    _weld_point_mass(plant, "elbow_mass", elbow, params.elbow_mass)
     hub2 = _hub(plant, "elbow_hub", elbow, params.elbow_inertia)
     _add_beam(plant, hub2, params.beam, N)
     return _finalized(plant)
@@ -121,10 +125,7 @@ def segment_chain_flexflex(params: TwoFlexibleParams,
     plant = MultibodyPlant(0.0)
     hub = _hub(plant, "hub", plant.world_frame(), params.hub_inertia)
     tip = _add_beam(plant, hub, params.beam1, N, prefix="link1_")
-    mass = plant.AddRigidBody(
-        "elbow_mass", SpatialInertia.MakeFromCentralInertia(
-            params.elbow_mass, [0.0, 0.0, 0.0], RotationalInertia(0, 0, 0)))
-    plant.WeldFrames(tip, mass.body_frame())
+    _weld_point_mass(plant, "elbow_mass", tip, params.elbow_mass)
     hub2 = _hub(plant, "elbow_hub", tip, params.elbow_inertia)
     _add_beam(plant, hub2, params.beam2, N)
     return _finalized(plant)

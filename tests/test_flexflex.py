@@ -242,7 +242,7 @@ def test_a_torque_pulse_moves_the_tip_as_the_segment_chain_does():
     """0.1 and 0.03 N m on the joints for 0.3 s, then 0.7 s of free swing
     (undamped, 3 modes per link): the tip's path stays within 2% of its
     travel (about 37 mm) of Drake's 10-bar-per-link chain's (0.84%
-    measured; 20 bars give the same)."""
+    measured)."""
     params = TwoFlexibleParams()
     params.beam1.damping_ratios = params.beam2.damping_ratios = [0.0]
     tau = [0.1, 0.03]

@@ -9,7 +9,6 @@ import numpy as np
 from drake_flex.analysis.closed_loop import closed_loop_poles
 from drake_flex.controllers.design_loop import (
     is_flexible,
-    modal_damping_ratios,
     refined,
     required_damping,
 )
@@ -42,7 +41,7 @@ def design_lines(controller, plant_model) -> list[str]:
     if model is not None and is_flexible(model):
         fine = refined(plant_model)
         need = required_damping(d, fine)
-        have = modal_damping_ratios(plant_model)
+        have = plant_model.modal_damping_ratios()
         lines.append(
             f"  modal damping this design needs on the 12-mode plant: "
             f"{100 * need:.2f}%; the plant's: "

@@ -187,11 +187,6 @@ def required_damping(design: DynamicDesign, model, q=None,
     return hi
 
 
-def modal_damping_ratios(model) -> np.ndarray:
-    """zeta_i = E2_ii / (2 omega_i (M_dd)_ii) of a flexible model."""
-    return model.modal_damping_ratios()
-
-
 def damping_warning(design: DynamicDesign, plant_model,
                     acceleration: str = "filter") -> str | None:
     """A one-line warning when the design (with its ``acceleration``) is
@@ -205,7 +200,7 @@ def damping_warning(design: DynamicDesign, plant_model,
     if max_real_part(design, fine, at_rest(fine, None), acceleration) < 0.0:
         return None
     need = required_damping(design, fine, acceleration=acceleration)
-    have = float(np.min(modal_damping_ratios(plant_model)))
+    have = float(np.min(plant_model.modal_damping_ratios()))
     needs = ("no modal damping up to 50% makes it stable" if
              math.isinf(need) else f"it needs a modal damping ratio of at "
              f"least {100 * need:.2f}%")

@@ -34,7 +34,6 @@ class ChainArmModel(FlexibleArmModel):
         self.E1 = np.array(chain.E1, float)
         self.alpha = np.broadcast_to(np.asarray(alpha, float), (n,)).copy()
         self.stiffening = any(f is not None for f in chain.stiff)
-        self.elbow_arm = 0.0
         self._split = self._constant_block()
         self._Mdd_inv = np.linalg.inv(np.asarray(self.mass_matrix(
             np.zeros(self.n_q)), float)[self._split:, self._split:])

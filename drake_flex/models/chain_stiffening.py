@@ -50,15 +50,12 @@ def foreshortening(modal, columns: slice, xi: np.ndarray,
                    weights: np.ndarray) -> Foreshortening:
     """The foreshortening data of a ModalLink at the nodes xi (on [0, 1],
     with their weights)."""
-    L = modal.length
-
-    def G(at: float) -> np.ndarray:
-        return g_matrix(modal, at)
-
     return Foreshortening(
-        masses=modal.mass * weights, x=L * xi, phi=modal.shapes.phi(xi),
-        G=np.array([G(a) for a in xi]), G_tip=G(1.0),
-        phi_tip=modal.phi_tip, length=L, columns=columns)
+        masses=modal.mass * weights, x=modal.length * xi,
+        phi=modal.shapes.phi(xi),
+        G=np.array([g_matrix(modal, a) for a in xi]),
+        G_tip=g_matrix(modal, 1.0),
+        phi_tip=modal.phi_tip, length=modal.length, columns=columns)
 
 
 def local_point(f: Foreshortening, x, phi, G, q, v, n: int):

@@ -3,13 +3,12 @@ their parameters, and De Luca and Siciliano's two-flexible-link arm."""
 
 from __future__ import annotations
 
-from drake_flex import params
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain, RigidLink
 from drake_flex.params import (
-    BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,
+    deluca_siciliano_beam,
 )
 
 
@@ -41,14 +40,6 @@ def flex2_chain(p: RigidFlexibleParams | None = None,
         [Hub(0.0, p.hub_inertia), Hub(p.elbow_mass, p.elbow_inertia)],
         p.beam.payload_mass, p.beam.payload_inertia, p.gravity,
         p.hub_damping)
-
-
-def deluca_siciliano_beam(damping_ratios=()) -> BeamParams:
-    """A link of De Luca and Siciliano (params.deluca_siciliano_beam);
-    ``damping_ratios`` as BeamParams' (empty: the thesis's E2)."""
-    beam = params.deluca_siciliano_beam()
-    beam.damping_ratios = list(damping_ratios)
-    return beam
 
 
 def deluca_siciliano(n_modes: int = 2, gravity: float = 0.0,
