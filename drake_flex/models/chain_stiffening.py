@@ -18,6 +18,7 @@ import dataclasses
 
 import numpy as np
 
+from drake_flex.linalg import shared
 from drake_flex.models.chain_parts import cross_z, leggauss01
 
 SUBNODES = 24  # quadrature nodes of G(x) on [0, x]
@@ -94,7 +95,8 @@ def stiff_points(stiff, frames, q, v):
         R, c, o, Jo, ao = frames[i]
         phid = c @ v
         for m, r, rd, E, edot in mass_points(f, q, v, n):
-            Rr = R @ r
-            yield (m, Jo + np.outer(cross_z(Rr), c) + R @ E,
-                   ao - phid * phid * Rr + 2.0 * phid * cross_z(R @ rd)
-                   + R @ edot, o + Rr)
+            Rr = shared(R @ r)
+            yield (m, shared(Jo + np.outer(cross_z(Rr), c) + R @ E),
+                   shared(ao - phid * phid * Rr
+                          + 2.0 * phid * cross_z(R @ rd) + R @ edot),
+                   o + Rr)
