@@ -187,27 +187,10 @@ class ModalLink:
     s: float
     I0: float
     omega: np.ndarray
-    K_G: np.ndarray  # geometric stiffening (drake_flex.models.stiffening)
-    K_u: np.ndarray
-    K_tip: np.ndarray
 
     @property
     def n_modes(self) -> int:
         return self.phi_tip.size
-
-
-def stiffening_matrices(shapes, length: float, mass: float,
-                        payload_mass: float, nodes, weights):
-    """(K_G, K_u, K_tip) of geometric stiffening by quadrature (their
-    definitions: drake_flex.models.stiffening)."""
-    d = shapes.dphi(nodes)
-    L, rhoA = length, mass / length
-    K_G = (d * (weights * (rhoA * L * (1.0 - nodes**2) / 2.0
-                           + payload_mass))) @ d.T
-    K_u = (d * (weights * (rhoA * L * (1.0 - nodes) + payload_mass))) \
-        @ d.T / L
-    K_tip = (d * weights) @ d.T / L
-    return K_G, K_u, K_tip
 
 
 def modal_link(length: float, mass: float, EI: float, n_modes: int,
@@ -235,13 +218,11 @@ def modal_link(length: float, mass: float, EI: float, n_modes: int,
     M_dd = N + Jp * np.outer(dphi1, dphi1) / L**2
     K = EI / L**3 * (ddphi * wq) @ ddphi.T
     omega = shapes.beta**2 * math.sqrt(EI / (rhoA * L**4))
-    K_G, K_u, K_tip = stiffening_matrices(shapes, L, m_b, Mp, x, wq)
     return ModalLink(
         length=L, mass=m_b, EI=EI, payload_mass=Mp, payload_inertia=Jp,
         shapes=shapes, phi_tip=phi1, dphi_tip=dphi1, v=v, w=w, N=N,
         M_dd=M_dd, K=K, s=rhoA * L**2 / 2 + Mp * L,
         I0=rhoA * L**3 / 3 + Mp * L**2 + Jp, omega=omega,
-        K_G=K_G, K_u=K_u, K_tip=K_tip,
     )
 
 

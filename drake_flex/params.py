@@ -86,8 +86,10 @@ class BeamParams:
     selects the thesis's E2 = diag(0.2 sqrt(K_ii)); otherwise
     E2 = diag(2 zeta_i omega_i (M_dd)_ii) with one ratio (for every mode)
     or one per mode. ``geometric_stiffening`` keeps the link's axial
-    foreshortening to second order (drake_flex.models.stiffening): the
-    centrifugal stiffening a fast spin brings; off, the thesis's model.
+    foreshortening to second order in its kinematics and the whole
+    kinetic energy of it (drake_flex.models.chain_stiffening: the arm is
+    then its planar chain): the centrifugal stiffening a fast spin
+    brings; off, the thesis's model.
     """
 
     length: float = 1.2

@@ -168,9 +168,9 @@ def test_a_stiffened_chain_follows_southwell(stiffening):
 def test_a_stiffened_chain_conserves_energy_and_stays_positive():
     """De Luca and Siciliano's arm with both links stiffened, gravity on,
     damping off: the energy changes by the torques' work to 1e-6; M =
-    sum m J^T J stays positive definite where the hand-written flex2's
-    second-order M_G is refused (its light elbow hub, mode 2 bent to a
-    slope of 0.1 rad); v^T (Mdot - 2C) v = 0 (AutoDiff)."""
+    int J^T J dm stays positive definite on flex2 (the shipped model,
+    stiffened) with its light elbow hub (1.1e-4 kg m^2) and mode 2 bent
+    to a slope of 0.1 rad; v^T (Mdot - 2C) v = 0 (AutoDiff)."""
     beams = [deluca_siciliano_beam([0.0]) for _ in range(2)]
     for b in beams:
         b.geometric_stiffening = True
@@ -197,13 +197,11 @@ def test_a_stiffened_chain_conserves_energy_and_stays_positive():
     assert energy(z) - energy(z0) == pytest.approx(z[-1], rel=1e-6)
     params = RigidFlexibleParams()
     params.beam.geometric_stiffening = True
-    with pytest.raises(ValueError, match="geometric_stiffening"):
-        RigidFlexibleTwoLinkModel(params, 2)
-    chain = flex2_chain(params, 2)
-    slope = chain.modal[1].dphi_tip[1] / chain.modal[1].length
+    model = RigidFlexibleTwoLinkModel(params, 2)
+    slope = model.link.dphi_tip[1] / model.link.length
     for q2 in (0.0, 1.0, 2.0, 3.0):
         q = np.array([0.0, q2, 0.0, 0.1 / slope])
-        assert np.min(np.linalg.eigvalsh(chain.mass_matrix(q))) > 0.0
+        assert np.min(np.linalg.eigvalsh(model.mass_matrix(q))) > 0.0
     q = np.random.default_rng(4).normal(size=n) * 0.1
     v = np.random.default_rng(5).normal(size=n)
     Ma = arm.mass_matrix(InitializeAutoDiff(q)[:, 0])

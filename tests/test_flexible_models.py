@@ -12,7 +12,12 @@ from pydrake.systems.analysis import (
     Simulator,
     SimulatorConfig,
 )
-from pydrake.systems.primitives import Linearize
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Linearize,
+    LogVectorOutput,
+)
 import pytest
 
 from drake_flex.analysis import (
@@ -30,6 +35,7 @@ from drake_flex.params import (
     RigidTwoLinkParams,
 )
 from drake_flex.plants import FlexibleLinkPlant, RigidFlexibleTwoLinkPlant
+from drake_flex.simulate import simulate
 
 RNG = np.random.default_rng(4)
 
@@ -386,11 +392,8 @@ def test_n_modes_and_parameters_are_validated():
 
 
 def _stiffened(Params, n, gravity=0.0, damped=True):
-    """The arm with geometric stiffening; flex2 with a hub of 0.05 kg m^2
-    at joint 2 (its own 1.1e-4 refuses it: see the next tests)."""
+    """The arm with geometric stiffening (its planar chain's)."""
     params = Params(gravity=gravity)
-    if Params is RigidFlexibleParams:
-        params.elbow_inertia = 0.05
     params.beam.geometric_stiffening = True
     if not damped:
         params = undamped(params)
@@ -423,19 +426,6 @@ def test_stiffening_keeps_the_equations_lagrangian(Params, n):
     assert not np.allclose(model.mass_matrix(q), plain.mass_matrix(q))
 
 
-def test_stiffening_is_refused_where_its_mass_matrix_is_indefinite():
-    """flex2's joint-2 hub (its elbow inertia, 1.1e-4 kg m^2) is lighter
-    than the rotational inertia its second mode's bending removes at a
-    slope of 0.1 rad: the
-    second-order model would not be a mechanical system, so the model
-    refuses it, naming the mode."""
-    params = RigidFlexibleParams()
-    params.beam.geometric_stiffening = True
-    RigidFlexibleTwoLinkModel(params, 1)  # one mode: fine
-    with pytest.raises(ValueError, match="mode 2 bent to a slope"):
-        RigidFlexibleTwoLinkModel(params, 2)
-
-
 @pytest.mark.parametrize("gravity", [0.0, 9.81])
 @pytest.mark.parametrize("Plant,Params", [
     (FlexibleLinkPlant, FlexibleLinkParams),
@@ -445,8 +435,25 @@ def test_stiffened_motion_conserves_energy(Plant, Params, gravity):
     model = _stiffened(Params, 2, gravity, damped=False)
     x0 = np.concatenate([np.full(model.n_u, 0.3), [0.01] * 2,
                          np.full(model.n_u, -3.0), [0.05, -0.1]])
-    E0, E, _ = energy_drift(Plant(model=model), x0, 2.0, 1e-10)
+    E0, E = compiled_energy_drift(Plant(model=model), x0, 2.0, 1e-10)
     assert abs(E - E0) <= 1e-6 * abs(E0)
+
+
+def compiled_energy_drift(plant, x0, t_end: float, accuracy: float):
+    """(E(0), E(t_end)) as energy_drift, the unforced plant integrated on
+    the compiled path (``simulate``; dopri5 at ``accuracy``)."""
+    builder = DiagramBuilder()
+    builder.AddSystem(plant)
+    zero = builder.AddSystem(ConstantVectorSource(np.zeros(plant.model.n_u)))
+    builder.Connect(zero.get_output_port(), plant.get_input_port())
+    log = LogVectorOutput(plant.GetOutputPort("state"), builder)
+    run = simulate(builder.Build(), t_end, {"state": log}, initial_state=x0,
+                   accuracy=accuracy, log_period=t_end)
+    assert run.backend != "python" and run.stop is None
+    model, nq, x = plant.model, plant.model.n_q, run.signals["state"][1]
+    E0, E = (model.kinetic_energy(x[:nq, k], x[nq:, k])
+             + model.potential_energy(x[:nq, k]) for k in (0, -1))
+    return E0, E
 
 
 def _spinning_frequency(model, Omega: float) -> float:

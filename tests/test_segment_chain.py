@@ -107,7 +107,7 @@ def test_spin_up_and_coasting_need_geometric_stiffening():
     """20 N m on the hub for 0.5 s, then coasting at about 14 rad/s, above
     half the link's first frequency: with stiffening the tip's vibration
     frequency is within 1% of the chain's (0.15% measured) and its peak
-    within 10% (3%); without, the frequency is 14% low and the peak a
+    within 10% (1.3%); without, the frequency is 13% low and the peak a
     sixth of the chain's."""
     chain = segment_chain(FlexibleLinkParams(), 20)
     f_chain, peak_chain = _vibration(*_spin_up(

@@ -17,21 +17,26 @@ def _scenario(duration: float):
 
 
 def test_with_stiffening_the_tip_follows_the_exact_chain():
-    """The tip's transverse deflection dips to about -0.57 m near t = 7 s;
-    ours (4 modes, stiffening) is within 2% of the chain's peak (10
-    segments; 20 give -0.5752 m against -0.5798: converging as 1/N^2 to
-    about -0.574), and the hub follows the profile exactly."""
+    """The tip's transverse deflection dips to about -0.57 m near t = 7 s.
+    The bar chain converges as 1/N^2 (10 segments -0.5798 m, 20 -0.5752),
+    so its limit is w_20 + (w_20 - w_10) / 3; ours (4 modes, the chain's
+    stiffening) is within 1% of that limit's peak, within 2% of the
+    10-segment chain's, and the hub follows the profile exactly."""
     result = run(_scenario(9.0))
     assert result.metrics["stable"] and result.fast_path
     t, x = result.signals["state"]
     tip = result.signals["tip_position"][1]
     th = x[0]
     w = -np.sin(th) * tip[0] + np.cos(th) * tip[1]
-    times, w_chain = prescribed_spin_up(result.scenario.flex1, 10, 6.0,
-                                        15.0, 9.0)
-    peak_chain = np.min(w_chain)
-    assert abs(np.min(w) / peak_chain - 1.0) < 0.02
-    assert abs(t[np.argmin(w)] - times[np.argmin(w_chain)]) < 0.3
+    peaks = {}
+    for n in (10, 20):
+        times, w_chain = prescribed_spin_up(result.scenario.flex1, n, 6.0,
+                                            15.0, 9.0)
+        peaks[n] = np.min(w_chain)
+        assert abs(t[np.argmin(w)] - times[np.argmin(w_chain)]) < 0.3
+    limit = peaks[20] + (peaks[20] - peaks[10]) / 3.0
+    assert abs(np.min(w) / limit - 1.0) < 0.01
+    assert abs(np.min(w) / peaks[10] - 1.0) < 0.02
     assert np.max(np.abs(result.signals["reference"][1][0] - th)) < 1e-6
 
 

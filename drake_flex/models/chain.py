@@ -35,7 +35,8 @@ link's shapes are clamped-mass shapes for the load it carries (the mass of
 everything beyond it and that load's inertia about its tip, the arm
 stretched out). Scalar-generic: float, AutoDiffXd, Expression.
 A flexible link whose beam has ``geometric_stiffening`` keeps its axial
-foreshortening to second order in its kinematics, its mass as mass points
+foreshortening to second order in its kinematics and the whole kinetic
+energy of it, through its moments of mass
 (drake_flex.models.chain_stiffening). Limits: small strains and
 rotations, no axial or shear deformation.
 """
@@ -57,9 +58,10 @@ from drake_flex.models.chain_parts import (
     leggauss01,
 )
 from drake_flex.models.chain_stiffening import (
+    bias_terms,
     foreshortening,
     g_matrix,
-    stiff_points,
+    link_terms,
     tip_point,
 )
 from drake_flex.models.flexible import make_link
@@ -112,9 +114,9 @@ class PlanarChain:
                       if m is not None and link.beam.geometric_stiffening
                       else None for i, (m, link) in
                       enumerate(zip(self.modal, self.links, strict=True))]
-        # a stiffened link's mass enters as mass points (_stiff_points)
-        self.moments = [Moments(0.0, 0.0, 0.0) if self.stiff[i] else
-                        self._moments(i, xi, weights) for i in range(n)]
+        self.moments = [dataclasses.replace(self._moments(i, xi, weights),
+                                            stiff=self.stiff[i])
+                        for i in range(n)]
         self.K = np.zeros((self.n_q, self.n_q))
         self.E2 = np.zeros((self.n_q, self.n_q))
         for i, link in enumerate(self.links):
@@ -173,14 +175,18 @@ class PlanarChain:
 
     def _link_terms(self, body: Moments, q):
         """(S, z x S, F, placed W, placed N, I) of a link at q."""
-        n, zero = self.n_q, 0.0 * np.asarray(q)[0]
-        F, Wn, Nn = np.zeros((2, n)), np.zeros(n), np.zeros((n, n))
-        S, I = np.array([body.Sx + zero, zero]), body.I0 + zero
+        q = np.asarray(q)
+        n, zero, like = self.n_q, 0.0 * q[0], q.dtype
+        F, Wn, Nn = (np.zeros(shape, like) for shape in ((2, n), n, (n, n)))
+        S, I = np.array([body.Sx + zero, zero], like), body.I0 + zero
         if body.columns is not None:
-            sl, delta = body.columns, np.asarray(q)[body.columns]
+            sl, delta = body.columns, q[body.columns]
             S[1] = body.Sv @ delta
             I = I + delta @ body.N @ delta
-            F[1, sl], Wn[sl], Nn[sl, sl] = body.Sv, body.W, body.N
+            F[1, sl], W, N = body.Sv, body.W, body.N
+            if body.stiff is not None:
+                S, F, I, W, N = link_terms(body.stiff, delta, S, F, I, W, N)
+            Wn[sl], Nn[sl, sl] = W, N
         return S, cross_z(S), F, Wn, Nn, I
 
     def point(self, q, link: int, xi: float):
@@ -212,8 +218,6 @@ class PlanarChain:
                 + np.outer(c, AzS) + AF + AF.T \
                 + (I + hub.inertia) * np.outer(c, c) + np.outer(c, Wn) \
                 + np.outer(Wn, c) + Nn
-        for m, J, _, _ in stiff_points(self.stiff, frames, q, 0.0 * q):
-            M = M + m * (J.T @ J)
         _, c, _, Jo, _ = frames[-1]
         return M + self.payload_mass * (Jo.T @ Jo) \
             + self.payload_inertia * np.outer(c, c)
@@ -226,13 +230,16 @@ class PlanarChain:
                                                 frames, strict=False):
             A, b, phid = R.T @ Jo, R.T @ ao, c @ v
             S, zS, F, _, Nn, _ = self._link_terms(body, q)
-            zSd = np.array([-(F[1] @ v), 0.0])
             h = h + A.T @ ((body.m + hub.mass) * b - phid * phid * S
-                           + 2.0 * phid * zSd) \
+                           + 2.0 * phid * cross_z(F @ v)) \
                 + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
                 - phid * phid * (Nn @ q)
-        for m, J, a, _ in stiff_points(self.stiff, frames, q, v):
-            h = h + m * (J.T @ a)
+            if body.stiff is not None:
+                sl = body.columns
+                base, turn, modal = bias_terms(body.stiff, q[sl], v[sl],
+                                               phid)
+                h = h + A.T @ base + c * turn
+                h[sl] = h[sl] + modal
         _, _, _, Jo, ao = frames[-1]
         return h + self.payload_mass * (Jo.T @ ao)
 
@@ -245,8 +252,6 @@ class PlanarChain:
             _, zS, F, _, _, _ = self._link_terms(body, q)
             G = G + (body.m + hub.mass) * Jo[1] + (R @ zS)[1] * c \
                 + (R @ F)[1]
-        for m, J, _, _ in stiff_points(self.stiff, frames, q, 0.0 * q):
-            G = G + m * J[1]
         _, _, _, Jo, _ = frames[-1]
         return self.g * (G + self.payload_mass * Jo[1])
 
@@ -283,8 +288,6 @@ class PlanarChain:
                                               frames, strict=False):
             S = self._link_terms(body, q)[0]
             V = V + self.g * ((body.m + hub.mass) * o[1] + (R @ S)[1])
-        for m, _, _, p in stiff_points(self.stiff, frames, q, 0.0 * q):
-            V = V + self.g * m * p[1]
         return V + self.g * self.payload_mass * frames[-1][2][1]
 
     def forward_kinematics(self, q):

@@ -42,7 +42,8 @@ class Hub:
 @dataclasses.dataclass(frozen=True)
 class Moments:
     """A link's mass in its own frame: m, S_x, I_0 (about the joint), and
-    for a flexible link S_v, W, N and its modal columns."""
+    for a flexible link S_v, W, N and its modal columns (and, stiffened,
+    its drake_flex.models.chain_stiffening.Foreshortening)."""
 
     m: float
     Sx: float
@@ -51,6 +52,7 @@ class Moments:
     W: np.ndarray | None = None
     N: np.ndarray | None = None
     columns: slice | None = None
+    stiff: object = None  # a stiffened link's Foreshortening
 
 
 def leggauss01(n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -21,25 +21,28 @@ def rigid2_chain(p: RigidTwoLinkParams | None = None) -> PlanarChain:
 
 
 def flex1_chain(p: FlexibleLinkParams | None = None,
-                n_modes: int = 2) -> PlanarChain:
-    """The single flexible link on its hub (design 3.3)."""
+                n_modes: int = 2, shapes=None) -> PlanarChain:
+    """The single flexible link on its hub (design 3.3); ``shapes`` its
+    mode basis to keep (None: the clamped-mass shapes)."""
     p = p or FlexibleLinkParams()
     return PlanarChain([FlexibleLink(p.beam, n_modes)],
                        [Hub(0.0, p.hub_inertia)], p.beam.payload_mass,
-                       p.beam.payload_inertia, p.gravity, p.hub_damping)
+                       p.beam.payload_inertia, p.gravity, p.hub_damping,
+                       shapes=None if shapes is None else [shapes])
 
 
 def flex2_chain(p: RigidFlexibleParams | None = None,
-                n_modes: int = 2) -> PlanarChain:
+                n_modes: int = 2, shapes=None) -> PlanarChain:
     """Rigid link 1 (a uniform bar) and flexible link 2 (design 3.4); the
-    elbow's mass and inertia are joint 2's hub."""
+    elbow's mass and inertia are joint 2's hub; ``shapes`` link 2's mode
+    basis to keep (None: the clamped-mass shapes)."""
     p = p or RigidFlexibleParams()
     return PlanarChain(
         [RigidLink(p.l1, p.m1, p.l1 / 2.0, p.m1 * p.l1**2 / 12.0),
          FlexibleLink(p.beam, n_modes)],
         [Hub(0.0, p.hub_inertia), Hub(p.elbow_mass, p.elbow_inertia)],
         p.beam.payload_mass, p.beam.payload_inertia, p.gravity,
-        p.hub_damping)
+        p.hub_damping, shapes=None if shapes is None else [None, shapes])
 
 
 def deluca_siciliano(n_modes: int = 2, gravity: float = 0.0,

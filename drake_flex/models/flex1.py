@@ -11,15 +11,9 @@ Tip: p = L [cos th, sin th] + w_e [-sin th, cos th], w_e = Phi(1)^T delta.
 
 import numpy as np
 
-from drake_flex.models.flexible import FlexibleArmModel
-from drake_flex.models.stiffening import (
-    check_positive_mass,
-    stiffening_bias,
-    stiffening_gravity,
-    stiffening_mass,
-    stiffening_potential,
-    tip_shortening,
-)
+from drake_flex.models.chain_arm import ChainArmModel
+from drake_flex.models.chains import flex1_chain
+from drake_flex.models.flexible import FlexibleArmModel, chain_when_stiffened
 from drake_flex.params import FlexibleLinkParams
 
 
@@ -36,10 +30,13 @@ class FlexibleLinkModel(FlexibleArmModel):
         p = self.params
         super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha,
                          shapes)
+        # with geometric stiffening the arm is the planar chain's
+        # (drake_flex.models.chain_stiffening): its whole kinetic energy
+        self.stiffened = ChainArmModel(flex1_chain(p, n_modes, shapes),
+                                       p.alpha) if self.stiffening else None
         self.check_conditioning()
-        if self.stiffening:
-            check_positive_mass(self)
 
+    @chain_when_stiffened
     def mass_matrix(self, q) -> np.ndarray:
         """M(q), design 3.3."""
         _, delta = self.split(q)
@@ -47,9 +44,9 @@ class FlexibleLinkModel(FlexibleArmModel):
         m11 = self.params.hub_inertia + L.I0 + delta @ L.N @ delta
         top = np.concatenate([[m11], L.w])
         bottom = np.column_stack([L.w, L.M_dd])
-        M = np.vstack([top, bottom])
-        return M + stiffening_mass(self, q) if self.stiffening else M
+        return np.vstack([top, bottom])
 
+    @chain_when_stiffened
     def bias(self, q, v) -> np.ndarray:
         """h(q, qd): Coriolis and centrifugal terms."""
         _, delta = self.split(q)
@@ -57,32 +54,32 @@ class FlexibleLinkModel(FlexibleArmModel):
         N = self.link.N
         h_theta = 2.0 * thd * (delta @ N @ deltad)
         h_delta = -thd * thd * (N @ delta)
-        h = np.concatenate([[h_theta], h_delta])
-        return h + stiffening_bias(self, q, v) if self.stiffening else h
+        return np.concatenate([[h_theta], h_delta])
 
+    @chain_when_stiffened
     def gravity(self, q) -> np.ndarray:
         """G(q) = dV_g/dq."""
         th, delta = q[0], np.asarray(q)[1:]
         L, g = self.link, self.g
         c, s = np.cos(th), np.sin(th)
-        G = np.concatenate([
+        return np.concatenate([
             [g * (L.s * c - (L.v @ delta) * s)], g * L.v * c])
-        return G + stiffening_gravity(self, q) if self.stiffening else G
 
+    @chain_when_stiffened
     def gravity_potential(self, q):
         """V_g = g (s sin th + (v^T delta) cos th)."""
         th, delta = q[0], np.asarray(q)[1:]
         L = self.link
-        V = self.g * (L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
-        return V + stiffening_potential(self, q) if self.stiffening else V
+        return self.g * (L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
 
+    @chain_when_stiffened
     def forward_kinematics(self, q) -> np.ndarray:
         """Tip position including the deflection."""
         th, delta = q[0], np.asarray(q)[1:]
         L = self.link
         w_e = L.phi_tip @ delta
         c, s = np.cos(th), np.sin(th)
-        x_e = L.length - (tip_shortening(self, q) if self.stiffening else 0)
+        x_e = L.length
         return np.array([x_e * c - w_e * s, x_e * s + w_e * c])
 
     def link_points(self, q, samples: int = 21) -> np.ndarray:

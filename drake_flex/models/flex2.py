@@ -17,15 +17,9 @@
 
 import numpy as np
 
-from drake_flex.models.flexible import FlexibleArmModel
-from drake_flex.models.stiffening import (
-    check_positive_mass,
-    stiffening_bias,
-    stiffening_gravity,
-    stiffening_mass,
-    stiffening_potential,
-    tip_shortening,
-)
+from drake_flex.models.chain_arm import ChainArmModel
+from drake_flex.models.chains import flex2_chain
+from drake_flex.models.flexible import FlexibleArmModel, chain_when_stiffened
 from drake_flex.params import RigidFlexibleParams
 
 
@@ -49,10 +43,13 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
                    + self.elbow_load * p.l1**2)
         self.I2 = L.I0 + p.elbow_inertia
         self.elbow_arm = p.l1
+        # with geometric stiffening the arm is the planar chain's
+        # (drake_flex.models.chain_stiffening): its whole kinetic energy
+        self.stiffened = ChainArmModel(flex2_chain(p, n_modes, shapes),
+                                       p.alpha) if self.stiffening else None
         self.check_conditioning()
-        if self.stiffening:
-            check_positive_mass(self)
 
+    @chain_when_stiffened
     def mass_matrix(self, q) -> np.ndarray:
         """M(q), design 3.4."""
         q2, delta = q[1], np.asarray(q)[2:]
@@ -63,9 +60,9 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         row1 = np.concatenate([[self.I1 + a + 2.0 * b, a + b], u])
         row2 = np.concatenate([[a + b, a], L.w])
         rest = np.column_stack([u, L.w, L.M_dd])
-        M = np.vstack([row1, row2, rest])
-        return M + stiffening_mass(self, q) if self.stiffening else M
+        return np.vstack([row1, row2, rest])
 
+    @chain_when_stiffened
     def bias(self, q, v) -> np.ndarray:
         """h(q, qd): Coriolis and centrifugal terms."""
         q2, delta = q[1], np.asarray(q)[2:]
@@ -80,13 +77,13 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
               - 2.0 * sigma * thd * (L.v @ deltad))
         h2 = 2.0 * thd * nu + beta_c * q1d * q1d
         h_delta = -thd * thd * (L.N @ delta) + sigma * q1d * q1d * L.v
-        h = np.concatenate([[h1, h2], h_delta])
-        return h + stiffening_bias(self, q, v) if self.stiffening else h
+        return np.concatenate([[h1, h2], h_delta])
 
     def _link1_moment(self) -> float:
         p = self.params
         return p.m1 * p.l1 / 2.0 + self.elbow_load * p.l1
 
+    @chain_when_stiffened
     def gravity(self, q) -> np.ndarray:
         """G(q) = dV_g/dq."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
@@ -94,24 +91,24 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         c, s = np.cos(th), np.sin(th)
         G2 = g * (L.s * c - (L.v @ delta) * s)
         G1 = g * self._link1_moment() * np.cos(q1) + G2
-        G = np.concatenate([[G1, G2], g * L.v * c])
-        return G + stiffening_gravity(self, q) if self.stiffening else G
+        return np.concatenate([[G1, G2], g * L.v * c])
 
+    @chain_when_stiffened
     def gravity_potential(self, q):
         """V_g = g [m1 l1/2 + ...) sin q1 + s sin th + (v^T delta) cos th]."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
         L = self.link
-        V = self.g * (self._link1_moment() * np.sin(q1)
+        return self.g * (self._link1_moment() * np.sin(q1)
                       + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
-        return V + stiffening_potential(self, q) if self.stiffening else V
 
+    @chain_when_stiffened
     def forward_kinematics(self, q) -> np.ndarray:
         """Tip position including the deflection."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
         L, l1 = self.link, self.params.l1
         w_e = L.phi_tip @ delta
         c, s = np.cos(th), np.sin(th)
-        x_e = L.length - (tip_shortening(self, q) if self.stiffening else 0)
+        x_e = L.length
         return np.array([
             l1 * np.cos(q1) + x_e * c - w_e * s,
             l1 * np.sin(q1) + x_e * s + w_e * c,

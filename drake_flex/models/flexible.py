@@ -10,6 +10,7 @@ method accepts float, AutoDiffXd and Expression scalars.
 """
 
 import copy
+import functools
 
 import numpy as np
 
@@ -33,6 +34,21 @@ def make_link(beam: BeamParams, n_modes: int,
 MAX_CONDITION = 1e10
 
 
+def chain_when_stiffened(method):
+    """A model method that the arm's planar chain (``stiffened``, a
+    ChainArmModel) answers instead when the link has geometric stiffening:
+    the method's own equations are the thesis's, without it."""
+    name = method.__name__
+
+    @functools.wraps(method)
+    def answer(self, *args):
+        if self.stiffened is not None:
+            return getattr(self.stiffened, name)(*args)
+        return method(self, *args)
+
+    return answer
+
+
 class FlexibleArmModel:
     """Shared numerics; subclasses define M, h, G and the kinematics.
 
@@ -42,6 +58,7 @@ class FlexibleArmModel:
 
     n_u: int
     n_links: int
+    stiffened = None  # the chain model that answers with stiffening
 
     def __init__(self, beam: BeamParams, n_modes: int, gravity: float,
                  hub_damping, alpha, shapes: ModeShapes | None = None
@@ -145,6 +162,7 @@ class FlexibleArmModel:
         return np.vstack([np.eye(self.n_u),
                           np.zeros((self.n_modes, self.n_u))])
 
+    @chain_when_stiffened
     def solve_mass(self, q, b) -> np.ndarray:
         """M(q)^-1 b (b a vector or a matrix of columns).
 
