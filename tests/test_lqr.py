@@ -93,3 +93,30 @@ def test_the_kalman_filter_keeps_the_deflection_within_3_sigma():
     y = measured.FindLog(root).data()
     noise = y[0] - x[0]
     assert 0.5e-4 < np.std(noise) < 2e-4  # encoder_std = 1e-4 rad
+
+
+def test_lqg_reads_a_strain_gauge_on_each_flexible_link():
+    """flexflex: the joints, then one gauge per link reading (h/2) w''(0)
+    of that link alone (w''(0) = 2 w(eps) / eps^2 of the clamped shape);
+    the noise-free loop on its estimate settles both joints in 5 s."""
+    from drake_flex.controllers.lqg import sensor_matrix
+
+    scenario = set_value(set_value(scenario_for("flexflex", "lqg"),
+                                   "lqg.sensor_noise", False),
+                         "duration", 5.0)
+    model = make_plant(scenario).model
+    C = sensor_matrix(model)
+    n, nq = model.n_u, model.n_q
+    assert C.shape == (n + 2, 2 * nq)
+    eps = 1e-4
+    for row, ((_, link, cols), beam) in enumerate(
+            zip(model.flexible_links, model.link_beams(), strict=True),
+            start=n):
+        reads = np.flatnonzero(C[row])
+        assert set(reads) <= set(range(n + cols.start, n + cols.stop))
+        w_eps = link.shapes.phi(np.array([eps / link.length]))[:, 0]
+        np.testing.assert_allclose(
+            C[row, n + cols.start:n + cols.stop],
+            0.5 * beam.thickness * 2.0 * w_eps / eps**2, rtol=1e-3)
+    m = run(scenario).metrics
+    assert m["fast_path"] and m["stable"] and all(m["settled"]), m

@@ -1,6 +1,6 @@
 """LQG: the LQR law (drake_flex.controllers.lqr) on the state estimated by
 a steady-state Kalman filter from what a real arm measures: hub encoders
-(the joint angles) and a strain gauge at the root of the flexible link,
+(the joint angles) and a strain gauge at the root of each flexible link,
 each with white noise (a seeded, sampled Gaussian; ``SampledNoise``).
 
 Sensors: y = C_m x + v with the encoders' rows e_j and the gauge's row
@@ -75,15 +75,16 @@ class LqgDesign:
 
 
 def sensor_matrix(model) -> np.ndarray:
-    """C_m: the joint angles, then the strain at the flexible link's root
+    """C_m: the joint angles, then the strain at each flexible link's root
     (upper surface) for the state [q, v]."""
     n, nq = model.n_u, model.n_q
-    C = np.zeros((n + 1, 2 * nq))
+    links = model.flexible_links
+    C = np.zeros((n + len(links), 2 * nq))
     C[:n, :n] = np.eye(n)
-    link = model.link
-    h = model.params.beam.thickness
-    C[n, n:nq] = 0.5 * h * link.shapes.ddphi(np.zeros(1))[:, 0] \
-        / link.length**2
+    for row, ((_, link, cols), beam) in enumerate(
+            zip(links, model.link_beams(), strict=True), start=n):
+        C[row, n + cols.start:n + cols.stop] = 0.5 * beam.thickness \
+            * link.shapes.ddphi(np.zeros(1))[:, 0] / link.length**2
     return C
 
 
@@ -93,7 +94,8 @@ def design_lqg(lqr: LqrDesign, model, encoder_std: float,
     """The Kalman filter for ``model``'s sensors about the LQR's target."""
     A, B = lqr.linear.A, lqr.linear.B
     C = sensor_matrix(model)
-    std = np.concatenate([np.full(model.n_u, encoder_std), [strain_std]])
+    std = np.concatenate([np.full(model.n_u, encoder_std),
+                          np.full(C.shape[0] - model.n_u, strain_std)])
     V = np.diag(std**2 * period)
     W = B @ np.diag(np.full(model.n_u, process_noise)) @ B.T \
         + 1e-9 * np.eye(A.shape[0])

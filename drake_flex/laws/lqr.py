@@ -1,7 +1,7 @@
 """LQR and LQG (drake_flex.controllers.lqr, .lqg): Drake's regulator on
 the arm linearised about its target, on the true state (lqr) or on the
 state a steady-state Kalman filter estimates from hub encoders and a
-strain gauge at the flexible link's root (lqg)."""
+strain gauge at each flexible link's root (lqg)."""
 
 import dataclasses
 
@@ -35,10 +35,11 @@ class LqrConfig:
 @dataclasses.dataclass
 class LqgConfig(LqrConfig):
     """LQR on a Kalman filter's estimate (drake_flex.controllers.lqg):
-    encoders of ``encoder_std`` [rad] and a root strain gauge of
-    ``strain_std`` (strain), their noise sampled every ``noise_period``
-    [s] from ``seed``; the filter's process noise, a torque disturbance
-    of intensity ``process_noise`` [(N m)^2 s] per joint."""
+    encoders of ``encoder_std`` [rad] and a root strain gauge per
+    flexible link of ``strain_std`` (strain), their noise sampled every
+    ``noise_period`` [s] from ``seed``; the filter's process noise, a
+    torque disturbance of intensity ``process_noise`` [(N m)^2 s] per
+    joint."""
 
     encoder_std: float = 1.0e-4
     strain_std: float = 1.0e-6
@@ -88,8 +89,8 @@ def make_lqg(cfg: LqgConfig, plant, model, scenario) -> LawSystems:
 
     from drake_flex.controllers.lqg import design_lqg, lqg_controller
 
-    if not hasattr(model, "link"):
-        raise ValueError("lqg's strain gauge needs a flexible link")
+    if not getattr(model, "flexible_links", None):
+        raise ValueError("lqg's strain gauges need a flexible link")
     design = design_lqg(_regulator(cfg, plant, model, scenario), model,
                         cfg.encoder_std, cfg.strain_std, cfg.noise_period,
                         cfg.process_noise)
@@ -115,9 +116,9 @@ LQR = register_law(LawKind(
 
 LQG = register_law(LawKind(
     name="lqg", config=LqgConfig, make=make_lqg,
-    plants=("flex1", "flex2"),
+    plants=("flex1", "flex2", "flexflex"),
     description="LQR on a steady-state Kalman filter's estimate from hub "
-    "encoders and a strain gauge",
+    "encoders and a strain gauge per flexible link",
     symbolic=lambda cfg: "the lqg law's sampled sensor noise has no "
     "symbolic form (lqg.sensor_noise: false compiles)"
     if cfg.sensor_noise else None,

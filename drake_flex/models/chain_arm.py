@@ -45,6 +45,10 @@ class ChainArmModel(FlexibleArmModel):
                 enumerate(zip(self.chain.modal, self.chain.offsets,
                               strict=True)) if m is not None]
 
+    def link_beams(self) -> list:
+        """The beam of each flexible link, in flexible_links' order."""
+        return [self.chain.links[i].beam for i, _, _ in self.flexible_links]
+
     def mode_basis(self):
         return [m.shapes if m is not None else None
                 for m in self.chain.modal]

@@ -113,6 +113,10 @@ class FlexibleArmModel:
             params.beam.damping_ratios = [float(damping_ratio)]
         return params
 
+    def link_beams(self) -> list[BeamParams]:
+        """The beam of each flexible link, in flexible_links' order."""
+        return [self.params.beam]
+
     def mode_basis(self):
         """The mode shapes the model keeps (``shapes`` of its class)."""
         return self.link.shapes
