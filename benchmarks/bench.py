@@ -2,7 +2,8 @@
 """The same closed loops, at the same accuracy, side by side in one run.
 
     python benchmarks/bench.py [--repeats 3] [--out results/bench]
-        [--loops rigid2_pd,flex2_dynamic] [--skip-control] [--slow-peers]
+        [--loops rigid2_pd,flex2_dynamic] [--peers casadi,LSODA]
+        [--skip-control] [--slow-peers]
 
 Loops: rigid2 + PD with a 10 N m disturbance and saturation at 50 N m;
 rigid2 + computed torque tracking r = sin t; flex2 + dynamic control
@@ -366,6 +367,9 @@ def main() -> None:
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--loops", help="comma-separated subset ('none': only "
                     "the start-up and memory figures)")
+    ap.add_argument("--peers", help="comma-separated words; only the "
+                    "peers whose name contains one of them (e.g. "
+                    "'default,casadi')")
     ap.add_argument("--skip-control", action="store_true",
                     help="leave out python-control (the slowest peer)")
     ap.add_argument("--slow-peers", action="store_true",
@@ -416,6 +420,9 @@ def main() -> None:
                 lambda s=scenario: control_peer(s)
         if name.startswith("rigid2"):
             peers["MultibodyPlant (RK3)"] = lambda s=scenario: mbp_peer(s)
+        if args.peers:
+            peers = {k: v for k, v in peers.items() if k == DEFAULT or any(
+                word in k for word in args.peers.split(","))}
         rows = {}
         for peer, fn in peers.items():
             repeats = 1 if "control" in peer or "Python" in peer \

@@ -6,13 +6,16 @@ and no Python headers: CasADi evaluates the expressions in its own
 virtual machine.
 
 CVODES integrates over one chunk of the log grid per update of a Drake
-system (drake_flex.backends.sampled, every UPDATE_PERIOD s) and restarts
-at the next: the
-divergence limits are checked on every logged state, and a run that
-leaves them stops at the first logged time outside. Its tolerances are
-rtol = atol = ``accuracy``, as dopri5's and scipy's (a tenth of that
-cost 19x the evaluations on the benchmark's stiff K1 = 1000 loop,
-benchmarks/bench.py run with each).
+system (drake_flex.backends.sampled, every ``PERIOD`` s) and restarts
+at the next: the divergence limits are checked on every logged state,
+and a run that leaves them stops at the first logged time outside. Each
+restart begins again at order 1 with a small step, so the chunk is
+longer than the native loop's update: rigid2 + PD for 10 s costs CVODES
+1269 evaluations in chunks of 0.5 s against 2014 in chunks of 0.1 s
+(``metrics.json`` of the run with ``fast_path_backend: casadi``). Its
+tolerances are rtol = atol = ``accuracy``, as dopri5's and scipy's (a
+tenth of that cost 19x the evaluations on the benchmark's stiff K1 =
+1000 loop, benchmarks/bench.py run with each).
 """
 
 from __future__ import annotations
@@ -21,9 +24,11 @@ import casadi as ca
 import numpy as np
 
 from drake_flex.backends import signal_table, violation
-from drake_flex.backends.sampled import UPDATE_PERIOD, SampledLoop
+from drake_flex.backends.sampled import SampledLoop
 from drake_flex.casadi_trace import sx_loop
 from drake_flex.tracing import Trace
+
+PERIOD = 0.5  # simulated time per CVODES call [s] (module doc)
 
 
 class CasadiLoop(SampledLoop):
@@ -59,7 +64,7 @@ class CasadiLoop(SampledLoop):
         self._integrators: dict[tuple, ca.Function] = {}
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
-        SampledLoop.__init__(self, n, 0, UPDATE_PERIOD, name)
+        SampledLoop.__init__(self, n, 0, PERIOD, name)
 
     def _integrator(self, offsets: np.ndarray):
         """CVODES from tau = 0 to each of ``offsets`` (cached by them) as
