@@ -17,7 +17,7 @@ from drake_flex.overrides import set_value
 from drake_flex.run import run
 
 
-@pytest.mark.parametrize("plant", ["rigid2", "flex1", "flex2"])
+@pytest.mark.parametrize("plant", ["rigid2", "flex1", "flex2", "flexflex"])
 def test_the_closed_loop_has_the_designs_poles(plant):
     scenario = scenario_for(plant, "lqr")
     linear, built = linearize_closed_loop(scenario, "final")
@@ -30,7 +30,7 @@ def test_the_closed_loop_has_the_designs_poles(plant):
 
 @pytest.mark.parametrize("plant,ic", [
     ("rigid2", "I"), ("rigid2", "II"), ("rigid2", "III"),
-    ("flex1", None), ("flex2", None)])
+    ("flex1", None), ("flex2", None), ("flexflex", None)])
 def test_lqr_stabilises_the_nonlinear_arm(plant, ic):
     """From the thesis's initial conditions (rigid2's sets I-III to
     (-pi, pi/2); the flexible arms from rest at 0 to 1 rad)."""
@@ -98,12 +98,13 @@ def test_the_kalman_filter_keeps_the_deflection_within_3_sigma():
 def test_lqg_reads_a_strain_gauge_on_each_flexible_link():
     """flexflex: the joints, then one gauge per link reading (h/2) w''(0)
     of that link alone (w''(0) = 2 w(eps) / eps^2 of the clamped shape);
-    the noise-free loop on its estimate settles both joints in 5 s."""
+    the noise-free loop on its estimate settles both joints in 8 s, the
+    links within 10% of their length."""
     from drake_flex.controllers.lqg import sensor_matrix
 
     scenario = set_value(set_value(scenario_for("flexflex", "lqg"),
                                    "lqg.sensor_noise", False),
-                         "duration", 5.0)
+                         "duration", 8.0)
     model = make_plant(scenario).model
     C = sensor_matrix(model)
     n, nq = model.n_u, model.n_q
@@ -120,3 +121,4 @@ def test_lqg_reads_a_strain_gauge_on_each_flexible_link():
             0.5 * beam.thickness * 2.0 * w_eps / eps**2, rtol=1e-3)
     m = run(scenario).metrics
     assert m["fast_path"] and m["stable"] and all(m["settled"]), m
+    assert m["max_tip_deflection"] < 0.1

@@ -24,5 +24,11 @@ KIND = register_plant(PlantKind(
         "pd.kp": [2.0, 1.0], "pd.kd": [2.0, 1.0],
         "ct.kp": [25.0, 25.0], "ct.kd": [10.0, 10.0],
         "dynamic.K1": [40.0, 40.0],
+        # LQR: the generic weights (100, 1e4, 1) bend a link to 21% of its
+        # length on the 0.5 rad steps; these keep it near 8% and settle
+        # in about 6 s with torques near 1 N m
+        **{f"{law}.{key}": value for law in ("lqr", "lqg") for key, value
+           in (("q_joint", [30.0, 30.0]), ("q_deflection", 3.0e4),
+               ("r", [10.0, 10.0]))},
     },
 ))
