@@ -168,24 +168,24 @@ def assert_lagrangian(model, q, v) -> None:
     np.testing.assert_allclose(S, -S.T, atol=1e-12)
 
 
+def _energy(model, x):
+    """Kinetic plus potential energy of ``model`` at the state x."""
+    nq = model.n_q
+    return model.kinetic_energy(x[:nq], x[nq:]) + \
+        model.potential_energy(x[:nq])
+
+
 def energy_drift(plant, x0, t_end: float, accuracy: float):
     """(E(0), E(t_end), x(t_end)) of the unforced plant from x0 (kinetic
     plus potential energy of its model), by Drake's runge_kutta5."""
-    model = plant.model
-    nq = model.n_q
     simulator = Simulator(plant)
     ctx = simulator.get_mutable_context()
     ctx.SetContinuousState(x0)
     ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta5",
                                          accuracy=accuracy), simulator)
-
-    def energy(x):
-        return model.kinetic_energy(x[:nq], x[nq:]) + \
-            model.potential_energy(x[:nq])
-
     simulator.AdvanceTo(t_end)
     x = ctx.get_continuous_state_vector().CopyToVector()
-    return energy(x0), energy(x), x
+    return _energy(plant.model, x0), _energy(plant.model, x), x
 
 
 @pytest.mark.parametrize("make", MODELS)
@@ -450,10 +450,8 @@ def compiled_energy_drift(plant, x0, t_end: float, accuracy: float):
     run = simulate(builder.Build(), t_end, {"state": log}, initial_state=x0,
                    accuracy=accuracy, log_period=t_end)
     assert run.backend != "python" and run.stop is None
-    model, nq, x = plant.model, plant.model.n_q, run.signals["state"][1]
-    E0, E = (model.kinetic_energy(x[:nq, k], x[nq:, k])
-             + model.potential_energy(x[:nq, k]) for k in (0, -1))
-    return E0, E
+    x = run.signals["state"][1]
+    return _energy(plant.model, x[:, 0]), _energy(plant.model, x[:, -1])
 
 
 def _spinning_frequency(model, Omega: float) -> float:

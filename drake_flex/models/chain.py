@@ -174,20 +174,24 @@ class PlanarChain:
         yield _rotation(phi), c, o, Jo, ao
 
     def _link_terms(self, body: Moments, q):
-        """(S, z x S, F, placed W, placed N, I) of a link at q."""
+        """(S, z x S, F, placed W, placed N, I, H) of a link at q; H the
+        stiffened link's H(delta) (drake_flex.models.chain_stiffening), or
+        None."""
         q = np.asarray(q)
         n, zero, like = self.n_q, 0.0 * q[0], q.dtype
         F, Wn, Nn = (np.zeros(shape, like) for shape in ((2, n), n, (n, n)))
         S, I = np.array([body.Sx + zero, zero], like), body.I0 + zero
+        H = None
         if body.columns is not None:
             sl, delta = body.columns, q[body.columns]
             S[1] = body.Sv @ delta
             I = I + delta @ body.N @ delta
             F[1, sl], W, N = body.Sv, body.W, body.N
             if body.stiff is not None:
-                S, F, I, W, N = link_terms(body.stiff, delta, S, F, I, W, N)
+                S, F, I, W, N, H = link_terms(body.stiff, delta, S, F, I,
+                                              W, N)
             Wn[sl], Nn[sl, sl] = W, N
-        return S, cross_z(S), F, Wn, Nn, I
+        return S, cross_z(S), F, Wn, Nn, I, H
 
     def point(self, q, link: int, xi: float):
         """The position of link ``link``'s point at ``xi`` in [0, 1]."""
@@ -212,7 +216,7 @@ class PlanarChain:
         for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
                                                frames, strict=False):
             A = R.T @ Jo
-            _, zS, F, Wn, Nn, I = self._link_terms(body, q)
+            _, zS, F, Wn, Nn, I, _ = self._link_terms(body, q)
             AzS, AF = A.T @ zS, A.T @ F
             M = M + (body.m + hub.mass) * (A.T @ A) + np.outer(AzS, c) \
                 + np.outer(c, AzS) + AF + AF.T \
@@ -229,7 +233,7 @@ class PlanarChain:
         for body, hub, (R, c, _, Jo, ao) in zip(self.moments, self.hubs,
                                                 frames, strict=False):
             A, b, phid = R.T @ Jo, R.T @ ao, c @ v
-            S, zS, F, _, Nn, _ = self._link_terms(body, q)
+            S, zS, F, _, Nn, _, H = self._link_terms(body, q)
             h = h + A.T @ ((body.m + hub.mass) * b - phid * phid * S
                            + 2.0 * phid * cross_z(F @ v)) \
                 + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
@@ -237,7 +241,7 @@ class PlanarChain:
             if body.stiff is not None:
                 sl = body.columns
                 base, turn, modal = bias_terms(body.stiff, q[sl], v[sl],
-                                               phid)
+                                               phid, H)
                 h = h + A.T @ base + c * turn
                 h[sl] = h[sl] + modal
         _, _, _, Jo, ao = frames[-1]
@@ -249,7 +253,7 @@ class PlanarChain:
         G = np.zeros(self.n_q) * (0.0 * q[0])
         for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
                                                frames, strict=False):
-            _, zS, F, _, _, _ = self._link_terms(body, q)
+            _, zS, F, _, _, _, _ = self._link_terms(body, q)
             G = G + (body.m + hub.mass) * Jo[1] + (R @ zS)[1] * c \
                 + (R @ F)[1]
         _, _, _, Jo, _ = frames[-1]

@@ -96,27 +96,27 @@ def _P(f: Foreshortening, d, e) -> np.ndarray:
 
 def link_terms(f: Foreshortening, delta, S, F, I, W, N):
     """The stiffened link's (S, F, I, W, N) from the unstiffened ones
-    (module doc)."""
+    (module doc), and H(delta)."""
     Gd, H = f.Gm @ delta, _H(f, delta, delta)
     S, F = S.copy(), F.copy()
     S[0] = S[0] - 0.5 * (delta @ Gd)
     F[0, f.columns] = -Gd
     I = I - delta @ f.Gx @ delta + 0.25 * (delta @ H @ delta)
     W = W + _U(f, delta) @ delta - 0.5 * _P(f, delta, delta)
-    return S, F, I, W, N + H
+    return S, F, I, W, N + H, H
 
 
-def bias_terms(f: Foreshortening, delta, deltad, phid):
+def bias_terms(f: Foreshortening, delta, deltad, phid, H):
     """What stiffening adds to the link's bias beyond the chain's form
-    with the stiffened S, F, N (module doc): (to the base's term, to the
-    link's rotation c, to its modal columns) as
+    with the stiffened S, F, N (module doc; ``H`` = H(delta), as
+    link_terms gives it): (to the base's term, to the link's rotation c,
+    to its modal columns) as
 
         A^T [-deltad^T G_m deltad, 0],
         c (-2 phid delta^T (G_x + 1/2 H) deltad
            + deltad^T U(delta) deltad),
         phid^2 (G_x + 1/2 H) delta + 2 phid (U(deltad) delta
            - P(delta, deltad)) + H(delta, deltad) deltad."""
-    H = _H(f, delta, delta)
     GxH = f.Gx + 0.5 * H
     base = np.array([-(deltad @ f.Gm @ deltad), 0.0 * phid])
     turn = -2.0 * phid * (delta @ GxH @ deltad) \
