@@ -70,8 +70,10 @@ ALIASES = (
      "the fast time scale mu (default: the design rule, 0.01 or less on "
      "flexible arms; see --poles)")),
     ("--acceleration", "{law}.acceleration", dict(
-        choices=ACCELERATIONS, help="dynamic: ydd from a differentiating "
-        "filter (default) or the plant's exact acceleration")),
+        choices=ACCELERATIONS, help="dynamic: none (default: the law "
+        "integrated once, it needs y and ydot only), filter (the thesis: "
+        "ydd from a differentiating filter) or exact (the plant's "
+        "acceleration)")),
     ("--no-prefilter", "reference.prefilter.enabled", dict(
         action="store_const", const=False, help="ct: feed the step to the "
         "law directly")),

@@ -201,7 +201,7 @@ def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
 
 def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
     """Initial state: the scenario's q, v; prefilter and filter at rest at
-    the initial output."""
+    the initial output; the dynamic law at v = v' = 0."""
     plant = built.plant
     plant_context = plant.GetMyMutableContextFromRoot(context)
     ic = scenario.initial_condition
@@ -216,9 +216,13 @@ def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
             built.prefilter.GetMyMutableContextFromRoot(context),
             q0[: plant.model.n_u],
         )
+    n = plant.model.n_u
+    output = plant.GetOutputPort("controlled_output").Eval(plant_context)
     if built.filter is not None:
-        y0 = plant.GetOutputPort("controlled_output").Eval(plant_context)
         built.filter.set_initial_output(
-            built.filter.GetMyMutableContextFromRoot(context),
-            y0[: plant.model.n_u],
-        )
+            built.filter.GetMyMutableContextFromRoot(context), output[:n])
+    state_at = getattr(built.controller, "state_at", None)
+    if state_at is not None:  # v = v' = 0 in the law's own realization
+        built.controller.GetMyMutableContextFromRoot(context) \
+            .SetContinuousState(state_at(np.zeros(n), np.zeros(n),
+                                         output[n:]))

@@ -36,8 +36,8 @@ def test_the_fastest_rate_is_the_jacobians_spectral_radius():
     (["--plant", "flex2", "--set", "flex2.beam.youngs_modulus=1e308"],
      1e150),
     # a differentiating filter of 1e-12 s
-    (["--plant", "flex2", "--ctrl", "dynamic", "--set",
-      "dynamic.filter_mu=1e-12"], 1e11),
+    (["--plant", "flex2", "--ctrl", "dynamic", "--acceleration", "filter",
+      "--set", "dynamic.filter_mu=1e-12"], 1e11),
     # a prefilter of 1e-100 s
     (["--plant", "rigid2", "--ctrl", "ct", "--set",
       "reference.prefilter.T=1e-100"], 1e99),

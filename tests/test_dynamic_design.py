@@ -1,7 +1,9 @@
 """The dynamic controller's design rule on the flexible arms
 (drake_flex.controllers.design): the slow motion is the reference model
 (2 s + 1)/(s + 1)^2 for any number of modes, with payload and gravity, and
-the closed loop's poles say so.
+the closed loop's poles say so; in both realizations of the law, the
+default (acceleration none: the law integrated once) and the thesis's
+(acceleration filter: ydd from the rule's differentiating filter).
 
 Checked against Drake, not against the rule's own arithmetic: the poles
 come from Drake's linearisation of the whole built diagram, the responses
@@ -32,13 +34,16 @@ from drake_flex.run import run
 from drake_flex.scenario import Scenario
 
 PAYLOAD = 0.251  # kg, flex2's payload (thesis ref. [55])
+REALIZATIONS = ("none", "filter")
 
 
 def scenario(plant: str, n_modes: int = 2, K1: float = 100.0,
              payload: float | None = None, gravity: float = 0.0,
-             duration: float = 7.0) -> Scenario:
+             duration: float = 7.0,
+             acceleration: str = "none") -> Scenario:
     """A unit step of y on ``plant`` under the default dynamic design."""
     s = Scenario.for_plant(plant, "dynamic")
+    s.dynamic.acceleration = acceleration
     n = s.num_joints()
     s.n_modes = n_modes
     s.duration = duration
@@ -71,17 +76,21 @@ def test_reference_settling_time_is_the_closed_form():
     assert abs(t_s - 5.8339) < 2e-3
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex2", 2),
                                            ("flex2", 3)])
-def test_design_loop_matrix_is_drakes_linearisation(plant, n_modes):
-    """The rule's own closed-loop matrix (numpy, used to choose the filter)
-    has the poles of Drake's linearisation of the built diagram."""
-    s = scenario(plant, n_modes)
+def test_design_loop_matrix_is_drakes_linearisation(plant, n_modes,
+                                                    acceleration):
+    """The rule's own closed-loop matrix (numpy, used to choose the filter;
+    in [v, v'], the law's integrated realization in [v, z]) has the poles
+    of Drake's linearisation of the built diagram."""
+    s = scenario(plant, n_modes, acceleration=acceleration)
     s.reference.target = [0.0] * s.num_joints()  # rest at the origin
     ours = closed_loop_poles(s)
     built = build_diagram(s)
     design = built.controller.design
-    mine = np.linalg.eigvals(closed_loop_matrix(design, built.plant.model))
+    mine = np.linalg.eigvals(closed_loop_matrix(design, built.plant.model,
+                                                acceleration=acceleration))
     assert mine.size == ours.poles.size
     # eigenvalues to their backward error: 1e-6 of each pole plus 1e-9 of
     # the largest (the filter's 5e5 1/s on flex2)
@@ -95,14 +104,17 @@ CASES = [(plant, n_modes, payload, K1)
          for payload in (0.0, PAYLOAD) for K1 in (50.0, 100.0, 400.0)]
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant,n_modes,payload,K1", CASES)
-def test_slow_poles_are_the_reference_models(plant, n_modes, payload, K1):
+def test_slow_poles_are_the_reference_models(plant, n_modes, payload, K1,
+                                             acceleration):
     """Drake's linearisation about the final equilibrium: stable, and the
     2n slow poles have the reference model's characteristic polynomial
     (s^2 + 2 s + 1)^n to 5% per coefficient. (Each double pole splits as
     the square root of what perturbs it, so single poles are compared
     through their polynomial.)"""
-    poles = closed_loop_poles(scenario(plant, n_modes, K1, payload))
+    poles = closed_loop_poles(scenario(plant, n_modes, K1, payload,
+                                       acceleration=acceleration))
     assert poles.stable, poles.poles[np.argmax(poles.poles.real)]
     assert poles.slow_polynomial_error() < 0.05
     assert np.all(np.abs(poles.slow.imag) < 0.1)
@@ -127,44 +139,65 @@ def assert_realises_reference_model(result, bound: float = 1e-3) -> None:
         assert abs(t_s - t_ref) <= 0.1 * t_ref, (t_s, t_ref)
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant,n_modes,payload,K1", TIME_CASES)
-def test_output_follows_the_reference_model(plant, n_modes, payload, K1):
-    """With the differentiating filter: after 0.5 s the output stays
-    within 1e-3 rad of the reference model's response to the same r, and
-    its 2% settling time is the reference model's to 10%."""
+def test_output_follows_the_reference_model(plant, n_modes, payload, K1,
+                                            acceleration):
+    """Integrated, or with the differentiating filter: after 0.5 s the
+    output stays within 1e-3 rad of the reference model's response to the
+    same r, and its 2% settling time is the reference model's to 10%."""
     assert_realises_reference_model(
-        run(scenario(plant, n_modes, K1, payload)))
+        run(scenario(plant, n_modes, K1, payload,
+                     acceleration=acceleration)))
 
 
+@pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex2", 3),
+                                           ("flex2", 5)])
+def test_integrated_law_is_the_exact_acceleration_loop(plant, n_modes):
+    """acceleration none (the law integrated once, reading y and ydot) runs
+    the loop the exact ydd runs: the same plant states to the integrators'
+    accuracy, and no differentiating filter in the diagram."""
+    results = {a: run(scenario(plant, n_modes, duration=3.0,
+                               acceleration=a)) for a in ("none", "exact")}
+    assert results["none"].built.filter is None
+    assert not results["none"].built.controller.HasInputPort("yddot")
+    x_none = results["none"].signals["state"][1]
+    x_exact = results["exact"].signals["state"][1]
+    assert np.max(np.abs(x_none - x_exact)) < 2e-5 * np.max(np.abs(x_exact))
+
+
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant,n_modes", [("flex1", 2), ("flex1", 5),
                                            ("flex2", 2), ("flex2", 5)])
-def test_gravity_with_the_model_term(plant, n_modes):
+def test_gravity_with_the_model_term(plant, n_modes, acceleration):
     """In a vertical plane (g = 9.81), with the law's gravity term g(y)
     (dynamic.gravity_compensation, on by default): the same design, the
     reference model to 1e-3; flex2's link is made stiff enough (3 mm) to
     sag 2.8% of its length."""
-    s = scenario(plant, n_modes, gravity=9.81)
+    s = scenario(plant, n_modes, gravity=9.81, acceleration=acceleration)
     poles = closed_loop_poles(s)
     assert poles.stable
     assert poles.slow_polynomial_error() < 0.05
     assert_realises_reference_model(run(s))
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant", ["flex1", "flex2"])
 @pytest.mark.parametrize("scale", [0.7, 1.3])
-def test_payload_error_of_30_percent(plant, scale):
+def test_payload_error_of_30_percent(plant, scale, acceleration):
     """The controller's model carries 0.7 or 1.3 times the payload (0.251
     kg) the arm carries: still stable and within 5e-3 rad of the
     reference model."""
-    s = scenario(plant, payload=PAYLOAD)
+    s = scenario(plant, payload=PAYLOAD, acceleration=acceleration)
     s.model_error.payload_mass_scale = scale
     s.model_error.payload_inertia_scale = scale
     assert_realises_reference_model(run(s), bound=5e-3)
 
 
 def spillover_scenario(plant: str, plant_modes: int, zeta: float,
-                       alpha: float | None = None) -> Scenario:
-    s = scenario(plant, plant_modes)
+                       alpha: float | None = None,
+                       acceleration: str = "filter") -> Scenario:
+    s = scenario(plant, plant_modes, acceleration=acceleration)
     s.model_error.n_modes = 2  # designed on 2 modes
     s.plant_params().beam.damping_ratios = [zeta]
     if alpha is not None:
@@ -172,11 +205,14 @@ def spillover_scenario(plant: str, plant_modes: int, zeta: float,
     return s
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant_modes", [3, 4, 5])
-def test_flex2_two_mode_design_survives_spillover_at_1_percent(plant_modes):
+def test_flex2_two_mode_design_survives_spillover_at_1_percent(plant_modes,
+                                                               acceleration):
     """flex2: the 2-mode design on a plant with 3-5 modes, every mode
     damped 1%: Drake's linearisation is stable."""
-    s = spillover_scenario("flex2", plant_modes, 0.01)
+    s = spillover_scenario("flex2", plant_modes, 0.01,
+                           acceleration=acceleration)
     assert closed_loop_poles(s).stable
 
 
@@ -184,8 +220,9 @@ def test_flex2_spillover_run_at_1_percent():
     """The same in time: stable (what spillover asks); the zero dynamics,
     damped 1% instead of 9-21%, ring longer, so the reference model is
     followed to 2e-3 instead of 1e-3."""
-    s = spillover_scenario("flex2", 5, 0.01)
-    assert_realises_reference_model(run(s), bound=2e-3)
+    for acceleration in REALIZATIONS:
+        s = spillover_scenario("flex2", 5, 0.01, acceleration=acceleration)
+        assert_realises_reference_model(run(s), bound=2e-3)
 
 
 def test_gravity_without_the_model_term_lags():
@@ -220,19 +257,23 @@ def test_flex1_at_alpha_07_needs_more_than_1_percent(plant_modes):
     assert stable(1.02 * zeta)
 
 
+@pytest.mark.parametrize("acceleration", REALIZATIONS)
 @pytest.mark.parametrize("plant_modes", [3, 4, 5])
-def test_flex1_output_nearer_the_hub_survives_spillover(plant_modes):
+def test_flex1_output_nearer_the_hub_survives_spillover(plant_modes,
+                                                        acceleration):
     """The measure for flex1: the output at alpha = 0.45 keeps the pairs
     in order, and the 2-mode design is stable at 1% damping."""
-    assert closed_loop_poles(
-        spillover_scenario("flex1", plant_modes, 0.01, alpha=0.45)).stable
+    assert closed_loop_poles(spillover_scenario(
+        "flex1", plant_modes, 0.01, alpha=0.45,
+        acceleration=acceleration)).stable
 
 
 def test_main_command_meets_the_reference_model():
-    """diagrams/main.yaml (flex2, K1 = 100, mu = 0.01): r - y at 10 s at
-    most 1e-3 rad on both joints."""
+    """diagrams/main.yaml (flex2, K1 = 100, mu = 0.01, the law integrated
+    once): r - y at 10 s at most 1e-3 rad on both joints."""
     s = Scenario.for_plant("flex2", "dynamic")
     s.dynamic.K1, s.dynamic.mu = [100.0, 100.0], 0.01
+    assert s.dynamic.acceleration == "none"
     result = run(s)
     assert result.metrics["stable"]
     assert max(abs(e) for e in result.metrics["final_error"]) <= 1e-3
@@ -254,8 +295,8 @@ def test_filter_rule_covers_the_modes_the_model_lacks():
     """The filter is chosen on the 12-mode model: the same for a design
     model of 1 or 5 modes, and the instantaneous gain it covers is the
     12-mode one (it rises with modes: 45, 234, ... about 578 on flex2)."""
-    designs = [build_diagram(scenario("flex2", m)).controller.design
-               for m in (1, 5)]
+    designs = [build_diagram(scenario("flex2", m, acceleration="filter"))
+               .controller.design for m in (1, 5)]
     assert designs[0].filter_mu == designs[1].filter_mu
     assert designs[0].lam[-1] < designs[1].lam[-1] < \
         designs[0].lam_refined[-1]
@@ -300,9 +341,13 @@ def test_poles_option_prints_the_design_and_writes_nothing(cli, tmp_path):
     assert done.returncode == 0, done.stderr
     text = done.stdout
     assert "linearised about the final equilibrium" in text
-    assert "filter_mu = 1.96e-06" in text and "slow poles:" in text
+    assert "acceleration none" in text and "slow poles:" in text
     assert "stable: yes" in text
     assert not out.exists()
+    thesis = cli("--plant", "flex2", "--ctrl", "dynamic", "--acceleration",
+                 "filter", "--poles")
+    assert "filter_mu = 1.96e-06" in thesis.stdout
+    assert "stable: yes" in thesis.stdout
     bad = cli("--plant", "flex2", "--ctrl", "dynamic", "--reference", "sine",
               "--poles")
     assert bad.returncode == 2

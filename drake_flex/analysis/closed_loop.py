@@ -140,7 +140,8 @@ def _set_equilibrium(built: BuiltDiagram, scenario: Scenario,
         ctrl_context.SetContinuousState(np.zeros(2 * n))
         u0 = ctrl.GetOutputPort("actuation").Eval(ctrl_context)
         v = np.linalg.solve(ctrl.K0, u - u0)
-        ctrl_context.SetContinuousState(np.concatenate([v, np.zeros(n)]))
+        ctrl_context.SetContinuousState(
+            ctrl.state_at(v, np.zeros(n), np.zeros(n)))
 
 
 def linearize_closed_loop(scenario: Scenario, about: str = "final",

@@ -28,10 +28,13 @@ def design_lines(controller, plant_model) -> list[str]:
     d = getattr(controller, "design", None)
     if d is None:
         return []
+    acceleration = controller.acceleration
+    source = (f"filter_mu = {d.filter_mu:.3g} s" if acceleration == "filter"
+              else f"acceleration {acceleration}")
     lines = [
         f"design: K0 = {np.round(d.K0, 4).tolist()}, mu = "
         f"{d.mu:.4g}, D1 = {np.round(d.D1, 4).tolist()}, D0 = "
-        f"{np.round(d.D0, 4).tolist()}, filter_mu = {d.filter_mu:.3g} s, "
+        f"{np.round(d.D0, 4).tolist()}, {source}, "
         f"lag tau_f = mu D1 / K1 = "
         f"{', '.join(f'{1e3 * x:.2f}' for x in d.tau_f)} ms",
         f"  eig(B K0): {np.round(d.lam, 2).tolist()} (design model), "
@@ -40,7 +43,7 @@ def design_lines(controller, plant_model) -> list[str]:
     model = controller.model
     if model is not None and is_flexible(model):
         fine = refined(plant_model)
-        need = required_damping(d, fine)
+        need = required_damping(d, fine, acceleration=acceleration)
         have = plant_model.modal_damping_ratios()
         lines.append(
             f"  modal damping this design needs on the 12-mode plant: "

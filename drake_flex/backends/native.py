@@ -44,7 +44,7 @@ _CODES = {2: "the step size fell below its minimum",
              "by t = {t:.4g} s: the loop is too stiff for an explicit "
              "method at this accuracy (raise max_steps, loosen "
              "simulator_config.accuracy, or use a slower filter or "
-             "acceleration: exact)"}
+             "acceleration: none)"}
 
 
 def native_loop(traced: Trace, name: str, integrator: str = "dopri5",

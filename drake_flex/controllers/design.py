@@ -195,4 +195,4 @@ def gain_growth_warning(design: DynamicDesign, model,
             f"{design.lam_refined[-1]:.3g} with {REFINE_MODES} per link): "
             f"a filter sized on the refined model (filter_mu = "
             f"{design.filter_mu:.3g} s) follows the refinement, not the "
-            "arm; dynamic.acceleration: exact avoids it")
+            "arm; dynamic.acceleration: none avoids it")

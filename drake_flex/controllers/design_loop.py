@@ -153,7 +153,7 @@ def design_filter_mu(design: DynamicDesign, model, q=None,
             raise ValueError(
                 "no differentiating filter down to filter_mu = "
                 f"{lo:g} stabilises this dynamic-controller design; use "
-                "acceleration: exact, or a smaller K1 or a larger mu")
+                "acceleration: none, or a smaller K1 or a larger mu")
     lower = upper / 2.0
     if upper == hi and ok(hi):
         return hi

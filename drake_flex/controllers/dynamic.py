@@ -6,6 +6,16 @@ A0d = 1 / Td^2, B1d = b1 / Td^2, B0d = b0 / Td^2). The law:
 
     mu^2 v'' + mu D1 v' + D0 v = K1 e_F,   e_F = F - ydd,   u = K0 v
 
+The law is linear in ydd, so it also holds integrated once: with
+z = int (D0 v - K1 F) dt,
+
+    mu^2 v' = -K1 yd - z - mu D1 v,   z' = D0 v - K1 F
+
+is the same law on [v, z] (differentiate the first line), and it needs
+y and yd only (``acceleration: none``): the loop is the one with the exact
+ydd, with neither a filter nor its fast poles. At rest z = -mu D1 v, and
+z(0) = -K1 yd(0) - mu D1 v(0) - mu^2 v'(0) (``state_at``).
+
 Choosing the parameters: ``drake_flex.controllers.design`` (the rule and
 its limits). With ydd = a + B u the fast subsystem is
     mu^2 v'' + mu D1 v' + (D0 + K1 B K0) v = K1 (F - a)            (4.38)
@@ -32,9 +42,9 @@ from drake_flex.checks import check_positive
 from drake_flex.controllers.design import design_dynamic, law_gains
 from drake_flex.documented import documented
 
-# how the law gets ydd: a differentiating filter on y, or the plant's
-# controlled_acceleration port
-ACCELERATIONS = ("filter", "exact")
+# how the law gets ydd: a differentiating filter on y, the plant's
+# controlled_acceleration port, or not at all (the law integrated once)
+ACCELERATIONS = ("filter", "exact", "none")
 
 
 def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
@@ -48,11 +58,13 @@ def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
 @TemplateSystem.define("DynamicController_")
 @documented
 def DynamicController_(T):
-    """Dynamic controller with continuous state [v, v'] (2n).
+    """Dynamic controller with continuous state [v, v'] (2n), or [v, z]
+    with ``acceleration="none"`` (the law integrated once, module doc).
 
     Inputs: ``controlled_output`` = [y, ydot] (2n), ``reference`` =
     [r, rdot, rddot] (3n), ``yddot`` (n: from a ``DifferentiatingFilter`` or
-    the plant's exact ``controlled_acceleration``). Output ``actuation`` =
+    the plant's exact ``controlled_acceleration``; no such port with
+    ``acceleration="none"``). Output ``actuation`` =
     K0 v (state-only, so ``yddot`` may depend on the actuation without an
     algebraic loop).
 
@@ -86,7 +98,8 @@ def DynamicController_(T):
             unstable at the nominal output gain.
         filter_mu, filter_d: the differentiating filter this design is
             meant for (null filter_mu: the design rule).
-        acceleration: ``filter`` or ``exact`` (what feeds ``yddot``).
+        acceleration: ``filter`` or ``exact`` (what feeds ``yddot``), or
+            ``none`` (no ``yddot``: the state is [v, z]).
         gravity_model: a model whose static gravity torque is added.
     """
 
@@ -165,7 +178,8 @@ def DynamicController_(T):
                                        gravity_model.psi())
             output = self.DeclareVectorInputPort("controlled_output", 2 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
-            self.DeclareVectorInputPort("yddot", n)
+            if acceleration != "none":
+                self.DeclareVectorInputPort("yddot", n)
             self.DeclareContinuousState(n, n, 0)
             depends = {self.xc_ticket()}
             if gravity_model is not None:
@@ -231,14 +245,30 @@ def DynamicController_(T):
                 u = u + self.gravity_torque(y)
             output.SetFromVector(u)
 
+        def state_at(self, v, vdot, ydot) -> np.ndarray:
+            """The state of this realization for v, v' and the output's
+            rate ydot: [v, v'], or [v, z] with acceleration none."""
+            v, vdot = np.asarray(v, float), np.asarray(vdot, float)
+            if self.acceleration != "none":
+                return np.concatenate([v, vdot])
+            z = (-self.K1 * np.asarray(ydot, float) - self.mu * self.D1 * v
+                 - self.mu**2 * vdot)
+            return np.concatenate([v, z])
+
         def DoCalcTimeDerivatives(self, context, derivatives):
             n, mu = self.n, self.mu
             x = context.get_continuous_state_vector().CopyToVector()
-            v, vdot = x[:n], x[n:]
             yo = self.get_input_port(0).Eval(context)
             ref = self.get_input_port(1).Eval(context)
-            yddot = self.get_input_port(2).Eval(context)
             F = self.reference_model(yo[:n], yo[n:], ref[:n], ref[n:2 * n])
+            if self.acceleration == "none":  # (3.33) integrated once
+                v, z = x[:n], x[n:]
+                vdot = (-self.K1 * yo[n:] - z - mu * self.D1 * v) / mu**2
+                derivatives.get_mutable_vector().SetFromVector(
+                    np.concatenate([vdot, self.D0 * v - self.K1 * F]))
+                return
+            v, vdot = x[:n], x[n:]
+            yddot = self.get_input_port(2).Eval(context)
             e_F = F - yddot  # (3.31)
             vddot = (self.K1 * e_F - mu * self.D1 * vdot
                      - self.D0 * v) / mu**2  # (3.33)

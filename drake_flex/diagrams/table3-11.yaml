@@ -5,4 +5,4 @@
 plant: rigid2
 controller: dynamic
 initial_condition: {q: [-1.3962634015954636, 0.17453292519943295], v: [0.0, 0.0]}
-dynamic: {K1: [40.0, 40.0]}
+dynamic: {K1: [40.0, 40.0], acceleration: filter}  # the thesis: ydd from its differentiating filter

@@ -3,4 +3,4 @@
 # All rows: python scripts/reproduce_thesis.py --tables 4-3
 plant: flex1
 controller: dynamic
-dynamic: {K1: [50.0]}
+dynamic: {K1: [50.0], acceleration: filter}  # the thesis: ydd from its differentiating filter

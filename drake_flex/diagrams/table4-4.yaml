@@ -4,4 +4,4 @@
 plant: flex2
 n_modes: 2  # the thesis's two assumed modes
 controller: dynamic
-dynamic: {K1: [50.0, 50.0]}
+dynamic: {K1: [50.0, 50.0], acceleration: filter}  # the thesis: ydd from its differentiating filter

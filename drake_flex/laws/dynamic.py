@@ -29,11 +29,14 @@ class DynamicConfig:
     ``mu`` null is the thesis's 0.01, lowered on flexible arms so that the
     fast loop's lag 2 mu / sqrt(K1) stays within 2 ms Td; ``D1`` null is
     2 sqrt(K1); ``K0`` null is M_jj(nominal_q), the joints' rigid-body
-    inertia (= B^-1 for the rigid arm). ``acceleration`` is ``filter`` (a
-    differentiating filter on y; ``filter_mu`` null is mu / (2 sqrt(max
-    K1)) on the rigid arm and, on flexible arms, the slowest filter that
-    keeps the loop on the 12-mode model stable within a gain margin of
-    1.5) or ``exact`` (the plant's ``controlled_acceleration`` port).
+    inertia (= B^-1 for the rigid arm). ``acceleration`` is ``none`` (the
+    law integrated once, on [v, z]: it needs y and ydot only, and its loop
+    is the one with the exact ydd), ``filter`` (the thesis's realization:
+    ydd from a differentiating filter on y; ``filter_mu`` null is mu / (2
+    sqrt(max K1)) on the rigid arm and, on flexible arms, the slowest
+    filter that keeps the loop on the 12-mode model stable within a gain
+    margin of 1.5) or ``exact`` (the plant's ``controlled_acceleration``
+    port).
     ``D0`` > 0 gives (4.48)'s finite disturbance sensitivity instead of
     the integral action of D0 = 0. ``gravity_compensation`` adds the
     model's g(y) to the law where the arm has gravity (else the fast loop's
@@ -43,7 +46,8 @@ class DynamicConfig:
     ``rigid`` (thesis 4.4: designed on the rigid model of a flexible arm,
     deflections frozen, y = q: K0 = the joint block of M at the zero
     configuration, mu null 0.01 and filter_mu null mu / (2 sqrt(max K1)),
-    the rigid arm's rule, and the fast subsystem unchecked).
+    the rigid arm's rule, and the fast subsystem unchecked); its alias
+    ``rigid-dynamic`` also takes the thesis's filter.
     """
 
     K1: list[float] = per_joint(40.0, 40.0)
@@ -56,7 +60,7 @@ class DynamicConfig:
     xi: float = 1.0
     b1: float = 2.0
     b0: float = 1.0
-    acceleration: str = "filter"
+    acceleration: str = "none"
     filter_mu: float | None = None
     filter_d: float = 1.0
     # add the model's g(y) to u = K0 v when the arm has gravity
@@ -143,7 +147,7 @@ KIND = register_law(LawKind(
     description="two-time-scale dynamic control (3.33-3.35) on y",
     defaults={"flex1": {"K1": [100.0], "D0": [0.0]},
               "flex2": {"K1": [100.0, 100.0], "D0": [0.0, 0.0]}},
-    aliases={"rigid-dynamic": {"design": "rigid"}},
+    aliases={"rigid-dynamic": {"design": "rigid", "acceleration": "filter"}},
     label=lambda cfg: "rigid-dynamic" if cfg.design == "rigid"
     else "dynamic",
     target_poles=lambda cfg, n: reference_model_poles(cfg.Td, cfg.xi, n),
