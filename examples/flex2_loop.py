@@ -42,14 +42,17 @@ print("mass matrix at rest:\n", model.mass_matrix(np.zeros(model.n_q)))
 # ## The controller and its filter
 #
 # `DynamicController(K1, model=...)` fills mu, D1, D0 and K0 by the design
-# rule (`docs/controllers.md`); `design.filter_mu` is the time constant of
+# rule (`docs/controllers.md`). By default the law runs integrated once and
+# reads y and ydot only; here it is the thesis's realization
+# (`acceleration="filter"`), and `design.filter_mu` is the time constant of
 # the filter that must feed it the acceleration of y.
 
 # %%
 builder = DiagramBuilder()
 builder.AddNamedSystem("plant", plant)
 controller = builder.AddNamedSystem(
-    "controller", DynamicController(K1=100.0, model=model))
+    "controller", DynamicController(K1=100.0, model=model,
+                                    acceleration="filter"))
 design = controller.design
 print(f"mu = {design.mu}, D1 = {design.D1}, filter_mu = "
       f"{design.filter_mu:.3g} s")

@@ -160,7 +160,7 @@ def test_dynamic_realises_its_reference_model():
     exact = run(s)
     assert_realises_reference_model(exact)
     s = load_scenario(scenario_dir() / "flexflex_dynamic.yaml")
-    s.duration = 1.5
+    s.duration, s.dynamic.acceleration = 1.5, "filter"
     filtered = run(s)
     assert filtered.metrics["stable"]
     assert any("follows the refinement" in w

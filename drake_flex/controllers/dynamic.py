@@ -121,7 +121,7 @@ def DynamicController_(T):
             check_fast: bool = True,
             filter_mu: float | None = None,
             filter_d: float = 1.0,
-            acceleration: str = "filter",
+            acceleration: str = "none",
             gravity_model=None,
             converter=None,
         ):
