@@ -23,9 +23,8 @@ from pydrake.systems.primitives import (
     Multiplexer,
     Sine,
 )
-from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 
 
 def StepReference(target: Sequence[float]) -> ConstantVectorSource:
@@ -102,8 +101,7 @@ class SecondOrderPrefilter(Diagram):
         )
 
 
-@TemplateSystem.define("StepDisturbance_")
-@documented
+@template_system("StepDisturbance_", __name__)
 def StepDisturbance_(T):
     """A constant torque switched on at ``start_time`` (zero before), output
     port ``disturbance``; sum it into the plant's input with Drake's
@@ -144,8 +142,7 @@ def StepDisturbance(torque: Sequence[float], start_time: float = 0.0):
     return source
 
 
-@TemplateSystem.define("SpinUpReference_")
-@documented
+@template_system("SpinUpReference_", __name__)
 def SpinUpReference_(T):
     """The spin-up manoeuvre of Kane, Ryan and Banerjee (1987) for joint 1
     (the other joints held at 0): for t <= Ts

@@ -11,13 +11,11 @@ import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 
 
-@TemplateSystem.define("DifferentiatingFilter_")
-@documented
+@template_system("DifferentiatingFilter_", __name__)
 def DifferentiatingFilter_(T):
     """Estimates y, ydot and yddot of an n-vector signal ``y``.
 

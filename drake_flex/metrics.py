@@ -19,7 +19,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import trapezoid
 
 BAND = 0.02
 BAND_5 = 0.05  # the band the thesis's computed-torque and dynamic t_s fit
@@ -128,7 +127,7 @@ def compute_metrics(
         )
     t_tau = signals["torque"][0]
     metrics["control_effort"] = (
-        trapezoid(torque**2, t_tau, axis=1).tolist() if t_tau.size > 1
+        np.trapezoid(torque**2, t_tau, axis=1).tolist() if t_tau.size > 1
         else [0.0] * torque.shape[0])
     growing = finite and k > 0 and is_growing(t, e)
     metrics["stable"] = bool(diverged_at is None and finite and not growing)
@@ -150,6 +149,19 @@ def relative_tip_deflections(model, delta) -> np.ndarray:
     return model.tip_deflections(delta) / lengths[:, None]
 
 
+def moving_average(w: np.ndarray, window: int) -> np.ndarray:
+    """The mean of each row of ``w`` over ``window`` samples about each
+    sample, the ends held (scipy.ndimage.uniform_filter1d with mode
+    nearest, whose import costs more than a run of the main command)."""
+    before = window // 2
+    padded = np.concatenate([np.repeat(w[:, :1], before, axis=1), w,
+                             np.repeat(w[:, -1:], window - 1 - before,
+                                       axis=1)], axis=1)
+    c = np.concatenate([np.zeros((w.shape[0], 1)),
+                        np.cumsum(padded, axis=1)], axis=1)
+    return (c[:, window:] - c[:, :-window]) / window
+
+
 def residual_vibration(metrics: dict, model, signals: dict) -> None:
     """``residual_vibration`` of a flexible arm's step (rad): the largest
     oscillation of the tip, w(l)/l less its average over one period of
@@ -159,8 +171,6 @@ def residual_vibration(metrics: dict, model, signals: dict) -> None:
     if model.n_q == model.n_u or "state" not in signals or \
             metrics.get("reference") != "step":
         return
-    from scipy.ndimage import uniform_filter1d
-
     from drake_flex.analysis.zero_dynamics import natural_frequencies
 
     t, x = signals["state"]
@@ -171,7 +181,7 @@ def residual_vibration(metrics: dict, model, signals: dict) -> None:
     period = 2.0 * np.pi / np.min(omega[omega > 0.0])
     dt = float(t[1] - t[0])
     window = max(1, int(round(period / dt)))
-    vibration = w - uniform_filter1d(w, window, axis=-1, mode="nearest")
+    vibration = w - moving_average(w, window)
     tc, command = signals.get("command", signals["reference"])
     command = command[:model.n_u]
     moves = np.flatnonzero(np.any(np.diff(command, axis=1) != 0.0, axis=0))

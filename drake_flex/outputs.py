@@ -7,6 +7,7 @@ file by file at the end, so a failure leaves nothing half-written.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 import contextlib
 import dataclasses
 import json
@@ -18,7 +19,6 @@ import subprocess
 import tempfile
 
 import numpy as np
-from scipy.io import savemat
 
 from drake_flex.run_folder import FolderWriter
 
@@ -92,14 +92,25 @@ def _write_diagram(result, folder: Path) -> list[str]:
     (folder / "diagram.dot").write_text(dot_text)
     names = ["diagram.dot"]
     dot = shutil.which("dot")
-    if dot:
-        for fmt in ("svg", "png"):
-            subprocess.run(
-                [dot, f"-T{fmt}", "diagram.dot", "-o", f"diagram.{fmt}"],
-                cwd=folder, check=True, capture_output=True,
-            )
+    if dot:  # both drawings at once
+        drawings = {fmt: subprocess.Popen(
+            [dot, f"-T{fmt}", "diagram.dot", "-o", f"diagram.{fmt}"],
+            cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            for fmt in ("svg", "png")}
+        for fmt, drawing in drawings.items():
+            _, err = drawing.communicate()
+            if drawing.returncode:
+                raise subprocess.CalledProcessError(
+                    drawing.returncode, drawing.args, stderr=err)
             names.append(f"diagram.{fmt}")
     return names
+
+
+def _write_mat(filename: Path, arrays: dict) -> None:
+    """The log for MATLAB (the thesis's tool): load('log.mat')."""
+    from scipy.io import savemat
+
+    savemat(filename, arrays, do_compression=True, oned_as="row")
 
 
 UNITS = {"t_final": "s", "settling_time": "s", "settling_time_5pct": "s",
@@ -150,17 +161,22 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
         for signal, (t, values) in result.signals.items():
             arrays[f"{signal}_t"] = t
             arrays[signal] = values
-        np.savez_compressed(tmp / "log.npz", **arrays)
-        # the same arrays for MATLAB (the thesis's tool): load('log.mat')
-        savemat(tmp / "log.mat", arrays, do_compression=True,
-                oned_as="row")
-        _write_csv(result, tmp / "log.csv")
-        if plots:
-            from drake_flex.plotting import save_figures
+        # the compressing writers and Graphviz beside the CSV and figures
+        # (zlib and the drawing processes do not hold the interpreter)
+        with ThreadPoolExecutor(max_workers=3) as pool:
+            jobs = [pool.submit(np.savez_compressed, tmp / "log.npz",
+                                **arrays),
+                    pool.submit(_write_mat, tmp / "log.mat", arrays),
+                    pool.submit(_write_diagram, result, tmp)]
+            _write_csv(result, tmp / "log.csv")
+            if plots:
+                from drake_flex.plotting import save_figures
 
-            # the figures' titles name the scenario too
-            save_figures(dataclasses.replace(result, metrics=metrics), tmp)
-        _write_diagram(result, tmp)
+                # the figures' titles name the scenario too
+                save_figures(dataclasses.replace(result, metrics=metrics),
+                             tmp)
+            for job in jobs:
+                job.result()
     return folder.written
 
 

@@ -20,9 +20,8 @@ from pydrake.systems.framework import (
     ContinuousStateIndex,
     LeafSystem_,
 )
-from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
 from drake_flex.models.flexflex import TwoFlexibleLinkModel
@@ -138,8 +137,7 @@ class _ModelPlant:
         )
 
 
-@TemplateSystem.define("RigidTwoLinkPlant_")
-@documented
+@template_system("RigidTwoLinkPlant_", __name__)
 def RigidTwoLinkPlant_(T):
     """Rigid two-link arm, thesis (2.27): D qdd + C qd + g = tau."""
 
@@ -202,7 +200,7 @@ def _define_flexible_plant(name: str, Model, Params, doc: str):
             conversion shares the beam's modes so).
         payload_change: (time, model with the new payload), or None.
     """
-    return TemplateSystem.define(name)(documented(instantiate))
+    return template_system(name, __name__)(instantiate)
 
 
 FlexibleLinkPlant_ = _define_flexible_plant(

@@ -8,14 +8,12 @@ from collections.abc import Sequence
 import numpy as np
 from pydrake.symbolic import Expression, if_then_else
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 from drake_flex.shaping import Shaper
 
 
-@TemplateSystem.define("ShapedStepReference_")
-@documented
+@template_system("ShapedStepReference_", __name__)
 def ShapedStepReference_(T):
     """The step from ``start`` to ``target`` convolved with ``shaper``'s
     impulses: r(t) = start + (target - start) sum_{t_i <= t} A_i, output

@@ -17,10 +17,9 @@ from collections.abc import Sequence
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 from drake_flex.linalg import solve_small
 
 
@@ -41,8 +40,7 @@ def check_minimum_phase(model) -> None:
         )
 
 
-@TemplateSystem.define("ComputedTorqueController_")
-@documented
+@template_system("ComputedTorqueController_", __name__)
 def ComputedTorqueController_(T):
     """Computed torque on a model's controlled output.
 

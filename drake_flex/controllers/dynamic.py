@@ -36,11 +36,10 @@ from collections.abc import Sequence
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.checks import check_positive
 from drake_flex.controllers.design import design_dynamic, law_gains
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 
 # how the law gets ydd: a differentiating filter on y, the plant's
 # controlled_acceleration port, or not at all (the law integrated once)
@@ -55,8 +54,7 @@ def fast_subsystem_matrix(mu, D0, D1, K1, B, K0) -> np.ndarray:
     return np.block([[Z, I], [-stiffness / mu**2, -np.diag(D1) / mu]])
 
 
-@TemplateSystem.define("DynamicController_")
-@documented
+@template_system("DynamicController_", __name__)
 def DynamicController_(T):
     """Dynamic controller with continuous state [v, v'] (2n), or [v, z]
     with ``acceleration="none"`` (the law integrated once, module doc).

@@ -20,16 +20,14 @@ import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 
 ACCORDANCE = ("mass_matrix", "identity")
 
 
-@TemplateSystem.define("LocalizationController_")
-@documented
+@template_system("LocalizationController_", __name__)
 def LocalizationController_(T):
     """Localization law on the filter's estimates.
 

@@ -12,14 +12,12 @@ from collections.abc import Sequence
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_flex.controllers.gains import as_gain_vector, infer_size
-from drake_flex.documented import documented
+from drake_flex.documented import template_system
 
 
-@TemplateSystem.define("PdController_")
-@documented
+@template_system("PdController_", __name__)
 def PdController_(T):
     """Joint PD controller on ``estimated_state`` = [q, qdot] (size 2n).
 
