@@ -1,17 +1,19 @@
 #!/usr/bin/env python3
 """Wall time of whole runs: the main command's scenario (flex2 + dynamic,
-K1 = 100, 10 s; also with the exact acceleration instead of the filter)
-beside rigid2 + PD and flex2 + computed torque, on each backend, in one
-run; and the main command itself as a process (start-up included).
+K1 = 100, 10 s, the law integrated once; also with the thesis's
+differentiating filter and with the exact acceleration) beside rigid2 +
+PD and flex2 + computed torque, on each backend, in one run; and the main
+command itself as a process (start-up included).
 
-    python benchmarks/bench_main.py [--repeats 3] [--skip-casadi-main]
+    python benchmarks/bench_main.py [--repeats 3] [--skip-casadi-filter]
 
 Prints, per case and backend, the median wall time of
 ``drake_flex.run.run`` (diagram build and simulation; no file output),
 the integrator's steps and derivative evaluations, and the ratio to
 rigid2 + PD on the default backend; then the main command's wall time
-(``--no-plots``, warm cache) and where its start-up goes (``python -X
-importtime``: the slowest imports).
+(``--no-plots``, warm cache), where its start-up goes (``python -X
+importtime``: the slowest imports) and how long writing its files takes
+(in this process, after the first writer's imports).
 """
 
 import argparse
@@ -31,9 +33,12 @@ CASES = {
     "rigid2 + pd": ("rigid2", "pd", {}),
     "flex2 + ct": ("flex2", "ct", {}),
     "flex2 + dynamic (main)": ("flex2", "dynamic", {}),
+    "flex2 + dynamic, filter": ("flex2", "dynamic",
+                                {"acceleration": "filter"}),
     "flex2 + dynamic, exact": ("flex2", "dynamic",
                                {"acceleration": "exact"}),
 }
+SLOW = "flex2 + dynamic, filter"  # one run on casadi: about a minute
 
 
 def main_command(repeats: int) -> None:
@@ -69,20 +74,20 @@ def main_command(repeats: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--skip-casadi-main", action="store_true",
-                    help="leave out the main loop on casadi (about a "
-                    "minute: 17.7 million CVODES steps)")
+    ap.add_argument("--skip-casadi-filter", action="store_true",
+                    help="leave out the thesis's filter loop on casadi "
+                    "(about a minute: 17.7 million CVODES steps)")
     args = ap.parse_args()
     base = None
     print(f"{'case':24} {'backend':8} {'median wall [s]':>16} "
           f"{'steps':>10} {'evaluations':>12} {'ratio':>7}")
     for name, (plant, ctrl, dynamic) in CASES.items():
         for backend in ("auto", "casadi"):
-            if args.skip_casadi_main and backend == "casadi" and \
-                    name.endswith("(main)"):
+            if args.skip_casadi_filter and backend == "casadi" and \
+                    name == SLOW:
                 continue
             times = []
-            repeats = 1 if name.endswith("(main)") and backend == "casadi" \
+            repeats = 1 if name == SLOW and backend == "casadi" \
                 else args.repeats
             for _ in range(repeats):
                 scenario = Scenario.for_plant(plant, ctrl)
@@ -101,6 +106,23 @@ def main() -> None:
                   f"{stats['num_derivative_evaluations']:12d} "
                   f"{t / base:7.2f}", flush=True)
     main_command(args.repeats)
+    write_times(args.repeats)
+
+
+def write_times(repeats: int) -> None:
+    """The main command's run written to a folder (``write_outputs``,
+    ``--no-plots``), median of ``repeats``."""
+    from drake_flex.outputs import write_outputs
+
+    result = run(Scenario.for_plant("flex2", "dynamic"))
+    times = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(repeats):
+            start = time.perf_counter()
+            write_outputs(result, f"{tmp}/run{k}", plots=False)
+            times.append(time.perf_counter() - start)
+    print(f"writing its files (--no-plots): median "
+          f"{statistics.median(times):.3f} s")
 
 
 if __name__ == "__main__":
