@@ -7,109 +7,77 @@ one. ``simulate`` runs any closed diagram of them (or of other
 scalar-generic systems) on the compiled path (drake_flex.backends).
 """
 
-from importlib import metadata as _metadata
+from importlib import import_module as _import_module
 
-from drake_flex.blocks import (
-    SecondOrderPrefilter,
-    SineReference,
-    SpinUpReference,
-    SpinUpReference_,
-    StepDisturbance,
-    StepReference,
-)
-from drake_flex.controllers import (
-    ComputedTorqueController,
-    ComputedTorqueController_,
-    DynamicController,
-    DynamicController_,
-    LocalizationController,
-    LocalizationController_,
-    PdController,
-    PdController_,
-)
-from drake_flex.filters import DifferentiatingFilter, DifferentiatingFilter_
-from drake_flex.kinds import (
-    LawKind,
-    LawSystems,
-    PlantKind,
-    register_law,
-    register_plant,
-)
-from drake_flex.models import RigidTwoLinkModel
-from drake_flex.models.chain_arm import ChainArmModel
-from drake_flex.models.flex1 import FlexibleLinkModel
-from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
-from drake_flex.models.flexflex import TwoFlexibleLinkModel
-from drake_flex.params import (
-    BeamParams,
-    FlexibleLinkParams,
-    RigidFlexibleParams,
-    RigidTwoLinkParams,
-    TwoFlexibleParams,
-)
-from drake_flex.plants import (
-    FlexibleLinkPlant,
-    FlexibleLinkPlant_,
-    RigidFlexibleTwoLinkPlant,
-    RigidFlexibleTwoLinkPlant_,
-    RigidTwoLinkPlant,
-    RigidTwoLinkPlant_,
-    TwoFlexibleLinkPlant,
-    TwoFlexibleLinkPlant_,
-)
-from drake_flex.shaped_reference import (
-    ShapedStepReference,
-    ShapedStepReference_,
-)
-from drake_flex.simulate import Simulation, simulate
+# the function, not its module (a submodule's name would otherwise hide it)
+from drake_flex.simulate import Simulation as Simulation
+from drake_flex.simulate import simulate as simulate
 
-try:
-    __version__ = _metadata.version("drake-flex")
-except _metadata.PackageNotFoundError:  # a source tree not installed
-    __version__ = "0+unknown"
+# each public name -> its module, imported on first use (PEP 562): a run
+# defines the systems it builds, not every template of the package
+_EXPORTS = {
+    "BeamParams": "drake_flex.params",
+    "ChainArmModel": "drake_flex.models.chain_arm",
+    "ComputedTorqueController": "drake_flex.controllers.computed_torque",
+    "ComputedTorqueController_": "drake_flex.controllers.computed_torque",
+    "DifferentiatingFilter": "drake_flex.filters",
+    "DifferentiatingFilter_": "drake_flex.filters",
+    "DynamicController": "drake_flex.controllers.dynamic",
+    "DynamicController_": "drake_flex.controllers.dynamic",
+    "FlexibleLinkModel": "drake_flex.models.flex1",
+    "FlexibleLinkParams": "drake_flex.params",
+    "FlexibleLinkPlant": "drake_flex.plants",
+    "FlexibleLinkPlant_": "drake_flex.plants",
+    "LawKind": "drake_flex.kinds",
+    "LawSystems": "drake_flex.kinds",
+    "LocalizationController": "drake_flex.controllers.localization",
+    "LocalizationController_": "drake_flex.controllers.localization",
+    "PdController": "drake_flex.controllers.pd",
+    "PdController_": "drake_flex.controllers.pd",
+    "PlantKind": "drake_flex.kinds",
+    "RigidFlexibleParams": "drake_flex.params",
+    "RigidFlexibleTwoLinkModel": "drake_flex.models.flex2",
+    "RigidFlexibleTwoLinkPlant": "drake_flex.plants",
+    "RigidFlexibleTwoLinkPlant_": "drake_flex.plants",
+    "RigidTwoLinkModel": "drake_flex.models",
+    "RigidTwoLinkParams": "drake_flex.params",
+    "RigidTwoLinkPlant": "drake_flex.plants",
+    "RigidTwoLinkPlant_": "drake_flex.plants",
+    "SecondOrderPrefilter": "drake_flex.blocks",
+    "ShapedStepReference": "drake_flex.shaped_reference",
+    "ShapedStepReference_": "drake_flex.shaped_reference",
+    "SineReference": "drake_flex.blocks",
+    "SpinUpReference": "drake_flex.blocks",
+    "SpinUpReference_": "drake_flex.blocks",
+    "StepDisturbance": "drake_flex.blocks",
+    "StepReference": "drake_flex.blocks",
+    "TwoFlexibleLinkModel": "drake_flex.models.flexflex",
+    "TwoFlexibleLinkPlant": "drake_flex.plants",
+    "TwoFlexibleLinkPlant_": "drake_flex.plants",
+    "TwoFlexibleParams": "drake_flex.params",
+    "register_law": "drake_flex.kinds",
+    "register_plant": "drake_flex.kinds",
+}
 
-__all__ = [
-    "BeamParams",
-    "ChainArmModel",
-    "ComputedTorqueController",
-    "ComputedTorqueController_",
-    "DifferentiatingFilter",
-    "DifferentiatingFilter_",
-    "DynamicController",
-    "DynamicController_",
-    "FlexibleLinkModel",
-    "FlexibleLinkParams",
-    "FlexibleLinkPlant",
-    "FlexibleLinkPlant_",
-    "LawKind",
-    "LawSystems",
-    "LocalizationController",
-    "LocalizationController_",
-    "PdController",
-    "PdController_",
-    "PlantKind",
-    "RigidFlexibleParams",
-    "RigidFlexibleTwoLinkModel",
-    "RigidFlexibleTwoLinkPlant",
-    "RigidFlexibleTwoLinkPlant_",
-    "RigidTwoLinkModel",
-    "RigidTwoLinkParams",
-    "RigidTwoLinkPlant",
-    "RigidTwoLinkPlant_",
-    "SecondOrderPrefilter",
-    "ShapedStepReference",
-    "ShapedStepReference_",
-    "Simulation",
-    "SineReference",
-    "SpinUpReference",
-    "SpinUpReference_",
-    "StepDisturbance",
-    "StepReference",
-    "TwoFlexibleLinkModel",
-    "TwoFlexibleLinkPlant",
-    "TwoFlexibleLinkPlant_",
-    "TwoFlexibleParams",
-    "register_law",
-    "register_plant",
-    "simulate",
-]
+
+def __getattr__(name: str):
+    if name == "__version__":
+        from importlib import metadata
+
+        try:
+            return metadata.version("drake-flex")
+        except metadata.PackageNotFoundError:  # a source tree not installed
+            return "0+unknown"
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'drake_flex' has no attribute {name!r}")
+    value = getattr(_import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
+
+__all__ = sorted([*_EXPORTS, "Simulation", "simulate"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
@@ -32,9 +33,11 @@ from drake_flex.blocks import (
     StepDisturbance,
     StepReference,
 )
-from drake_flex.filters import DifferentiatingFilter
 from drake_flex.kinds import LawSystems
 from drake_flex.scenario import Scenario
+
+if TYPE_CHECKING:  # the filter's module is imported by the laws using it
+    from drake_flex.filters import DifferentiatingFilter
 
 
 @dataclasses.dataclass

@@ -158,9 +158,6 @@ def RigidTwoLinkPlant_(T):
     return Impl
 
 
-RigidTwoLinkPlant = RigidTwoLinkPlant_[None]
-
-
 def _define_flexible_plant(name: str, Model, Params, doc: str):
     """A TemplateSystem plant around a flexible model class.
 
@@ -207,7 +204,6 @@ FlexibleLinkPlant_ = _define_flexible_plant(
     "FlexibleLinkPlant_", FlexibleLinkModel, FlexibleLinkParams,
     "Single flexible link (design 3.3), x = [theta, delta, thd, deltad].",
 )
-FlexibleLinkPlant = FlexibleLinkPlant_[None]
 
 RigidFlexibleTwoLinkPlant_ = _define_flexible_plant(
     "RigidFlexibleTwoLinkPlant_", RigidFlexibleTwoLinkModel,
@@ -215,7 +211,6 @@ RigidFlexibleTwoLinkPlant_ = _define_flexible_plant(
     "Rigid link 1 + flexible link 2 (design 3.4), "
     "x = [q1, q2, delta, q1d, q2d, deltad].",
 )
-RigidFlexibleTwoLinkPlant = RigidFlexibleTwoLinkPlant_[None]
 
 TwoFlexibleLinkPlant_ = _define_flexible_plant(
     "TwoFlexibleLinkPlant_", TwoFlexibleLinkModel, TwoFlexibleParams,
@@ -223,4 +218,19 @@ TwoFlexibleLinkPlant_ = _define_flexible_plant(
     "x = [theta1, theta2, delta1, delta2, thetadots, deltadots]; "
     "``n_modes`` per link.",
 )
-TwoFlexibleLinkPlant = TwoFlexibleLinkPlant_[None]
+
+
+# the float systems, each instantiated on first use: an instantiation
+# costs pydrake an inspection of the call stack, so a run pays only for
+# the arm it builds
+_FLOAT = ("RigidTwoLinkPlant", "FlexibleLinkPlant",
+          "RigidFlexibleTwoLinkPlant", "TwoFlexibleLinkPlant")
+
+
+def __getattr__(name: str):
+    if name not in _FLOAT:
+        raise AttributeError(
+            f"module 'drake_flex.plants' has no attribute {name!r}")
+    value = globals()[f"{name}_"][None]
+    globals()[name] = value
+    return value

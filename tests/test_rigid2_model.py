@@ -97,14 +97,15 @@ def test_inverse_dynamics_matches_multibody_plant(trial):
 def test_ddot_minus_2c_is_skew_symmetric(trial):
     model = RigidTwoLinkModel(random_params(RNG))
     q, v = RNG.uniform(-np.pi, np.pi, 2), RNG.uniform(-3, 3, 2)
-    # Ddot from finite differences of D along v, independent of the
-    # model's own mass_matrix_dot.
-    h = 1e-6
-    Ddot_fd = (model.mass_matrix(q + h * v) - model.mass_matrix(q - h * v)) \
-        / (2 * h)
-    np.testing.assert_allclose(model.mass_matrix_dot(q, v), Ddot_fd,
+    # Ddot = d/ds D(q + s v) at s = 0 by AutoDiff, independent of the
+    # model's own mass_matrix_dot (a central difference of D loses about
+    # eps |D| / h to rounding: 5e-9 on entries of 40)
+    s = InitializeAutoDiff(np.zeros(1)).ravel()[0]
+    Ddot_ad = ExtractGradient(
+        model.mass_matrix(q + s * v).reshape(-1)).reshape(2, 2)
+    np.testing.assert_allclose(model.mass_matrix_dot(q, v), Ddot_ad,
                                atol=1e-8)
-    N = Ddot_fd - 2.0 * model.coriolis_matrix(q, v)
+    N = Ddot_ad - 2.0 * model.coriolis_matrix(q, v)
     np.testing.assert_allclose(N, -N.T, atol=1e-8)
 
 

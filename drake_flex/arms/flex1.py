@@ -1,8 +1,8 @@
 """The single flexible link (design 3.3), thesis chapter 4."""
 
+from drake_flex import plants
 from drake_flex.kinds import PlantKind, register_plant
 from drake_flex.params import FlexibleLinkParams
-from drake_flex.plants import FlexibleLinkPlant
 
 # chapter 4: y from 0 to 1 rad, sine tracking of sin(0.1 t)
 CHAPTER4 = {
@@ -12,9 +12,15 @@ CHAPTER4 = {
     "saturation.limit": 50.0,
 }
 
+
+def make_plant(params, n_modes: int):
+    """The arm's plant system (defined on first use)."""
+    return plants.FlexibleLinkPlant(params, n_modes)
+
+
 KIND = register_plant(PlantKind(
     name="flex1", params=FlexibleLinkParams, num_joints=1,
-    make_plant=FlexibleLinkPlant, flexible=True,
+    make_plant=make_plant, flexible=True,
     description="single flexible link, assumed modes (design 3.3)",
     defaults=CHAPTER4,
 ))

@@ -1,12 +1,18 @@
 """Two flexible links (a planar chain), De Luca and Siciliano's arm."""
 
+from drake_flex import plants
 from drake_flex.kinds import PlantKind, register_plant
 from drake_flex.params import TwoFlexibleParams
-from drake_flex.plants import TwoFlexibleLinkPlant
+
+
+def make_plant(params, n_modes: int):
+    """The arm's plant system (defined on first use)."""
+    return plants.TwoFlexibleLinkPlant(params, n_modes)
+
 
 KIND = register_plant(PlantKind(
     name="flexflex", params=TwoFlexibleParams, num_joints=2,
-    make_plant=TwoFlexibleLinkPlant, flexible=True, flexible_links=2,
+    make_plant=make_plant, flexible=True, flexible_links=2,
     payload_beam="beam2",
     description="two flexible links, assumed modes per link (De Luca "
     "and Siciliano's arm)",

@@ -2,14 +2,14 @@
 
 import math
 
+from drake_flex import plants
 from drake_flex.kinds import PlantKind, register_plant
 from drake_flex.params import RigidTwoLinkParams
-from drake_flex.plants import RigidTwoLinkPlant
 
 
 def make_plant(params: RigidTwoLinkParams, n_modes: int):
     """The plant (n_modes: the rigid arm has none)."""
-    return RigidTwoLinkPlant(params)
+    return plants.RigidTwoLinkPlant(params)
 
 
 INITIAL_CONDITIONS = {  # thesis chapter 3 (design section 4)

@@ -7,7 +7,6 @@ import math
 import numpy as np
 
 from drake_flex.checks import check_vector, per_joint
-from drake_flex.controllers.computed_torque import ComputedTorqueController
 from drake_flex.kinds import LawKind, LawSystems, register_law
 
 
@@ -39,6 +38,10 @@ class ComputedTorqueConfig:
 
 def make(cfg: ComputedTorqueConfig, plant, model, scenario) -> LawSystems:
     """ComputedTorqueController on the law's model."""
+    from drake_flex.controllers.computed_torque import (
+        ComputedTorqueController,
+    )
+
     return LawSystems(ComputedTorqueController(model, kp=cfg.kp, kd=cfg.kd))
 
 

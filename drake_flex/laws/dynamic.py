@@ -14,7 +14,6 @@ from drake_flex.checks import (
 )
 from drake_flex.controllers.dynamic import ACCELERATIONS, DynamicController
 from drake_flex.controllers.reference_model import reference_model_poles
-from drake_flex.filters import DifferentiatingFilter
 from drake_flex.kinds import LawKind, LawSystems, register_law
 
 DESIGNS = ("model", "rigid")
@@ -137,6 +136,8 @@ def make(cfg: DynamicConfig, plant, model, scenario) -> LawSystems:
         gravity_model=gravity_model)
     diff_filter = None
     if cfg.acceleration == "filter":
+        from drake_flex.filters import DifferentiatingFilter
+
         diff_filter = DifferentiatingFilter(
             plant.model.n_u, controller.design.filter_mu, cfg.filter_d)
     return LawSystems(controller, diff_filter)

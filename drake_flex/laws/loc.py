@@ -9,12 +9,7 @@ from drake_flex.checks import (
     check_vector,
     per_joint,
 )
-from drake_flex.controllers.localization import (
-    ACCORDANCE,
-    LocalizationController,
-)
 from drake_flex.controllers.reference_model import reference_model_poles
-from drake_flex.filters import DifferentiatingFilter
 from drake_flex.kinds import LawKind, LawSystems, register_law
 
 
@@ -43,11 +38,16 @@ class LocalizationConfig:
         check_vector("loc.K", self.K, arm.num_joints, nonnegative=True)
         for name in ("Td", "xi", "filter_mu", "filter_d"):
             check_positive(f"loc.{name}", getattr(self, name))
+        from drake_flex.controllers.localization import ACCORDANCE
+
         check_choice("loc.accordance", self.accordance, ACCORDANCE)
 
 
 def make(cfg: LocalizationConfig, plant, model, scenario) -> LawSystems:
     """LocalizationController on the plant's model, and its filter."""
+    from drake_flex.controllers.localization import LocalizationController
+    from drake_flex.filters import DifferentiatingFilter
+
     n = plant.model.n_u
     return LawSystems(
         LocalizationController(plant.model, K=cfg.K, Td=cfg.Td, xi=cfg.xi,

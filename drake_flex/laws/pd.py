@@ -4,7 +4,6 @@
 import dataclasses
 
 from drake_flex.checks import check_vector, per_joint
-from drake_flex.controllers.pd import PdController
 from drake_flex.kinds import LawKind, LawSystems, register_law
 
 
@@ -34,6 +33,8 @@ class PdConfig:
 
 def make(cfg: PdConfig, plant, model, scenario) -> LawSystems:
     """PdController on the joints; g(q) from the plant's own model."""
+    from drake_flex.controllers.pd import PdController
+
     gravity_model = plant.model if cfg.gravity_compensation else None
     return LawSystems(PdController(
         kp=cfg.kp, kd=cfg.kd, gravity_model=gravity_model,
