@@ -4,7 +4,8 @@
     python benchmarks/bench_derivatives.py [--calls 20000] [--repeats 5]
 
 Prints the median time per EvalTimeDerivatives call for each plant (float
-and AutoDiffXd), side by side in one run, and the ratio to rigid2.
+and AutoDiffXd), side by side in one run, and the ratio to rigid2; the
+last two rows are arms on the planar chain.
 """
 
 import argparse
@@ -14,10 +15,12 @@ import time
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 
+from drake_flex.params import RigidFlexibleParams
 from drake_flex.plants import (
     FlexibleLinkPlant,
     RigidFlexibleTwoLinkPlant,
     RigidTwoLinkPlant,
+    TwoFlexibleLinkPlant,
 )
 
 
@@ -42,6 +45,13 @@ def per_call(plant, calls: int, repeats: int, autodiff: bool) -> float:
     return statistics.median(times)
 
 
+def stiffened() -> RigidFlexibleParams:
+    """flex2's parameters with geometric stiffening (its planar chain)."""
+    params = RigidFlexibleParams()
+    params.beam.geometric_stiffening = True
+    return params
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--calls", type=int, default=20000)
@@ -52,6 +62,9 @@ def main() -> None:
         "flex1 (2 modes)": FlexibleLinkPlant(n_modes=2),
         "flex2 (2 modes)": RigidFlexibleTwoLinkPlant(n_modes=2),
         "flex2 (5 modes)": RigidFlexibleTwoLinkPlant(n_modes=5),
+        # the planar chain (drake_flex.models.chain)
+        "flexflex (2 + 2)": TwoFlexibleLinkPlant(n_modes=2),
+        "flex2 stiffened (3)": RigidFlexibleTwoLinkPlant(stiffened(), 3),
     }
     print(f"{'plant':18} {'float [us]':>11} {'ratio':>6} "
           f"{'AutoDiffXd [us]':>16}")

@@ -209,55 +209,56 @@ class PlanarChain:
         return o + R @ r
 
     # --- equations of motion ---------------------------------------------
-    def mass_matrix(self, q):
-        q = np.asarray(q)
-        frames = list(self._frames(q, 0.0 * q))
-        M = np.zeros((self.n_q, self.n_q)) * (0.0 * q[0])
-        for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
-                                               frames, strict=False):
-            A = R.T @ Jo
-            _, zS, F, Wn, Nn, I, _ = self._link_terms(body, q)
-            AzS, AF = A.T @ zS, A.T @ F
-            M = M + (body.m + hub.mass) * (A.T @ A) + np.outer(AzS, c) \
-                + np.outer(c, AzS) + AF + AF.T \
-                + (I + hub.inertia) * np.outer(c, c) + np.outer(c, Wn) \
-                + np.outer(Wn, c) + Nn
-        _, c, _, Jo, _ = frames[-1]
-        return M + self.payload_mass * (Jo.T @ Jo) \
-            + self.payload_inertia * np.outer(c, c)
-
-    def bias(self, q, v):
+    def dynamics(self, q, v, parts: str = "MhG"):
+        """(M, h, G) at (q, v) from one pass over the links' frames (each
+        None unless named in ``parts``)."""
         q, v = np.asarray(q), np.asarray(v)
-        frames = list(self._frames(q, v))
-        h = np.zeros(self.n_q) * (0.0 * q[0])
+        zero, n = 0.0 * q[0], self.n_q
+        M = np.zeros((n, n)) * zero if "M" in parts else None
+        h = np.zeros(n) * zero if "h" in parts else None
+        G = np.zeros(n) * zero if "G" in parts else None
+        frames = list(self._frames(q, v if h is not None else 0.0 * q))
         for body, hub, (R, c, _, Jo, ao) in zip(self.moments, self.hubs,
                                                 frames, strict=False):
-            A, b, phid = R.T @ Jo, R.T @ ao, c @ v
-            S, zS, F, _, Nn, _, H = self._link_terms(body, q)
-            h = h + A.T @ ((body.m + hub.mass) * b - phid * phid * S
-                           + 2.0 * phid * cross_z(F @ v)) \
-                + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
-                - phid * phid * (Nn @ q)
-            if body.stiff is not None:
-                sl = body.columns
-                base, turn, modal = bias_terms(body.stiff, q[sl], v[sl],
-                                               phid, H)
-                h = h + A.T @ base + c * turn
-                h[sl] = h[sl] + modal
-        _, _, _, Jo, ao = frames[-1]
-        return h + self.payload_mass * (Jo.T @ ao)
+            A, mass = R.T @ Jo, body.m + hub.mass
+            S, zS, F, Wn, Nn, I, H = self._link_terms(body, q)
+            if M is not None:  # u c^T + c u^T holds the terms in c
+                AF = A.T @ F
+                u = A.T @ zS + Wn + 0.5 * (I + hub.inertia) * c
+                M = M + mass * (A.T @ A) + AF + AF.T + np.outer(u, c) \
+                    + np.outer(c, u) + Nn
+            if h is not None:
+                b, phid = R.T @ ao, c @ v
+                h = h + A.T @ (mass * b - phid * phid * S
+                               + 2.0 * phid * cross_z(F @ v)) \
+                    + c * (zS @ b + 2.0 * phid * (q @ Nn @ v)) + F.T @ b \
+                    - phid * phid * (Nn @ q)
+                if body.stiff is not None:
+                    sl = body.columns
+                    base, turn, modal = bias_terms(body.stiff, q[sl], v[sl],
+                                                   phid, H)
+                    h = h + A.T @ base + c * turn
+                    h[sl] = h[sl] + modal
+            if G is not None:
+                G = G + mass * Jo[1] + (R @ zS)[1] * c + (R @ F)[1]
+        _, c, _, Jo, ao = frames[-1]
+        mp = self.payload_mass
+        if M is not None:
+            M = M + mp * (Jo.T @ Jo) + self.payload_inertia * np.outer(c, c)
+        if h is not None:
+            h = h + mp * (Jo.T @ ao)
+        if G is not None:
+            G = self.g * (G + mp * Jo[1])
+        return M, h, G
+
+    def mass_matrix(self, q):
+        return self.dynamics(q, 0.0 * np.asarray(q), "M")[0]
+
+    def bias(self, q, v):
+        return self.dynamics(q, v, "h")[1]
 
     def gravity(self, q):
-        q = np.asarray(q)
-        frames = list(self._frames(q, 0.0 * q))
-        G = np.zeros(self.n_q) * (0.0 * q[0])
-        for body, hub, (R, c, _, Jo, _) in zip(self.moments, self.hubs,
-                                               frames, strict=False):
-            _, zS, F, _, _, _, _ = self._link_terms(body, q)
-            G = G + (body.m + hub.mass) * Jo[1] + (R @ zS)[1] * c \
-                + (R @ F)[1]
-        _, _, _, Jo, _ = frames[-1]
-        return self.g * (G + self.payload_mass * Jo[1])
+        return self.dynamics(q, 0.0 * np.asarray(q), "G")[2]
 
     def elastic_forces(self, q):
         return self.K @ np.asarray(q)
@@ -274,11 +275,10 @@ class PlanarChain:
         return B
 
     def forward_dynamics(self, q, v, tau):
-        rhs = (self.input_matrix() @ np.asarray(tau) - self.bias(q, v)
-               - self.gravity(q) - self.elastic_forces(q)
-               - self.damping_forces(v))
-        return np.linalg.solve(np.asarray(self.mass_matrix(q), float),
-                               np.asarray(rhs, float))
+        M, h, G = self.dynamics(q, v)
+        rhs = (self.input_matrix() @ np.asarray(tau) - h - G
+               - self.elastic_forces(q) - self.damping_forces(v))
+        return np.linalg.solve(np.asarray(M, float), np.asarray(rhs, float))
 
     def kinetic_energy(self, q, v):
         v = np.asarray(v)

@@ -90,7 +90,18 @@ class ChainArmModel(FlexibleArmModel):
         modes, its inverse a float matrix computed once), then an LDL^T of
         the rest (n_u + the other links' modes), its pivots shared
         (``linalg.solve_spd``)."""
-        M, b = self.mass_matrix(q), np.asarray(b)
+        return self._solve(self.mass_matrix(q), b)
+
+    def forward_dynamics(self, q, v, tau) -> np.ndarray:
+        """qdd = M^-1 (B tau - h - G - [0; K delta] - damping), M, h and G
+        from one pass over the chain."""
+        M, h, G = self.chain.dynamics(q, v)
+        rhs = (self.input_matrix() @ np.asarray(tau) - h - G
+               - self.elastic_forces(q) - self.damping_forces(v))
+        return self._solve(M, rhs)
+
+    def _solve(self, M, b) -> np.ndarray:
+        b = np.asarray(b)
         if M.dtype != object and b.dtype != object:
             return np.linalg.solve(M, b)
         k = self._split

@@ -194,6 +194,7 @@ class FlexibleArmModel:
         x = np.column_stack(out)
         return x[:, 0] if b.ndim == 1 else x
 
+    @chain_when_stiffened
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = M^-1 (B tau - h - G - [0; K delta] - damping)."""
         rhs = (self.input_matrix() @ np.asarray(tau) - self.bias(q, v)
