@@ -27,10 +27,16 @@ def _table(result: dict) -> str:
         clamped = " ".join(f"{f:8.2f}" for f in row["clamped"])
         lines.append(f"{q:>16} {row['payload_mass']:12.3f}  {free} | "
                      f"{clamped}")
-    lines.append(f"alpha* from the transmission zeros: "
+    lines.append(f"alpha* from the transmission zeros (every flexible "
+                 f"link's alpha together): "
                  f"{result['alpha_star_zeros']:.4f} (zero dynamics: "
                  f"{result['alpha_star_zero_dynamics']:.4f}); the arm's "
                  f"alpha = {result['alpha']:g}")
+    if result["alpha_star_per_link"]:
+        lines.append("alpha* of one link's output, the others at the arm's "
+                     "alpha: " + ", ".join(
+                         f"link {j} {a:.4f}" for j, a in
+                         result["alpha_star_per_link"].items()))
     lines.append("input sensitivity, loop at a time (per joint): gain "
                  "margin, phase margin [deg], peak |S|")
     for name, data in result["laws"].items():

@@ -115,7 +115,8 @@ def test_the_analysis_script_writes_its_numbers_and_figures(tmp_path):
          "flex1", "--n-modes", "2", "--out", str(out)],
         capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert "alpha* from the transmission zeros: 0.7252" in done.stdout
+    assert "alpha* from the transmission zeros (every flexible link's " \
+        "alpha together): 0.7252" in done.stdout
     data = json.loads((out / "analysis.json").read_text())
     assert data["alpha_star_zeros"] == pytest.approx(
         data["alpha_star_zero_dynamics"], abs=1e-3)

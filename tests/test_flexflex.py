@@ -119,6 +119,27 @@ def test_alpha_star_per_link_and_together():
     assert not is_minimum_phase(model, 0.5, damped=False, link=None)
 
 
+def test_the_analysis_reports_alpha_star_the_zeros_way_and_per_link():
+    """The analysis's alpha* from the transmission zeros (both links'
+    alpha together, the damped linearisation) is the damped zero
+    dynamics' alpha* with both moved together, and each link's own alpha*
+    (the other at 0.4) is reported beside it."""
+    from drake_flex.analysis.linear import alpha_star_from_zeros
+    from drake_flex.analysis.study import _plant, per_link_alpha_star
+
+    plant = _plant("flexflex")
+    model = plant.model
+    together = alpha_star(model, damped=True, link=None)
+    assert alpha_star_from_zeros(plant) == pytest.approx(together, abs=1e-3)
+    per_link = per_link_alpha_star(model)
+    assert set(per_link) == {"1", "2"}
+    for j, value in per_link.items():
+        assert value == alpha_star(model, damped=True, link=int(j) - 1)
+        assert not is_minimum_phase(model, value + 0.01, damped=True,
+                                    link=int(j) - 1)
+    assert per_link_alpha_star(_plant("flex2").model) == {}
+
+
 @pytest.mark.parametrize("name", ["flexflex_pd", "flexflex_ct"])
 def test_the_shipped_joint_and_computed_torque_runs(name):
     """The shipped scenarios, 4 s: stable, the tips within the

@@ -124,12 +124,27 @@ def study(plant_name: str, n_modes=None) -> dict:
         "plant": plant_name, "n_modes": model.n_modes,
         "alpha": float(model.alpha[-1]),
         "frequencies": frequency_table(plant_name, n_modes),
+        # the zeros move every flexible link's alpha together: so does
+        # the zero dynamics' alpha* beside them
         "alpha_star_zeros": alpha_star_from_zeros(plant),
-        "alpha_star_zero_dynamics": alpha_star(model, damped=True),
+        "alpha_star_zero_dynamics": alpha_star(model, damped=True,
+                                               link=None),
+        "alpha_star_per_link": per_link_alpha_star(model),
         "laws": sensitivities(plant_name, n_modes),
         "_modes": shapes, "_alphas": ALPHAS, "_locus": locus,
         "_omega": OMEGA, "_channels": channels, "_channel": j,
     }
+
+
+def per_link_alpha_star(model) -> dict:
+    """With several flexible links, alpha* of each one's output (the
+    others at the arm's alpha; damped zero dynamics), by joint number from
+    1; empty with one flexible link."""
+    links = getattr(model, "flexible_links", None) or []
+    if len(links) < 2:
+        return {}
+    return {str(j + 1): alpha_star(model, damped=True, link=j)
+            for j, _, _ in links}
 
 
 def _column(lin, j: int):
