@@ -81,14 +81,16 @@ def loops() -> dict[str, Scenario]:
     dyn = Scenario.for_plant("flex2", "dynamic")
     dyn.n_modes = 2  # the thesis's two modes, as this loop has always had
     # the loop this benchmark has always timed: the earlier dynamic design
-    # (K0 = B(0)^-1, filter mu / (2 sqrt(K1))), kept so that its figures
-    # and ratios stay comparable; the design rule's default is stiffer (a
-    # filter near 5e5 rad/s; benchmarks/bench_main.py times it)
+    # (K0 = B(0)^-1, the thesis's filter, mu / (2 sqrt(K1))), kept so that
+    # its figures and ratios stay comparable; the design rule's filter is
+    # stiffer (near 5e5 rad/s) and the default runs the law integrated
+    # (benchmarks/bench_main.py times both)
     model = build_diagram(dyn).plant.model
     dyn.dynamic.K0 = np.linalg.inv(
         model.output_gain(np.zeros(model.n_q))).tolist()
     dyn.dynamic.mu = 0.01
     dyn.dynamic.filter_mu = 0.01 / (2.0 * np.sqrt(100.0))
+    dyn.dynamic.acceleration = "filter"
     fct = load_scenario(filename=str(resolve("table4-2")))
     fct.ct.kp, fct.ct.kd = [100.0, 100.0], [100.0, 100.0]
     out = {"rigid2_pd": pd, "rigid2_ct_sine": ct, "flex2_dynamic": dyn,
