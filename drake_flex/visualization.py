@@ -75,8 +75,7 @@ class ArmDrawing:
         for k, (i, j) in enumerate(self.pairs):
             meshcat.SetTransform(f"{prefix}/segment_{k}",
                                  _pose(points[i], points[j]), t)
-        corners = [points[0], points[self.pairs[0][1]]] \
-            if self.model.n_u > 1 else [points[0]]
+        corners = self.model.joint_positions(q)
         for k, p in zip(self.joints, corners, strict=True):
             meshcat.SetTransform(f"{prefix}/joint_{k}",
                                  RigidTransform([p[0], 0.0, p[1]]), t)

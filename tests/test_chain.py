@@ -209,3 +209,47 @@ def test_a_stiffened_chain_conserves_energy_and_stays_positive():
                      for row in Ma])
     h = arm.bias(q, v)
     assert abs(v @ Mdot @ v - 2.0 * v @ h) < 1e-10 * abs(v @ Mdot @ v)
+
+
+def test_the_drawings_joints_and_a_stiffened_links_foreshortening():
+    """What the plots and Meshcat draw: each joint where the link before it
+    ends (flexflex's elbow at link 1's deflected tip, flex2's at the rigid
+    link's end), and a stiffened link drawn shortened, its last point the
+    model's tip: |tip| falls short of the unstiffened tip's by about
+    1/2 delta^T G(1) delta."""
+    from drake_flex.models.flexflex import TwoFlexibleLinkModel
+
+    arm = TwoFlexibleLinkModel()
+    q = np.array([0.3, -0.5, 0.02, -0.01, 0.015, 0.005])
+    joints = arm.joint_positions(q)
+    np.testing.assert_allclose(joints[0], [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(joints[1], arm.chain.point(q, 0, 1.0),
+                               atol=1e-15)
+    points = arm.link_points(q)
+    np.testing.assert_allclose(points[20], joints[1], atol=1e-15)
+    np.testing.assert_allclose(points[-1], arm.forward_kinematics(q),
+                               atol=1e-15)
+    flex2 = RigidFlexibleTwoLinkModel(RigidFlexibleParams(), 2)
+    q2 = np.array([0.4, 0.7, 0.01, 0.0])
+    p = flex2.params
+    np.testing.assert_allclose(flex2.joint_positions(q2)[1],
+                               p.l1 * np.array([np.cos(0.4), np.sin(0.4)]),
+                               atol=1e-15)
+    params = FlexibleLinkParams()
+    plain = FlexibleLinkModel(params, 2)
+    params = FlexibleLinkParams()
+    params.beam.geometric_stiffening = True
+    stiff = FlexibleLinkModel(params, 2)
+    q1 = np.array([0.2, 0.03, -0.004])
+    drawn = stiff.link_points(q1)
+    np.testing.assert_allclose(drawn[-1], stiff.forward_kinematics(q1),
+                               atol=1e-15)
+    delta = q1[1:]
+    link = stiff.stiffened.chain.modal[0]
+    phi_prime = link.shapes.dphi(np.linspace(0.0, 1.0, 2001)) / link.length
+    G1 = scipy.integrate.trapezoid(
+        phi_prime[:, None, :] * phi_prime[None, :, :],
+        np.linspace(0.0, link.length, 2001), axis=-1)
+    shortening = (np.linalg.norm(plain.forward_kinematics(q1))
+                  - np.linalg.norm(drawn[-1]))
+    assert shortening == pytest.approx(0.5 * delta @ G1 @ delta, rel=2e-2)

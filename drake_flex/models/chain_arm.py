@@ -120,6 +120,12 @@ class ChainArmModel(FlexibleArmModel):
         """The tip's position including the deflections."""
         return self.chain.forward_kinematics(q)
 
+    def joint_positions(self, q) -> np.ndarray:
+        """Each link's base (n_u x 2, for drawing)."""
+        q = np.asarray(q, float)
+        return np.array([self.chain.point(q, i, 0.0)
+                         for i in range(self.n_u)])
+
     def link_points(self, q, samples: int = 21) -> np.ndarray:
         """The base, then points along each deflected link (float)."""
         q = np.asarray(q, float)

@@ -82,6 +82,11 @@ class FlexibleLinkModel(FlexibleArmModel):
         x_e = L.length
         return np.array([x_e * c - w_e * s, x_e * s + w_e * c])
 
+    def joint_positions(self, q) -> np.ndarray:
+        """The hub (1 x 2, for drawing)."""
+        return np.zeros((1, 2))
+
+    @chain_when_stiffened
     def link_points(self, q, samples: int = 21) -> np.ndarray:
         """Points along the deflected link (for drawing), float."""
         th = float(q[0])

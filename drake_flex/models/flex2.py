@@ -114,6 +114,12 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
             l1 * np.sin(q1) + x_e * s + w_e * c,
         ])
 
+    def joint_positions(self, q) -> np.ndarray:
+        """The base and the elbow (2 x 2, for drawing)."""
+        q1, l1 = float(q[0]), self.params.l1
+        return np.array([np.zeros(2), [l1 * np.cos(q1), l1 * np.sin(q1)]])
+
+    @chain_when_stiffened
     def link_points(self, q, samples: int = 21) -> np.ndarray:
         """Base, elbow and points along the deflected link 2 (float)."""
         q1, th = float(q[0]), float(q[0] + q[1])

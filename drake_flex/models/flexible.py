@@ -41,10 +41,10 @@ def chain_when_stiffened(method):
     name = method.__name__
 
     @functools.wraps(method)
-    def answer(self, *args):
+    def answer(self, *args, **kwargs):
         if self.stiffened is not None:
-            return getattr(self.stiffened, name)(*args)
-        return method(self, *args)
+            return getattr(self.stiffened, name)(*args, **kwargs)
+        return method(self, *args, **kwargs)
 
     return answer
 

@@ -45,9 +45,14 @@ class RigidTwoLinkModel:
 
     def link_points(self, q) -> np.ndarray:
         """Base, elbow and tip positions as a 3 x 2 array (for drawing)."""
+        return np.vstack([self.joint_positions(q),
+                          self.forward_kinematics(q)])
+
+    def joint_positions(self, q) -> np.ndarray:
+        """The base and the elbow (n_u x 2, for drawing)."""
         p = self.params
-        elbow = np.array([p.l1 * np.cos(q[0]), p.l1 * np.sin(q[0])])
-        return np.array([np.zeros(2), elbow, self.forward_kinematics(q)])
+        return np.array([np.zeros(2),
+                         [p.l1 * np.cos(q[0]), p.l1 * np.sin(q[0])]])
 
     def jacobian(self, q) -> np.ndarray:
         """Tip Jacobian J(q) with Xdot = J qdot, eq. (2.6)."""
