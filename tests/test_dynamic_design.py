@@ -308,7 +308,7 @@ def test_thesis_k0_is_what_broke_the_slow_motion():
     """K0 = B(0)^-1 (the previous default) divides the slow loop gain of
     joint 2 by eig(B M_jj) ~ 234: its slow poles leave the reference
     model's (about -0.65 and -0.68 +- 1.69i)."""
-    s = scenario("flex2", 2)
+    s = scenario("flex2", 2, acceleration="filter")
     model = build_diagram(s).plant.model
     s.dynamic.K0 = np.linalg.inv(model.output_gain(
         np.zeros(model.n_q))).tolist()
@@ -372,3 +372,21 @@ def test_a_beam_damped_below_the_designs_need_gets_a_warning(cli, tmp_path):
     quiet = cli("--plant", "flex1", "--ctrl", "dynamic", "--duration", "0.2",
                 "--no-plots", "--out", str(tmp_path / "ok"))
     assert "warning" not in quiet.stdout
+
+
+def test_a_filter_time_constant_without_the_filter_is_refused(cli, tmp_path):
+    """dynamic.filter_mu sizes the thesis's filter; with the default
+    integrated law (or the exact acceleration) it would do nothing, so
+    the run refuses it in one line, writing nothing."""
+    out = tmp_path / "out"
+    for extra in ((), ("--acceleration", "exact")):
+        done = cli("--plant", "flex2", "--ctrl", "dynamic", *extra, "--set",
+                   "dynamic.filter_mu=1e-5", "--no-plots", "--out", str(out))
+        assert done.returncode == 2
+        assert len(done.stderr.strip().splitlines()) == 1
+        assert "dynamic.acceleration=filter" in done.stderr
+        assert not out.exists()
+    ok = cli("--plant", "flex2", "--ctrl", "dynamic", "--acceleration",
+             "filter", "--set", "dynamic.filter_mu=1e-5", "--duration",
+             "0.05", "--no-plots", "--out", str(out))
+    assert ok.returncode in (0, 3), ok.stderr

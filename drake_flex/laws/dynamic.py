@@ -91,6 +91,12 @@ class DynamicConfig:
                 raise ValueError(f"dynamic.{name} must be finite")
         check_choice("dynamic.acceleration", self.acceleration,
                      ACCELERATIONS)
+        if self.filter_mu is not None and self.acceleration != "filter":
+            raise ValueError(
+                "dynamic.filter_mu sizes the differentiating filter of "
+                "dynamic.acceleration: filter, but this law runs "
+                f"acceleration {self.acceleration}; set "
+                "dynamic.acceleration=filter or leave filter_mu null")
         check_choice("dynamic.design", self.design, DESIGNS)
         if self.design == "rigid" and not arm.flexible:
             raise ValueError("dynamic.design rigid is the rigid-model "
