@@ -28,8 +28,9 @@ Peers:
   flex2 + dynamic loop and are left out);
 - scipy's ``solve_ivp`` (RK45, LSODA; rtol = atol = 1e-6, the tolerances
   of our default) on the same right-hand side: the native fast path's
-  compiled C function, and for LSODA also the Python systems'
-  derivatives (our model functions);
+  compiled C function (LSODA also returning the states on the run's log
+  grid, ``t_eval``, as every run of ours does), and for LSODA also the
+  Python systems' derivatives (our model functions);
 - python-control: each of our systems as a ``NonlinearIOSystem`` block
   (its update and output call the same model code), ``interconnect``,
   ``input_output_response`` (RK45, same tolerances);
@@ -65,6 +66,7 @@ from drake_flex.catalog import resolve
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initialize, run, state_owners
 from drake_flex.scenario import Scenario, load_scenario
+from drake_flex.simulate import log_times
 
 ROOT = Path(__file__).resolve().parents[1]
 RTOL, ATOL = 1e-6, 1e-6
@@ -194,12 +196,16 @@ def _plant_offset(built) -> int:
 
 
 def scipy_peer(scenario: Scenario, method: str, fast: bool,
-               rtol: float = RTOL, atol: float = ATOL):
+               rtol: float = RTOL, atol: float = ATOL, grid: bool = False):
+    """``solve_ivp``'s final state; with ``grid`` also the states on the
+    run's log grid (``t_eval``), which every run of ours returns."""
     from scipy.integrate import solve_ivp
 
     rhs = Rhs(scenario, fast)
+    t_eval = (log_times(scenario.duration, scenario.log_period) if grid
+              else None)
     sol = solve_ivp(rhs, (0.0, scenario.duration), rhs.x0, method=method,
-                    rtol=rtol, atol=atol)
+                    rtol=rtol, atol=atol, t_eval=t_eval)
     x = sol.y[:, -1]
     o = rhs.plant_offset
     return rhs.evals, x[o:o + rhs.n_plant]
@@ -405,6 +411,8 @@ def main() -> None:
                 lambda s=scenario: scipy_peer(s, "RK45", True),
             "scipy LSODA (compiled C rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", True),
+            "scipy LSODA (compiled C rhs, log grid)":
+                lambda s=scenario: scipy_peer(s, "LSODA", True, grid=True),
             "scipy LSODA (Python rhs)":
                 lambda s=scenario: scipy_peer(s, "LSODA", False),
         }
