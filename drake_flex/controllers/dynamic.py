@@ -97,7 +97,9 @@ def DynamicController_(T):
         filter_mu, filter_d: the differentiating filter this design is
             meant for (null filter_mu: the design rule).
         acceleration: ``filter`` or ``exact`` (what feeds ``yddot``), or
-            ``none`` (no ``yddot``: the state is [v, z]).
+            ``none`` (no ``yddot``: the state is [v, z]). The system's
+            default keeps the thesis's ports and state [v, v']; the
+            scenarios' default (drake_flex.laws.dynamic) is ``none``.
         gravity_model: a model whose static gravity torque is added.
     """
 
@@ -119,7 +121,7 @@ def DynamicController_(T):
             check_fast: bool = True,
             filter_mu: float | None = None,
             filter_d: float = 1.0,
-            acceleration: str = "none",
+            acceleration: str = "filter",
             gravity_model=None,
             converter=None,
         ):
