@@ -7,14 +7,13 @@ one. ``simulate`` runs any closed diagram of them (or of other
 scalar-generic systems) on the compiled path (drake_flex.backends).
 """
 
-from importlib import import_module as _import_module
+from drake_flex.lazy import lazy_names as _lazy_names
 
 # the function, not its module (a submodule's name would otherwise hide it)
 from drake_flex.simulate import Simulation as Simulation
 from drake_flex.simulate import simulate as simulate
 
-# each public name -> its module, imported on first use (PEP 562): a run
-# defines the systems it builds, not every template of the package
+# each public name -> its module, imported on first use (drake_flex.lazy)
 _EXPORTS = {
     "BeamParams": "drake_flex.params",
     "ChainArmModel": "drake_flex.models.chain_arm",
@@ -60,24 +59,20 @@ _EXPORTS = {
 }
 
 
+_lazy_getattr, __dir__ = _lazy_names(__name__, _EXPORTS)
+
+
 def __getattr__(name: str):
     if name == "__version__":
         from importlib import metadata
 
         try:
-            return metadata.version("drake-flex")
+            version = metadata.version("drake-flex")
         except metadata.PackageNotFoundError:  # a source tree not installed
-            return "0+unknown"
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'drake_flex' has no attribute {name!r}")
-    value = getattr(_import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+            version = "0+unknown"
+        globals()[name] = version
+        return version
+    return _lazy_getattr(name)
 
 
 __all__ = sorted([*_EXPORTS, "Simulation", "simulate"])

@@ -61,7 +61,7 @@ class ArmDrawing:
             length = float(np.linalg.norm(points[j] - points[i]))
             meshcat.SetObject(f"{prefix}/segment_{k}",
                               Box(length, width, width), LINK_COLOR)
-        self.joints = [0] if model.n_u == 1 else [0, 1]
+        self.joints = list(range(model.n_u))
         for k in self.joints:
             meshcat.SetObject(f"{prefix}/joint_{k}", Sphere(1.5 * width),
                               JOINT_COLOR)

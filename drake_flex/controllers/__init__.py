@@ -1,7 +1,7 @@
 """Controllers: each a LeafSystem with the output port ``actuation``
 (each imported on first use, so a run defines only the laws it builds)."""
 
-from importlib import import_module as _import_module
+from drake_flex.lazy import lazy_names as _lazy_names
 
 _EXPORTS = {
     "ComputedTorqueController": "computed_torque",
@@ -15,18 +15,8 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(
-            f"module 'drake_flex.controllers' has no attribute {name!r}")
-    value = getattr(_import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
-
+__getattr__, __dir__ = _lazy_names(
+    __name__, {name: f"{__name__}.{module}"
+               for name, module in _EXPORTS.items()})
 
 __all__ = sorted(_EXPORTS)

@@ -96,9 +96,7 @@ class ChainArmModel(FlexibleArmModel):
         """qdd = M^-1 (B tau - h - G - [0; K delta] - damping), M, h and G
         from one pass over the chain."""
         M, h, G = self.chain.dynamics(q, v)
-        rhs = (self.input_matrix() @ np.asarray(tau) - h - G
-               - self.elastic_forces(q) - self.damping_forces(v))
-        return self._solve(M, rhs)
+        return self._solve(M, self.net_forces(q, v, tau, h, G))
 
     def _solve(self, M, b) -> np.ndarray:
         b = np.asarray(b)

@@ -99,7 +99,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
         L = self.link
         return self.g * (self._link1_moment() * np.sin(q1)
-                      + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
+                         + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
 
     @chain_when_stiffened
     def forward_kinematics(self, q) -> np.ndarray:
@@ -122,9 +122,8 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
     @chain_when_stiffened
     def link_points(self, q, samples: int = 21) -> np.ndarray:
         """Base, elbow and points along the deflected link 2 (float)."""
-        q1, th = float(q[0]), float(q[0] + q[1])
-        l1 = self.params.l1
-        elbow = np.array([l1 * np.cos(q1), l1 * np.sin(q1)])
+        th = float(q[0] + q[1])
+        elbow = self.joint_positions(q)[1]
         xi = np.linspace(0.0, 1.0, samples)
         w = self.deflection(q, xi)
         x = self.link.length * xi

@@ -197,10 +197,13 @@ class FlexibleArmModel:
     @chain_when_stiffened
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = M^-1 (B tau - h - G - [0; K delta] - damping)."""
-        rhs = (self.input_matrix() @ np.asarray(tau) - self.bias(q, v)
-               - self.gravity(q) - self.elastic_forces(q)
-               - self.damping_forces(v))
-        return self.solve_mass(q, rhs)
+        return self.solve_mass(q, self.net_forces(
+            q, v, tau, self.bias(q, v), self.gravity(q)))
+
+    def net_forces(self, q, v, tau, h, G) -> np.ndarray:
+        """B tau - h - G - [0; K delta] - damping: M qdd, given h and G."""
+        return (self.input_matrix() @ np.asarray(tau) - h - G
+                - self.elastic_forces(q) - self.damping_forces(v))
 
     # --- energy -----------------------------------------------------------
     def kinetic_energy(self, q, v):
