@@ -40,6 +40,13 @@ def frequency_roots(n: int, mu: float = 0.0, kappa: float = 0.0,
     """The first n positive roots beta_i of the frequency equation."""
     if n < 1:
         raise ValueError(f"n_modes must be >= 1, got {n}")
+    return np.array(_roots(int(n), float(mu), float(kappa), float(step)))
+
+
+@functools.lru_cache(maxsize=256)
+def _roots(n: int, mu: float, kappa: float, step: float) -> tuple:
+    """frequency_roots' scan and bisection, kept per (n, mu, kappa): a
+    plant and the controllers' models of it ask for the same roots."""
     roots = []
     a, fa = 1e-6, frequency_equation(1e-6, mu, kappa)
     while len(roots) < n:
@@ -58,7 +65,7 @@ def frequency_roots(n: int, mu: float = 0.0, kappa: float = 0.0,
                     lo, flo = mid, fm
             roots.append(0.5 * (lo + hi))
         a, fa = b, fb
-    return np.array(roots[:n])
+    return tuple(roots[:n])
 
 
 @dataclasses.dataclass(frozen=True)

@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "new, empty, or an earlier run of the same scenario")
     add_scenario_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    p.add_argument("--mat", action="store_true", help="also write log.mat "
+                   "(the log for MATLAB's load; MATLAB reads log.csv with "
+                   "readmatrix too)")
     p.add_argument("--meshcat-host", default="localhost", metavar="HOST",
                    help="the address Meshcat listens on with --meshcat or "
                    "--html (default localhost; 0.0.0.0 opens it on every "
@@ -149,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
         result = run(scenario, meshcat=live,
                      realtime_rate=1.0 if args.meshcat else None,
                      progress=True, recording=None if live else meshcat)
-        write_outputs(result, out, plots=not args.no_plots, name=name)
+        write_outputs(result, out, plots=not args.no_plots, name=name,
+                      mat=args.mat)
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT

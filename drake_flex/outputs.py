@@ -1,5 +1,5 @@
-"""Write a run's outputs: metrics.json, log.npz, log.mat, log.csv, plots,
-diagram.
+"""Write a run's outputs: metrics.json, log.npz, log.csv, plots, diagram,
+and log.mat when asked.
 
 Everything is written into a temporary folder first and moved into place
 file by file at the end, so a failure leaves nothing half-written.
@@ -110,7 +110,7 @@ def _write_mat(filename: Path, arrays: dict) -> None:
     """The log for MATLAB (the thesis's tool): load('log.mat')."""
     from scipy.io import savemat
 
-    savemat(filename, arrays, do_compression=True, oned_as="row")
+    savemat(filename, arrays, oned_as="row")
 
 
 UNITS = {"t_final": "s", "settling_time": "s", "settling_time_5pct": "s",
@@ -138,10 +138,12 @@ def described(metrics: dict, name: str) -> dict:
 
 
 def write_outputs(result, out: str | os.PathLike, plots: bool = True,
-                  name: str | None = None) -> list:
+                  name: str | None = None, mat: bool = False) -> list:
     """Write the contract's files, ``scenario.yaml`` (the resolved
-    scenario: ``--scenario OUT/scenario.yaml`` repeats the run) and the
-    run's marker under ``out``; return their paths. ``out`` must be new,
+    scenario: ``--scenario OUT/scenario.yaml`` repeats the run), with
+    ``mat`` the log for MATLAB's ``load`` too (scipy's writer: its import
+    alone takes longer than the main scenario's run) and the run's marker
+    under ``out``; return their paths. ``out`` must be new,
     empty or an earlier run of ``name`` (default ``plant_ctrl``), whose
     files are all replaced (OutputConflict otherwise)."""
     from pydrake.common.yaml import yaml_dump_typed
@@ -161,13 +163,14 @@ def write_outputs(result, out: str | os.PathLike, plots: bool = True,
         for signal, (t, values) in result.signals.items():
             arrays[f"{signal}_t"] = t
             arrays[signal] = values
-        # the compressing writers and Graphviz beside the CSV and figures
-        # (zlib and the drawing processes do not hold the interpreter)
+        # the binary writers and Graphviz beside the CSV and figures (the
+        # logs are stored, not compressed: zlib took as long as the CSV to
+        # save a third of the size)
         with ThreadPoolExecutor(max_workers=3) as pool:
-            jobs = [pool.submit(np.savez_compressed, tmp / "log.npz",
-                                **arrays),
-                    pool.submit(_write_mat, tmp / "log.mat", arrays),
+            jobs = [pool.submit(np.savez, tmp / "log.npz", **arrays),
                     pool.submit(_write_diagram, result, tmp)]
+            if mat:
+                jobs.append(pool.submit(_write_mat, tmp / "log.mat", arrays))
             _write_csv(result, tmp / "log.csv")
             if plots:
                 from drake_flex.plotting import save_figures

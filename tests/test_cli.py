@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
-EXPECTED = {"metrics.json", "log.npz", "log.mat", "log.csv", "outputs.png",
+EXPECTED = {"metrics.json", "log.npz", "log.csv", "outputs.png",
             "errors.png", "torques.png", "tip_position.png", "diagram.dot"}
 
 
@@ -15,10 +15,10 @@ def test_pd_run_writes_the_contract_outputs(cli, tmp_path):
     out = tmp_path / "pd"
     res = cli("--plant", "rigid2", "--ctrl", "pd", "--duration", "3",
               "--out", str(out), "--disturbance", "10", "--kp", "100",
-              "--kd", "20")
+              "--kd", "20", "--mat")
     assert res.returncode == 0, res.stderr
     names = {p.name for p in out.iterdir()}
-    assert EXPECTED <= names
+    assert EXPECTED | {"log.mat"} <= names
     if shutil.which("dot"):
         assert {"diagram.svg", "diagram.png"} <= names
     m = json.loads((out / "metrics.json").read_text())
@@ -56,6 +56,7 @@ def test_ct_run_with_saturation_and_initial_condition(cli, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert max(m["max_abs_torque"]) <= 50.0 + 1e-9
     assert not (out / "outputs.png").exists()
+    assert not (out / "log.mat").exists()  # written when asked (--mat)
 
 
 def test_scenario_file_and_overrides(cli, tmp_path):
