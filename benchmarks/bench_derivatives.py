@@ -5,7 +5,10 @@
 
 Prints the median time per EvalTimeDerivatives call for each plant (float
 and AutoDiffXd), side by side in one run, and the ratio to rigid2; the
-last two rows are arms on the planar chain.
+last two rows are arms on the planar chain. Then, per flexible thesis arm,
+its model's forward dynamics on floats by the thesis's closed forms
+beside the planar chain's own equations for the same arm (the model is an
+instance of the chain, drake_flex.models.closed_form).
 """
 
 import argparse
@@ -15,6 +18,7 @@ import time
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 
+from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.params import RigidFlexibleParams
 from drake_flex.plants import (
     FlexibleLinkPlant,
@@ -41,6 +45,24 @@ def per_call(plant, calls: int, repeats: int, autodiff: bool) -> float:
         for _ in range(calls):
             ctx.SetContinuousState(x)  # invalidates the cache each call
             system.EvalTimeDerivatives(ctx)
+        times.append((time.perf_counter() - start) / calls)
+    return statistics.median(times)
+
+
+def forward_dynamics_per_call(model, generic: bool, calls: int,
+                              repeats: int) -> float:
+    """Seconds per float forward_dynamics call: the model's closed forms,
+    or (``generic``) the chain's equations (ChainArmModel's method)."""
+    rng = np.random.default_rng(0)
+    q, v = rng.uniform(-0.5, 0.5, (2, model.n_q))
+    tau = rng.uniform(-1, 1, model.n_u)
+    method = ChainArmModel.forward_dynamics if generic \
+        else type(model).forward_dynamics
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(calls):
+            method(model, q, v, tau)
         times.append((time.perf_counter() - start) / calls)
     return statistics.median(times)
 
@@ -76,6 +98,15 @@ def main() -> None:
         base = base or t
         print(f"{name:18} {1e6 * t:11.1f} {t / base:6.2f} "
               f"{1e6 * t_ad:16.1f}")
+    print(f"\n{'forward dynamics':18} {'closed [us]':>11} "
+          f"{'chain [us]':>11} {'ratio':>6}")
+    for name in ("flex1 (2 modes)", "flex2 (2 modes)", "flex2 (5 modes)"):
+        model = plants[name].model
+        closed, chain = (forward_dynamics_per_call(model, generic,
+                                                   args.calls, args.repeats)
+                         for generic in (False, True))
+        print(f"{name:18} {1e6 * closed:11.1f} {1e6 * chain:11.1f} "
+              f"{chain / closed:6.2f}")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
-"""The planar chain model: its instances reproduce the hand-written
-rigid2, flex1 and flex2 models, De Luca and Siciliano's arm has their
+"""The planar chain model: the closed forms of rigid2, flex1 and flex2
+(flex1 and flex2 are chain instances, ChainArmModel) equal the chain's own
+equations, De Luca and Siciliano's arm has their
 clamped-mass frequencies, its energy changes by the torques' work, and it
 is scalar-generic."""
 
@@ -16,6 +17,7 @@ import scipy.linalg
 
 from drake_flex.models import RigidTwoLinkModel
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain
+from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.models.chains import (
     deluca_siciliano,
     deluca_siciliano_beam,
@@ -48,9 +50,13 @@ PAIRS = list(_pairs())
 
 
 @pytest.mark.parametrize("name,model,chain", PAIRS, ids=[p[0] for p in PAIRS])
-def test_the_chain_reproduces_the_hand_written_models(name, model, chain):
+def test_the_chain_reproduces_the_closed_forms(name, model, chain):
     rng = np.random.default_rng(1)
     assert chain.n_q == model.n_q
+    if name != "rigid2":  # an instance of the chain, whose K and E2 it is
+        assert isinstance(model, ChainArmModel)
+        np.testing.assert_array_equal(model.K, chain.K[model.n_u:,
+                                                       model.n_u:])
     for _ in range(5):
         q = rng.normal(size=model.n_q)
         q[model.n_u:] *= 0.02
@@ -245,7 +251,7 @@ def test_the_drawings_joints_and_a_stiffened_links_foreshortening():
     np.testing.assert_allclose(drawn[-1], stiff.forward_kinematics(q1),
                                atol=1e-15)
     delta = q1[1:]
-    link = stiff.stiffened.chain.modal[0]
+    link = stiff.chain.modal[0]
     phi_prime = link.shapes.dphi(np.linspace(0.0, 1.0, 2001)) / link.length
     G1 = scipy.integrate.trapezoid(
         phi_prime[:, None, :] * phi_prime[None, :, :],

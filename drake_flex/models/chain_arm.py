@@ -125,10 +125,12 @@ class ChainArmModel(FlexibleArmModel):
                          for i in range(self.n_u)])
 
     def link_points(self, q, samples: int = 21) -> np.ndarray:
-        """The base, then points along each deflected link (float)."""
+        """The base, then points along each deflected link, a rigid one's
+        end only (float)."""
         q = np.asarray(q, float)
         xi = np.linspace(0.0, 1.0, samples)
         points = [np.zeros(2)]
-        for i in range(self.n_u):
-            points += [self.chain.point(q, i, x) for x in xi[1:]]
+        for i, modal in enumerate(self.chain.modal):
+            along = xi[1:] if modal is not None else xi[-1:]
+            points += [self.chain.point(q, i, x) for x in along]
         return np.array(points)

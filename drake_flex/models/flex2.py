@@ -17,14 +17,14 @@
 
 import numpy as np
 
-from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.models.chains import flex2_chain
-from drake_flex.models.flexible import FlexibleArmModel, chain_when_stiffened
+from drake_flex.models.closed_form import ClosedFormArmModel, closed_form
 from drake_flex.params import RigidFlexibleParams
 
 
-class RigidFlexibleTwoLinkModel(FlexibleArmModel):
-    """Model of the rigid + flexible two-link arm (``flex2``)."""
+class RigidFlexibleTwoLinkModel(ClosedFormArmModel):
+    """Model of the rigid + flexible two-link arm (``flex2``): the planar
+    chain of a uniform rigid bar and a flexible link, in closed form."""
 
     n_u = 2
     n_links = 2
@@ -34,22 +34,16 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         self.params = params if params is not None else RigidFlexibleParams()
         self.params.validate()
         p = self.params
-        super().__init__(p.beam, n_modes, p.gravity, p.hub_damping, p.alpha,
-                         shapes)
-        L = self.link
+        chain = flex2_chain(p, n_modes, shapes)
+        L = chain.modal[-1]
         # mass carried at the elbow by link 1: M1 + the whole link 2 + M_l
         self.elbow_load = p.elbow_mass + L.mass + L.payload_mass
         self.I1 = (p.hub_inertia + p.m1 * p.l1**2 / 3.0
                    + self.elbow_load * p.l1**2)
         self.I2 = L.I0 + p.elbow_inertia
-        self.elbow_arm = p.l1
-        # with geometric stiffening the arm is the planar chain's
-        # (drake_flex.models.chain_stiffening): its whole kinetic energy
-        self.stiffened = ChainArmModel(flex2_chain(p, n_modes, shapes),
-                                       p.alpha) if self.stiffening else None
-        self.check_conditioning()
+        super().__init__(chain, p.alpha, n_modes)
 
-    @chain_when_stiffened
+    @closed_form
     def mass_matrix(self, q) -> np.ndarray:
         """M(q), design 3.4."""
         q2, delta = q[1], np.asarray(q)[2:]
@@ -62,7 +56,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         rest = np.column_stack([u, L.w, L.M_dd])
         return np.vstack([row1, row2, rest])
 
-    @chain_when_stiffened
+    @closed_form
     def bias(self, q, v) -> np.ndarray:
         """h(q, qd): Coriolis and centrifugal terms."""
         q2, delta = q[1], np.asarray(q)[2:]
@@ -83,7 +77,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         p = self.params
         return p.m1 * p.l1 / 2.0 + self.elbow_load * p.l1
 
-    @chain_when_stiffened
+    @closed_form
     def gravity(self, q) -> np.ndarray:
         """G(q) = dV_g/dq."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
@@ -93,7 +87,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         G1 = g * self._link1_moment() * np.cos(q1) + G2
         return np.concatenate([[G1, G2], g * L.v * c])
 
-    @chain_when_stiffened
+    @closed_form
     def gravity_potential(self, q):
         """V_g = g [m1 l1/2 + ...) sin q1 + s sin th + (v^T delta) cos th]."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
@@ -101,7 +95,7 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
         return self.g * (self._link1_moment() * np.sin(q1)
                          + L.s * np.sin(th) + (L.v @ delta) * np.cos(th))
 
-    @chain_when_stiffened
+    @closed_form
     def forward_kinematics(self, q) -> np.ndarray:
         """Tip position including the deflection."""
         q1, th, delta = q[0], q[0] + q[1], np.asarray(q)[2:]
@@ -113,20 +107,3 @@ class RigidFlexibleTwoLinkModel(FlexibleArmModel):
             l1 * np.cos(q1) + x_e * c - w_e * s,
             l1 * np.sin(q1) + x_e * s + w_e * c,
         ])
-
-    def joint_positions(self, q) -> np.ndarray:
-        """The base and the elbow (2 x 2, for drawing)."""
-        q1, l1 = float(q[0]), self.params.l1
-        return np.array([np.zeros(2), [l1 * np.cos(q1), l1 * np.sin(q1)]])
-
-    @chain_when_stiffened
-    def link_points(self, q, samples: int = 21) -> np.ndarray:
-        """Base, elbow and points along the deflected link 2 (float)."""
-        th = float(q[0] + q[1])
-        elbow = self.joint_positions(q)[1]
-        xi = np.linspace(0.0, 1.0, samples)
-        w = self.deflection(q, xi)
-        x = self.link.length * xi
-        c, s = np.cos(th), np.sin(th)
-        beam = elbow + np.column_stack([x * c - w * s, x * s + w * c])
-        return np.vstack([np.zeros(2), beam])

@@ -1,5 +1,5 @@
-"""Flexible arms by assumed modes: what the single link and the two-link arm
-share (design 3.3-3.5, thesis 2.2 and 4.1).
+"""Flexible arms by assumed modes: what every flexible arm model shares
+(design 3.3-3.5, thesis 2.2 and 4.1).
 
     M(q) qdd + h(q, qd) + G(q) + [0; K delta] + [E1 qd_j; E2 deltad]
         = [tau; 0]
@@ -10,11 +10,10 @@ method accepts float, AutoDiffXd and Expression scalars.
 """
 
 import copy
-import functools
 
 import numpy as np
 
-from drake_flex.beam import ModalLink, ModeShapes, damping_matrix, modal_link
+from drake_flex.beam import ModalLink, ModeShapes, modal_link
 from drake_flex.checks import check_count
 from drake_flex.linalg import shared, solve_small
 from drake_flex.params import BeamParams
@@ -34,49 +33,20 @@ def make_link(beam: BeamParams, n_modes: int,
 MAX_CONDITION = 1e10
 
 
-def chain_when_stiffened(method):
-    """A model method that the arm's planar chain (``stiffened``, a
-    ChainArmModel) answers instead when the link has geometric stiffening:
-    the method's own equations are the thesis's, without it."""
-    name = method.__name__
-
-    @functools.wraps(method)
-    def answer(self, *args, **kwargs):
-        if self.stiffened is not None:
-            return getattr(self.stiffened, name)(*args, **kwargs)
-        return method(self, *args, **kwargs)
-
-    return answer
-
-
 class FlexibleArmModel:
-    """Shared numerics; subclasses define M, h, G and the kinematics.
+    """Shared numerics; subclasses define M, h, G and the kinematics
+    (ChainArmModel over a planar chain, and the closed forms of
+    drake_flex.models.closed_form).
 
-    Attributes: ``link`` (the flexible link's ModalLink), ``K``, ``E2``,
-    ``E1`` (per joint), ``alpha`` (per joint), ``n_q``, ``n_u``.
+    Attributes a subclass sets: ``K``, ``E2``, ``E1`` (per joint),
+    ``alpha`` (per joint), ``n_q``, ``n_u``, ``n_modes``,
+    ``modes_per_link``, ``g``, ``stiffening``, ``params``; and for
+    ``solve_mass``, ``_Mdd_inv`` (the inverse of the last link's constant
+    modal block).
     """
 
     n_u: int
     n_links: int
-    stiffened = None  # the chain model that answers with stiffening
-
-    def __init__(self, beam: BeamParams, n_modes: int, gravity: float,
-                 hub_damping, alpha, shapes: ModeShapes | None = None
-                 ) -> None:
-        self.link = make_link(beam, n_modes, shapes)
-        self._Mdd_inv = np.linalg.inv(self.link.M_dd)
-        self.n_modes = n_modes
-        self.modes_per_link = n_modes
-        self.n_q = self.n_u + n_modes
-        self.g = float(gravity)
-        self.K = self.link.K
-        self.E2 = damping_matrix(self.link, beam.damping_ratios)
-        self.E1 = np.broadcast_to(np.asarray(hub_damping, float),
-                                  (self.n_u,)).copy()
-        self.alpha = np.broadcast_to(np.asarray(alpha, float),
-                                     (self.n_u,)).copy()
-        self.stiffening = bool(beam.geometric_stiffening)
-        self.elbow_arm = 0.0  # l1 of a rigid link carrying the flexible one
 
     def check_conditioning(self) -> None:
         """ValueError when M at rest is too ill-conditioned for double
@@ -89,12 +59,6 @@ class FlexibleArmModel:
                 f"the arm's mass matrix at rest has condition number "
                 f"{cond:.3g}, above {MAX_CONDITION:.0e}: its masses and "
                 "inertias are too far apart for double precision")
-
-    @property
-    def flexible_links(self) -> list:
-        """Per flexible link: (its joint, its ModalLink, its columns of
-        delta); here the last link is the flexible one."""
-        return [(self.n_u - 1, self.link, slice(0, self.n_modes))]
 
     @property
     def payload(self) -> tuple[float, float]:
@@ -112,14 +76,6 @@ class FlexibleArmModel:
         if damping_ratio is not None:
             params.beam.damping_ratios = [float(damping_ratio)]
         return params
-
-    def link_beams(self) -> list[BeamParams]:
-        """The beam of each flexible link, in flexible_links' order."""
-        return [self.params.beam]
-
-    def mode_basis(self):
-        """The mode shapes the model keeps (``shapes`` of its class)."""
-        return self.link.shapes
 
     def with_payload(self, mass: float, inertia: float):
         """This arm carrying another payload (kg, kg m^2) in the same mode
@@ -166,7 +122,6 @@ class FlexibleArmModel:
         return np.vstack([np.eye(self.n_u),
                           np.zeros((self.n_modes, self.n_u))])
 
-    @chain_when_stiffened
     def solve_mass(self, q, b) -> np.ndarray:
         """M(q)^-1 b (b a vector or a matrix of columns).
 
@@ -194,7 +149,6 @@ class FlexibleArmModel:
         x = np.column_stack(out)
         return x[:, 0] if b.ndim == 1 else x
 
-    @chain_when_stiffened
     def forward_dynamics(self, q, v, tau) -> np.ndarray:
         """qdd = M^-1 (B tau - h - G - [0; K delta] - damping)."""
         return self.solve_mass(q, self.net_forces(
@@ -268,11 +222,6 @@ class FlexibleArmModel:
         H = np.linalg.inv(np.asarray(self.mass_matrix(q), float))
         n = self.n_u
         return H[:n, :n] + self.psi() @ H[n:, :n]
-
-    def deflection(self, q, xi) -> np.ndarray:
-        """w(xi) = Phi(xi)^T delta of the flexible link [m] (float)."""
-        _, delta = self.split(q)
-        return self.link.shapes.phi(xi).T @ np.asarray(delta, float)
 
     def state_names(self) -> list[str]:
         """Names of the state entries, x = [q, delta, qdot, deltadot]."""
