@@ -5,8 +5,8 @@
 
 Prints the median time per EvalTimeDerivatives call for each plant (float
 and AutoDiffXd), side by side in one run, and the ratio to rigid2; the
-last two rows are arms on the planar chain. Then, per flexible thesis arm,
-its model's forward dynamics on floats by the thesis's closed forms
+last two rows are arms on the planar chain. Then, per thesis arm, its
+model's forward dynamics on floats by the thesis's closed forms
 beside the planar chain's own equations for the same arm (the model is an
 instance of the chain, drake_flex.models.closed_form).
 """
@@ -100,7 +100,8 @@ def main() -> None:
               f"{1e6 * t_ad:16.1f}")
     print(f"\n{'forward dynamics':18} {'closed [us]':>11} "
           f"{'chain [us]':>11} {'ratio':>6}")
-    for name in ("flex1 (2 modes)", "flex2 (2 modes)", "flex2 (5 modes)"):
+    for name in ("rigid2", "flex1 (2 modes)", "flex2 (2 modes)",
+                 "flex2 (5 modes)"):
         model = plants[name].model
         closed, chain = (forward_dynamics_per_call(model, generic,
                                                    args.calls, args.repeats)

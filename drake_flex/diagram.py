@@ -73,7 +73,7 @@ def controller_model(scenario: Scenario, plant):
     with the scenario's deliberate payload error or fewer modes."""
     err = scenario.model_error
     model = plant.model
-    if not hasattr(model, "flexible_links") or (
+    if not model.flexible_links or (
             err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0
             and err.n_modes in (None, model.modes_per_link)):
         return model

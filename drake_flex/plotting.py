@@ -258,7 +258,7 @@ def save_figures(result, folder) -> list[str]:
     """Write one PNG per figure into ``folder``; return the file names."""
     names = []
     figures = dict(FIGURES)
-    if hasattr(result.built.plant.model, "flexible_links"):
+    if result.built.plant.model.flexible_links:
         figures["deflection"] = plot_deflection
     for name, make in figures.items():
         filename = f"{name}.png"

@@ -1,5 +1,5 @@
 """The planar chain model: the closed forms of rigid2, flex1 and flex2
-(flex1 and flex2 are chain instances, ChainArmModel) equal the chain's own
+(each model an instance of its chain, ChainArmModel) equal the chain's own
 equations, De Luca and Siciliano's arm has their
 clamped-mass frequencies, its energy changes by the torques' work, and it
 is scalar-generic."""
@@ -53,10 +53,8 @@ PAIRS = list(_pairs())
 def test_the_chain_reproduces_the_closed_forms(name, model, chain):
     rng = np.random.default_rng(1)
     assert chain.n_q == model.n_q
-    if name != "rigid2":  # an instance of the chain, whose K and E2 it is
-        assert isinstance(model, ChainArmModel)
-        np.testing.assert_array_equal(model.K, chain.K[model.n_u:,
-                                                       model.n_u:])
+    assert isinstance(model, ChainArmModel)  # whose K and E2 it is
+    np.testing.assert_array_equal(model.K, chain.K[model.n_u:, model.n_u:])
     for _ in range(5):
         q = rng.normal(size=model.n_q)
         q[model.n_u:] *= 0.02

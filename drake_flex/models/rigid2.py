@@ -15,23 +15,27 @@ from typing import Literal
 import numpy as np
 
 from drake_flex.linalg import shared, solve_spd
+from drake_flex.models.chain_arm import ChainArmModel
+from drake_flex.models.chains import rigid2_chain
 from drake_flex.params import RigidTwoLinkParams
 
 
-class RigidTwoLinkModel:
+class RigidTwoLinkModel(ChainArmModel):
     """Model of the rigid two-link arm; one object serves plant and controllers.
 
     Generalized coordinates q = [q1, q2], velocities v = qdot, input
     tau = [tau1, tau2] (the input matrix B is the identity).
-    """
 
-    n_q = 2
-    n_u = 2
-    n_links = 2
+    An instance of the planar chain of two rigid links (ChainArmModel,
+    no modes), which gives its drawing and the chain's interface; the
+    dynamics and kinematics below are chapter 2's closed forms (D, C, g),
+    checked against the chain and against Drake's MultibodyPlant.
+    """
 
     def __init__(self, params: RigidTwoLinkParams | None = None) -> None:
         self.params = params if params is not None else RigidTwoLinkParams()
         self.params.validate()
+        super().__init__(rigid2_chain(self.params), alpha=0.0)
 
     # --- kinematics (2.1)-(2.8) ------------------------------------------
     def forward_kinematics(self, q) -> np.ndarray:
@@ -42,17 +46,6 @@ class RigidTwoLinkModel:
             p.l1 * np.cos(q1) + p.l2 * np.cos(q1 + q2),
             p.l1 * np.sin(q1) + p.l2 * np.sin(q1 + q2),
         ])
-
-    def link_points(self, q) -> np.ndarray:
-        """Base, elbow and tip positions as a 3 x 2 array (for drawing)."""
-        return np.vstack([self.joint_positions(q),
-                          self.forward_kinematics(q)])
-
-    def joint_positions(self, q) -> np.ndarray:
-        """The base and the elbow (n_u x 2, for drawing)."""
-        p = self.params
-        return np.array([np.zeros(2),
-                         [p.l1 * np.cos(q[0]), p.l1 * np.sin(q[0])]])
 
     def jacobian(self, q) -> np.ndarray:
         """Tip Jacobian J(q) with Xdot = J qdot, eq. (2.6)."""
