@@ -11,9 +11,9 @@ Prints, per case and backend, the median wall time of
 ``drake_flex.run.run`` (diagram build and simulation; no file output),
 the integrator's steps and derivative evaluations, and the ratio to
 rigid2 + PD on the default backend; then the main command's wall time
-(``--no-plots``, warm cache), where its start-up goes (``python -X
-importtime``: the slowest imports) and how long writing its files takes
-(in this process, after the first writer's imports).
+(``--no-plots``, warm caches; then with ``--mat`` too), where its start-up
+goes (``python -X importtime``: the slowest imports) and how long writing
+its files takes (in this process, after the first writer's imports).
 """
 
 import argparse
@@ -44,20 +44,25 @@ SLOW = "flex2 + dynamic, filter"  # one run on casadi: about a minute
 def main_command(repeats: int) -> None:
     script = str(ROOT / "scripts" / "run_diagram.py")
     env = dict(os.environ, MPLBACKEND="Agg")
+    # Python's default, as an installed package has it: the modules'
+    # bytecode cached, not compiled from source by every process
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    print()
     with tempfile.TemporaryDirectory() as tmp:
-        times = []
-        for k in range(repeats + 1):  # the first fills the cache
-            start = time.perf_counter()
-            subprocess.run([sys.executable, script, "--plant", "flex2",
-                            "--ctrl", "dynamic", "--no-plots", "--out",
-                            f"{tmp}/run{k}"], check=True,
-                           capture_output=True, env=env)
-            times.append(time.perf_counter() - start)
-        print(f"\nmain command (--no-plots, warm): median "
-              f"{statistics.median(times[1:]):.2f} s wall")
-        done = subprocess.run([sys.executable, "-X", "importtime", script,
-                               "--help"], capture_output=True, text=True,
-                              env=env)
+        for flags in (["--no-plots"], ["--no-plots", "--mat"]):
+            times = []
+            for k in range(repeats + 1):  # the first fills the cache
+                start = time.perf_counter()
+                subprocess.run([sys.executable, script, "--plant", "flex2",
+                                "--ctrl", "dynamic", *flags, "--out",
+                                f"{tmp}/run{len(flags)}_{k}"], check=True,
+                               capture_output=True, env=env)
+                times.append(time.perf_counter() - start)
+            print(f"main command ({' '.join(flags)}, warm): median "
+                  f"{statistics.median(times[1:]):.2f} s wall")
+    done = subprocess.run([sys.executable, "-X", "importtime", script,
+                           "--help"], capture_output=True, text=True,
+                          env=env)
     rows = []
     for line in done.stderr.splitlines():
         parts = line.split("|")
