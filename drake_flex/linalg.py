@@ -112,8 +112,10 @@ def _unformed(M, b):
 
 
 def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve A x = b for a general (not symmetric) 1 x 1 or 2 x 2 A, any
-    scalar type; float arrays of any size go to np.linalg.solve."""
+    """Solve A x = b for a general (not symmetric) A, any scalar type:
+    1 x 1 and 2 x 2 in closed form; floats by np.linalg.solve; larger
+    systems of other scalars by an LU factorisation without pivoting
+    (``_solve_lu``)."""
     A = np.asarray(A)
     b = np.asarray(b)
     if A.shape == (1, 1):
@@ -126,5 +128,31 @@ def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         ])
     if A.dtype != object and b.dtype != object:
         return np.linalg.solve(A, b)
-    raise ValueError(f"solve_small handles 1 x 1 and 2 x 2 systems of "
-                     f"non-float scalars, got {A.shape}")
+    if _share is None and any(isinstance(e, Expression) for e in A.flat):
+        return _unformed(A, b)
+    return _solve_lu(A, b)
+
+
+def _solve_lu(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """A^-1 b by Doolittle's LU without pivoting, its pivots and
+    multipliers shared. Without pivoting it needs A's leading minors away
+    from zero: true of the laws' gains (a computed-torque B = H11 + psi H21
+    is the SPD H11 at alpha = 0 and stays near it below alpha*)."""
+    n = A.shape[0]
+    U = np.array(A, dtype=object)
+    L = np.eye(n, dtype=object)
+    for j in range(n):
+        U[j, j:] = shared(U[j, j:])  # the pivot row is read by every row
+        for i in range(j + 1, n):
+            L[i, j] = _share_row(U[i, j] / U[j, j])
+            U[i, j + 1:] = U[i, j + 1:] - L[i, j] * U[j, j + 1:]
+    x = np.array(b, dtype=object)
+    for i in range(n):  # L y = b
+        for k in range(i):
+            x[i] = x[i] - L[i, k] * x[k]
+        x[i] = _share_row(x[i])
+    for i in reversed(range(n)):  # U x = y
+        for k in range(i + 1, n):
+            x[i] = x[i] - U[i, k] * x[k]
+        x[i] = _share_row(x[i] / U[i, i])
+    return x

@@ -220,11 +220,38 @@ TwoFlexibleLinkPlant_ = _define_flexible_plant(
 )
 
 
+@template_system("PlanarChainPlant_", __name__)
+def PlanarChainPlant_(T):
+    """Any planar chain of rigid and flexible links as a plant: ``model``
+    a ``ChainArmModel`` of its ``PlanarChain`` (drake_flex.models.chain),
+    x = [joints, each flexible link's modes, their rates]; the ports of
+    every plant. A shipped arm's own plant adds its parameters and payload
+    changes; this one integrates the chain it is given.
+
+    Args:
+        model: the arm's model; scalar conversion shares it.
+    """
+
+    class Impl(_ModelPlant, LeafSystem_[T]):
+        def _construct(self, model, converter=None):
+            LeafSystem_[T].__init__(self, converter=converter)
+            self.model = model
+            self.params = getattr(model, "params", None)
+            self.n_modes = model.n_modes
+            _declare_plant_ports(self, T, model)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other.model, converter=converter)
+
+    return Impl
+
+
 # the float systems, each instantiated on first use: an instantiation
 # costs pydrake an inspection of the call stack, so a run pays only for
 # the arm it builds
 _FLOAT = ("RigidTwoLinkPlant", "FlexibleLinkPlant",
-          "RigidFlexibleTwoLinkPlant", "TwoFlexibleLinkPlant")
+          "RigidFlexibleTwoLinkPlant", "TwoFlexibleLinkPlant",
+          "PlanarChainPlant")
 
 
 def __getattr__(name: str):

@@ -131,6 +131,44 @@ def segment_chain_flexflex(params: TwoFlexibleParams,
     return _finalized(plant)
 
 
+def segment_chain_of(chain, N: int) -> MultibodyPlant:
+    """Any PlanarChain (drake_flex.models.chain) likewise: per joint the
+    hub's mass welded at the joint and its inertia on the joint's child,
+    then the link, a rigid body or N segments; the payload welded at the
+    last tip."""
+    from drake_flex.models.chain_parts import RigidLink
+
+    plant = MultibodyPlant(0.0)
+    frame = plant.world_frame()
+    for i, (link, hub) in enumerate(zip(chain.links, chain.hubs,
+                                        strict=True)):
+        if hub.mass > 0:
+            _weld_point_mass(plant, f"hub{i}_mass", frame, hub.mass)
+        frame = _hub(plant, f"hub{i}", frame, hub.inertia)
+        if isinstance(link, RigidLink):
+            J = link.inertia
+            body = plant.AddRigidBody(
+                f"link{i}", SpatialInertia.MakeFromCentralInertia(
+                    link.mass, [link.com, 0.0, 0.0],
+                    RotationalInertia(J, J, J)))
+            plant.WeldFrames(frame, body.body_frame())
+            frame = plant.AddFrame(FixedOffsetFrame(
+                f"link{i}_end", body.body_frame(),
+                RigidTransform([link.length, 0.0, 0.0])))
+        else:
+            bare = copy.deepcopy(link.beam)  # the chain places the load
+            bare.payload_mass = bare.payload_inertia = 0.0
+            frame = _add_beam(plant, frame, bare, N, prefix=f"link{i}_")
+    if chain.payload_mass > 0 or chain.payload_inertia > 0:
+        J = max(chain.payload_inertia, 1e-12)
+        payload = plant.AddRigidBody(
+            "payload", SpatialInertia.MakeFromCentralInertia(
+                max(chain.payload_mass, 1e-12), [0.0, 0.0, 0.0],
+                RotationalInertia(J, J, J)))
+        plant.WeldFrames(frame, payload.body_frame())
+    return _finalized(plant)
+
+
 def free_frequencies(plant: MultibodyPlant) -> np.ndarray:
     """Natural frequencies at rest [rad/s], the hub free (rigid mode
     dropped): sqrt of eig(M^-1 K) with K the springs' stiffness."""

@@ -5,7 +5,6 @@ to more modes; the filter search and the damping a design needs."""
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import math
 from typing import TYPE_CHECKING
@@ -30,13 +29,12 @@ def refined(model, n_modes: int = REFINE_MODES):
     the model itself when it is rigid or already has as many."""
     if not is_flexible(model) or model.modes_per_link >= n_modes:
         return model
-    return type(model)(copy.deepcopy(model.params), n_modes)
+    return model.with_modes(n_modes)
 
 
 def with_damping(model, zeta: float):
     """The same flexible arm with every mode damped by the ratio ``zeta``."""
-    return type(model)(model.params_with(damping_ratio=zeta),
-                       model.modes_per_link)
+    return model.with_damping_ratio(zeta)
 
 
 def at_rest(model, q) -> np.ndarray:

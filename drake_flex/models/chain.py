@@ -90,8 +90,8 @@ class PlanarChain:
         if len(self.hubs) != n:
             raise ValueError(f"a chain of {n} links needs {n} hubs, got "
                              f"{len(self.hubs)}")
-        self.payload_mass, self.payload_inertia = payload_mass, \
-            payload_inertia
+        self.payload_mass, self.payload_inertia = payload_mass, payload_inertia
+        self.nodes = nodes  # the quadrature's, for drake_flex.models.chains
         self.g, self.n_u = float(gravity), n
         self.E1 = np.broadcast_to(np.asarray(hub_damping, float), (n,))
         shapes = list(shapes) if shapes is not None else [None] * n

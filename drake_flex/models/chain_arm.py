@@ -5,10 +5,14 @@ with any number of flexible links."""
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from drake_flex.linalg import shared, solve_spd
 from drake_flex.models.chain import PlanarChain
+from drake_flex.models.chain_parts import FlexibleLink
+from drake_flex.models.chains import varied
 from drake_flex.models.flexible import FlexibleArmModel
 
 
@@ -22,11 +26,16 @@ class ChainArmModel(FlexibleArmModel):
     and an LDL^T of the rest (``solve_mass``).
     """
 
+    params = None  # a shipped arm's parameters (its subclass sets them)
+
     def __init__(self, chain: PlanarChain, alpha) -> None:
         self.chain = chain
         self.n_u = self.n_links = chain.n_u
         self.n_q = chain.n_q
         self.n_modes = chain.n_q - chain.n_u
+        self.modes_per_link = max((link.n_modes for link in chain.links
+                                   if isinstance(link, FlexibleLink)),
+                                  default=0)
         self.g = chain.g
         n = self.n_u
         self.K = chain.K[n:, n:]
@@ -52,6 +61,22 @@ class ChainArmModel(FlexibleArmModel):
     def mode_basis(self):
         return [m.shapes if m is not None else None
                 for m in self.chain.modal]
+
+    def with_modes(self, n_modes: int) -> ChainArmModel:
+        """The same arm with ``n_modes`` per flexible link (a shipped arm:
+        from its parameters, with its own damping rule)."""
+        if self.params is not None:
+            return type(self)(copy.deepcopy(self.params), n_modes)
+        return ChainArmModel(varied(self.chain, n_modes=n_modes),
+                             self.alpha)
+
+    def with_damping_ratio(self, zeta: float) -> ChainArmModel:
+        """The same arm with every mode damped by the ratio ``zeta``."""
+        if self.params is not None:
+            return type(self)(self.params_with(damping_ratio=zeta),
+                              self.modes_per_link)
+        return ChainArmModel(varied(self.chain, damping_ratio=zeta),
+                             self.alpha)
 
     def mass_matrix(self, q) -> np.ndarray:
         """M(q) of the chain (drake_flex.models.chain)."""

@@ -4,6 +4,7 @@ flexible links, hubs, and a link's moments of mass in its own frame."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -55,9 +56,14 @@ class Moments:
     stiff: object = None  # a stiffened link's Foreshortening
 
 
+@functools.lru_cache(maxsize=16)
 def leggauss01(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [0, 1] (kept per n, read-only:
+    every chain asks for the same)."""
     x, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * (x + 1.0), 0.5 * w
+    nodes, weights = 0.5 * (x + 1.0), 0.5 * w
+    nodes.flags.writeable = weights.flags.writeable = False
+    return nodes, weights
 
 
 def carried_load(links, hubs, i: int, payload_mass: float,

@@ -3,6 +3,9 @@ their parameters, and De Luca and Siciliano's two-flexible-link arm."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain, RigidLink
 from drake_flex.params import (
     FlexibleLinkParams,
@@ -54,3 +57,24 @@ def deluca_siciliano(n_modes: int = 2, gravity: float = 0.0,
         [FlexibleLink(beam, n_modes), FlexibleLink(beam, n_modes)],
         [Hub(0.0, 0.1), Hub(1.0, 0.1)], 0.1, 0.0005, gravity,
         nodes=nodes)
+
+
+def varied(chain: PlanarChain, n_modes: int | None = None,
+           damping_ratio: float | None = None) -> PlanarChain:
+    """``chain`` with ``n_modes`` per flexible link (their clamped-mass
+    shapes) or every flexible link's modes damped by ``damping_ratio``;
+    the rest as it is."""
+    links = []
+    for link in chain.links:
+        if isinstance(link, FlexibleLink):
+            beam = copy.deepcopy(link.beam)
+            if damping_ratio is not None:
+                beam.damping_ratios = [float(damping_ratio)]
+            link = FlexibleLink(beam, link.n_modes if n_modes is None
+                                else int(n_modes))
+        links.append(dataclasses.replace(link))
+    shapes = None if n_modes is not None else [
+        m.shapes if m is not None else None for m in chain.modal]
+    return PlanarChain(links, copy.deepcopy(chain.hubs), chain.payload_mass,
+                       chain.payload_inertia, chain.g, chain.E1.copy(),
+                       chain.nodes, shapes)
