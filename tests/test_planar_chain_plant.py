@@ -147,3 +147,21 @@ def test_a_general_solve_of_any_size_and_scalar():
     Ainv = np.linalg.inv(A)
     grad = -np.einsum("ki,j->kij", Ainv, x_ref).reshape(4, 16)
     np.testing.assert_allclose(ExtractGradient(x), grad, atol=1e-12)
+
+
+def test_computed_torque_refuses_a_middle_links_alpha_above_its_alpha_star():
+    """The check reads every flexible link, not only the last joint's, and
+    names the link's own alpha and alpha*."""
+    from drake_flex.analysis import alpha_star
+
+    a_star = alpha_star(ChainArmModel(three_links(3), 0.0), link=1)
+    assert 0.1 < a_star < 1.0
+    for alpha, refused in ((a_star - 0.01, False), (a_star + 0.01, True)):
+        model = ChainArmModel(three_links(3), [0.0, alpha, 0.0])
+        if refused:
+            with pytest.raises(ValueError, match=(
+                    rf"alpha = {alpha:g} is at or above alpha\* = "
+                    rf"{a_star:.4f} ")):
+                ComputedTorqueController(model=model, kp=100.0, kd=20.0)
+        else:
+            ComputedTorqueController(model=model, kp=100.0, kd=20.0)

@@ -14,6 +14,7 @@ at or above its model's alpha*.
 """
 
 from collections.abc import Sequence
+import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_, LeafSystem_
@@ -24,20 +25,27 @@ from drake_flex.linalg import solve_small
 
 
 def check_minimum_phase(model) -> None:
-    """Raise ValueError when a flexible model's alpha is at or above alpha*
-    (its zero dynamics, design 3.5, would not be stable)."""
+    """Raise ValueError when a flexible link's alpha is at or above its
+    alpha* (the others at the model's alpha): the zero dynamics (design
+    3.5) would not be stable. Each link's scan stops at its own alpha."""
     if model.n_q == model.n_u:
         return
-    from drake_flex.analysis import alpha_star
+    from drake_flex.analysis import alpha_star, is_minimum_phase
 
-    a_star = alpha_star(model, damped=True)
-    alpha = float(model.alpha[-1])
-    if not alpha < a_star:
-        raise ValueError(
-            f"ComputedTorqueController: alpha = {alpha:g} is at or above "
-            f"alpha* = {a_star:.4f} of this model: the zero dynamics are "
-            f"unstable; choose alpha in [0, {a_star:.4f})"
-        )
+    links = model.flexible_links
+    for j, _, _ in links:
+        alpha = float(model.alpha[j])
+        a_star = alpha_star(model, damped=True, alpha_max=alpha, link=j)
+        if math.isinf(a_star) and not is_minimum_phase(model, alpha,
+                                                       link=j):
+            a_star = alpha_star(model, damped=True, link=j)  # just below
+        if not alpha < a_star:
+            which = f" of link {j + 1}" if len(links) > 1 else ""
+            raise ValueError(
+                f"ComputedTorqueController: alpha{which} = {alpha:g} is at "
+                f"or above alpha* = {a_star:.4f} of this model: the zero "
+                f"dynamics are unstable; choose alpha in [0, {a_star:.4f})"
+            )
 
 
 @template_system("ComputedTorqueController_", __name__)
