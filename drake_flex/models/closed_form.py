@@ -5,7 +5,7 @@ forms (design 3.3, 3.4).
 
 The closed forms are the chain's equations written out for these arms:
 tests/test_chain.py checks them against the chain's own methods to 1e-10,
-and they evaluate about three times faster in Python. They leave out
+and they evaluate three to four times faster in Python. They leave out
 geometric stiffening, so with it on the chain's methods answer instead.
 Everything else (the modal link and its K and E2, the output per flexible
 link, the drawing's points, the energies) is the chain's.
