@@ -234,6 +234,13 @@ def PlanarChainPlant_(T):
 
     class Impl(_ModelPlant, LeafSystem_[T]):
         def _construct(self, model, converter=None):
+            from drake_flex.models.chain_arm import ChainArmModel
+
+            if not isinstance(model, ChainArmModel):
+                raise TypeError(
+                    f"PlanarChainPlant takes a ChainArmModel (for a chain: "
+                    f"ChainArmModel(chain, alpha)), got "
+                    f"{type(model).__name__}")
             LeafSystem_[T].__init__(self, converter=converter)
             self.model = model
             self.params = getattr(model, "params", None)

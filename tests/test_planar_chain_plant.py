@@ -44,6 +44,14 @@ def three_links(n_modes: int, gravity: float = 0.0,
         gravity)
 
 
+def test_the_plant_takes_the_chains_model_and_says_so():
+    with pytest.raises(TypeError, match=r"ChainArmModel\(chain, alpha\)"):
+        PlanarChainPlant(three_links(2))
+    plant = PlanarChainPlant(ChainArmModel(three_links(2), 0.0))
+    assert plant.num_continuous_states() == 2 * (3 + 2)
+    assert plant.ToAutoDiffXd().model is plant.model  # one model object
+
+
 def test_the_free_arms_frequencies_are_the_segment_chains():
     """The whole arm's first four free frequencies (six modes) against
     40 bars and springs in MultibodyPlant, to 1%."""
