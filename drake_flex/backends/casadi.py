@@ -9,9 +9,9 @@ CVODES integrates over one chunk of the log grid per update of a Drake
 system (drake_flex.backends.sampled, every ``PERIOD`` s) and restarts
 at the next: the divergence limits are checked on every logged state,
 and a run that leaves them stops at the first logged time outside. Each
-restart begins again at order 1 with a small step, so the chunk is
-longer than the native loop's update (0.5 s against 0.1 s): on the short
-loops the restarts are much of CVODES's work. Its
+restart begins again at order 1 with a small step, so the chunk is not
+shorter than 0.5 s: on the short loops the restarts are much of CVODES's
+work. Its
 tolerances are rtol = atol = ``accuracy``, as dopri5's and scipy's (a
 tenth of that cost 19x the evaluations on the benchmark's stiff K1 =
 1000 loop, benchmarks/bench.py run with each).

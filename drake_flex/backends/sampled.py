@@ -12,10 +12,12 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_flex.backends import Loop, Stop
 
-# simulated time between two updates of a compiled loop: long enough that
-# the Python between them costs little (and CVODES's restarts), short
-# enough that a diverging run's chunk ends soon after it left its limits
-UPDATE_PERIOD = 0.1
+# simulated time between two updates of the native loop, which checks
+# its limits on every step in C: the period only sets how often Python
+# runs between them (the progress bar, Ctrl-C), and at 0.1 s its 100
+# updates were a tenth of a short rigid run (the casadi backend's chunk,
+# whose limits are checked on the log grid after it, is its own PERIOD)
+UPDATE_PERIOD = 0.5
 
 
 class _Stepper(LeafSystem):
