@@ -36,7 +36,8 @@ Peers:
   ``input_output_response`` (RK45, same tolerances);
 - for rigid2, the same loop on Drake's ``MultibodyPlant`` (RK3).
 
-Prints, per loop and peer: median wall time over the repeats, derivative
+Prints, per loop and peer: median wall time over the repeats (after an
+untimed run; a short run repeated until half a second in all), derivative
 evaluations, time per evaluation, the peer's time divided by our
 default's, and the final state's error: its largest difference from a
 reference solution (scipy's RK45 at rtol = atol = 1e-10 on the compiled
@@ -132,10 +133,19 @@ def reference_state(name: str, scenario: Scenario) -> np.ndarray:
     return ours(s, True)[1]
 
 
-def timed(fn, repeats: int):
-    """Median wall time of ``fn()`` and its last result."""
-    times, out = [], None
-    for _ in range(repeats):
+# a short run is repeated until its runs take BUDGET s in all (at most
+# MAX_REPEATS): on a shared machine one run of 10 ms can take 15
+BUDGET, MAX_REPEATS = 0.5, 15
+
+
+def timed(fn, repeats: int, warm: bool = True):
+    """Median wall time of ``fn()`` over at least ``repeats`` calls (more
+    while they are short, see BUDGET), after one untimed call with
+    ``warm``, and its last result."""
+    out = fn() if warm else None
+    times = []
+    while len(times) < repeats or (sum(times) < BUDGET
+                                   and len(times) < MAX_REPEATS):
         start = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - start)
@@ -435,10 +445,10 @@ def main() -> None:
                 word in k for word in args.peers.split(","))}
         rows = {}
         for peer, fn in peers.items():
-            repeats = 1 if "control" in peer or "Python" in peer \
-                else args.repeats
+            slow = "control" in peer or "Python" in peer
             try:
-                wall, (evals, x) = timed(fn, repeats)
+                wall, (evals, x) = timed(fn, 1 if slow else args.repeats,
+                                         warm=not slow)
             except Exception as err:  # a peer that fails is reported
                 rows[peer] = {"error": str(err).splitlines()[0][:120]}
                 print(f"{name:15} {peer:42} failed: {rows[peer]['error']}",
