@@ -134,7 +134,7 @@ def reference_state(name: str, scenario: Scenario) -> np.ndarray:
 
 
 # a short run is repeated until its runs take BUDGET s in all (at most
-# MAX_REPEATS): on a shared machine one run of 10 ms can take 15
+# MAX_REPEATS): on a busy machine one run of 10 ms can take 15
 BUDGET, MAX_REPEATS = 0.5, 15
 
 
