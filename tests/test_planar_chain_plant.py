@@ -155,6 +155,10 @@ def test_a_general_solve_of_any_size_and_scalar():
     Ainv = np.linalg.inv(A)
     grad = -np.einsum("ki,j->kij", Ainv, x_ref).reshape(4, 16)
     np.testing.assert_allclose(ExtractGradient(x), grad, atol=1e-12)
+    B = rng.normal(size=(4, 3))  # several right-hand sides at once
+    X = solve_small(a, B.astype(object))
+    np.testing.assert_allclose(ExtractValue(X).reshape(4, 3),
+                               np.linalg.solve(A, B), rtol=1e-12)
 
 
 def test_computed_torque_refuses_a_middle_links_alpha_above_its_alpha_star():
