@@ -22,6 +22,7 @@ from drake_flex import (
     PlanarChain,
     PlanarChainPlant,
     RigidLink,
+    RigidTwoLinkModel,
     simulate,
 )
 from drake_flex.analysis.zero_dynamics import natural_frequencies
@@ -50,6 +51,13 @@ def test_the_plant_takes_the_chains_model_and_says_so():
     plant = PlanarChainPlant(ChainArmModel(three_links(2), 0.0))
     assert plant.num_continuous_states() == 2 * (3 + 2)
     assert plant.ToAutoDiffXd().model is plant.model  # one model object
+    finer = plant.model.with_modes(4)  # what the dynamic design refines
+    assert finer.n_q == 3 + 4 and finer.chain.links[0] == \
+        plant.model.chain.links[0]
+    damped = plant.model.with_damping_ratio(0.05)
+    np.testing.assert_allclose(damped.modal_damping_ratios(), 0.05)
+    rigid = RigidTwoLinkModel()
+    assert rigid.with_modes(3) is rigid  # no flexible link: itself
 
 
 def test_the_free_arms_frequencies_are_the_segment_chains():

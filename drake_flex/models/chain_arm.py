@@ -64,14 +64,20 @@ class ChainArmModel(FlexibleArmModel):
 
     def with_modes(self, n_modes: int) -> ChainArmModel:
         """The same arm with ``n_modes`` per flexible link (a shipped arm:
-        from its parameters, with its own damping rule)."""
+        from its parameters, with its own damping rule); a rigid arm is
+        itself."""
+        if not self.flexible_links:
+            return self
         if self.params is not None:
             return type(self)(copy.deepcopy(self.params), n_modes)
         return ChainArmModel(varied(self.chain, n_modes=n_modes),
                              self.alpha)
 
     def with_damping_ratio(self, zeta: float) -> ChainArmModel:
-        """The same arm with every mode damped by the ratio ``zeta``."""
+        """The same arm with every mode damped by the ratio ``zeta``; a
+        rigid arm is itself."""
+        if not self.flexible_links:
+            return self
         if self.params is not None:
             return type(self)(self.params_with(damping_ratio=zeta),
                               self.modes_per_link)
