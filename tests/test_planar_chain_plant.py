@@ -48,6 +48,8 @@ def three_links(n_modes: int, gravity: float = 0.0,
 def test_the_plant_takes_the_chains_model_and_says_so():
     with pytest.raises(TypeError, match=r"ChainArmModel\(chain, alpha\)"):
         PlanarChainPlant(three_links(2))
+    with pytest.raises(ValueError, match=r"one per joint \(3\), got 2"):
+        ChainArmModel(three_links(2), [0.1, 0.2])
     plant = PlanarChainPlant(ChainArmModel(three_links(2), 0.0))
     assert plant.num_continuous_states() == 2 * (3 + 2)
     assert plant.ToAutoDiffXd().model is plant.model  # one model object

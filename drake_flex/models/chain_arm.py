@@ -41,7 +41,11 @@ class ChainArmModel(FlexibleArmModel):
         self.K = chain.K[n:, n:]
         self.E2 = chain.E2[n:, n:]
         self.E1 = np.array(chain.E1, float)
-        self.alpha = np.broadcast_to(np.asarray(alpha, float), (n,)).copy()
+        alpha = np.asarray(alpha, float)
+        if alpha.size not in (1, n):
+            raise ValueError(f"alpha: one output weight or one per joint "
+                             f"({n}), got {alpha.size}")
+        self.alpha = np.broadcast_to(alpha.ravel(), (n,)).copy()
         self.stiffening = any(f is not None for f in chain.stiff)
         self._split = self._constant_block()
         self._Mdd_inv = np.linalg.inv(np.asarray(self.mass_matrix(
