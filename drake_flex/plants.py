@@ -22,6 +22,7 @@ from pydrake.systems.framework import (
 )
 
 from drake_flex.documented import template_system
+from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
 from drake_flex.models.flexflex import TwoFlexibleLinkModel
@@ -234,16 +235,13 @@ def PlanarChainPlant_(T):
 
     class Impl(_ModelPlant, LeafSystem_[T]):
         def _construct(self, model, converter=None):
-            from drake_flex.models.chain_arm import ChainArmModel
-
             if not isinstance(model, ChainArmModel):
                 raise TypeError(
                     f"PlanarChainPlant takes a ChainArmModel (for a chain: "
                     f"ChainArmModel(chain, alpha)), got "
                     f"{type(model).__name__}")
             LeafSystem_[T].__init__(self, converter=converter)
-            self.model = model
-            self.params = getattr(model, "params", None)
+            self.model, self.params = model, model.params
             self.n_modes = model.n_modes
             _declare_plant_ports(self, T, model)
 

@@ -68,14 +68,20 @@ def _add_beam(plant, parent, beam, N: int, prefix: str = ""):
         parent = plant.AddFrame(FixedOffsetFrame(
             f"{prefix}end{i}", body.body_frame(),
             RigidTransform([h, 0.0, 0.0])))
-    if beam.payload_mass > 0 or beam.payload_inertia > 0:
-        J = max(beam.payload_inertia, 1e-12)
+    _weld_payload(plant, parent, beam.payload_mass, beam.payload_inertia)
+    return parent
+
+
+def _weld_payload(plant, frame, mass: float, inertia: float) -> None:
+    """The tip's payload, a body welded at ``frame`` (none when both are
+    zero)."""
+    if mass > 0 or inertia > 0:
+        J = max(inertia, 1e-12)
         payload = plant.AddRigidBody(
             "payload", SpatialInertia.MakeFromCentralInertia(
-                max(beam.payload_mass, 1e-12), [0.0, 0.0, 0.0],
+                max(mass, 1e-12), [0.0, 0.0, 0.0],
                 RotationalInertia(J, J, J)))
-        plant.WeldFrames(parent, payload.body_frame())
-    return parent
+        plant.WeldFrames(frame, payload.body_frame())
 
 
 def _weld_point_mass(plant, name: str, frame, mass: float) -> None:
@@ -159,13 +165,7 @@ def segment_chain_of(chain, N: int) -> MultibodyPlant:
             bare = copy.deepcopy(link.beam)  # the chain places the load
             bare.payload_mass = bare.payload_inertia = 0.0
             frame = _add_beam(plant, frame, bare, N, prefix=f"link{i}_")
-    if chain.payload_mass > 0 or chain.payload_inertia > 0:
-        J = max(chain.payload_inertia, 1e-12)
-        payload = plant.AddRigidBody(
-            "payload", SpatialInertia.MakeFromCentralInertia(
-                max(chain.payload_mass, 1e-12), [0.0, 0.0, 0.0],
-                RotationalInertia(J, J, J)))
-        plant.WeldFrames(frame, payload.body_frame())
+    _weld_payload(plant, frame, chain.payload_mass, chain.payload_inertia)
     return _finalized(plant)
 
 

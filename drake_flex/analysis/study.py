@@ -140,7 +140,7 @@ def per_link_alpha_star(model) -> dict:
     """With several flexible links, alpha* of each one's output (the
     others at the arm's alpha; damped zero dynamics), by joint number from
     1; empty with one flexible link."""
-    links = getattr(model, "flexible_links", None) or []
+    links = model.flexible_links
     if len(links) < 2:
         return {}
     return {str(j + 1): alpha_star(model, damped=True, link=j)
