@@ -72,7 +72,9 @@ def run(scenario: Scenario, meshcat=None,
     initialize(built, scenario, initial)
     loop, fallback = None, None
     if use_fast_path(scenario, meshcat):
-        loop, fallback = _compile(built, scenario)
+        loop, fallback = _compile(
+            built, scenario,
+            initial.get_continuous_state_vector().CopyToVector())
     if loop is None:
         loop = PythonLoop(built.diagram, built.loggers, initial,
                           scenario.max_steps)
@@ -137,22 +139,25 @@ def run(scenario: Scenario, meshcat=None,
         metrics["warnings"] = warnings
     if fallback:
         metrics["fast_path_fallback"] = fallback
+    if loop.choice:
+        metrics["backend_choice"] = loop.choice
     return RunResult(scenario, built, signals, metrics,
                      derivative_evaluations=metrics["integrator"][
                          "num_derivative_evaluations"])
 
 
-def _compile(built: BuiltDiagram, scenario: Scenario):
-    """The run's compiled loop by the scenario's backend and integrator
-    (drake_flex.backends); (None, reason) for a diagram without a
-    symbolic form. Returns (loop, fallback)."""
+def _compile(built: BuiltDiagram, scenario: Scenario, x0: np.ndarray):
+    """The run's compiled loop from ``x0`` by the scenario's backend and
+    integrator (drake_flex.backends); (None, reason) for a diagram
+    without a symbolic form. Returns (loop, fallback)."""
     config = scenario.simulator_config
     integrator = scenario.fast_path_integrator
     try:
         loop = compile_loop(
             built.diagram, built.loggers, scenario.fast_path_backend,
             None if integrator == "auto" else integrator, config.accuracy,
-            config.max_step_size, scenario.max_steps)
+            config.max_step_size, scenario.max_steps, x0=x0,
+            t_final=scenario.duration)
     except RuntimeError as err:  # a system without a symbolic form
         return None, f"no symbolic form: {str(err).splitlines()[0]}"
     return loop, loop.fallback

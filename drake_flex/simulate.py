@@ -94,7 +94,7 @@ def simulate(diagram: Diagram, t_final: float,
     reason = None
     try:
         loop = compile_loop(diagram, loggers, backend, None, accuracy,
-                            max_step_size)
+                            max_step_size, x0=x0, t_final=t_final)
         reason = loop.fallback
     except RuntimeError as err:  # no symbolic form, or not continuous
         reason = f"not compiled: {str(err).splitlines()[0]}"

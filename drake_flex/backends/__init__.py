@@ -77,6 +77,7 @@ class Loop(abc.ABC):
 
     notes: tuple[str, ...] = ()  # e.g. a module cache passed over
     fallback: str | None = None  # why the asked-for backend did not run
+    choice: str | None = None  # why "auto" ran this backend, by estimate
     bar = None  # a tqdm bar of the simulated time, moved by ``tick``
 
     def tick(self, t: float) -> None:
@@ -124,21 +125,28 @@ def violation(x: np.ndarray, limits: np.ndarray,
 DOPRI5_STABILITY = 3.3
 
 
-def fastest_rate(f, t: float, x: np.ndarray) -> float:
-    """The spectral radius (1/s) of the Jacobian of x' = f(t, x) at x, by
-    forward differences: the rate of the loop's fastest mode there. inf
+def jacobian(f, t: float, x: np.ndarray) -> np.ndarray | None:
+    """The Jacobian of x' = f(t, x) at x by forward differences, or None
     where the derivatives are not finite."""
     x = np.asarray(x, float)
     f0 = f(t, x)
     if not np.all(np.isfinite(f0)):
-        return math.inf
+        return None
     J = np.empty((x.size, x.size))
     for j in range(x.size):
         h = 1e-7 * max(1.0, abs(x[j]))
         xh = x.copy()
         xh[j] += h
         J[:, j] = (f(t, xh) - f0) / h
-    if not np.all(np.isfinite(J)):
+    return J if np.all(np.isfinite(J)) else None
+
+
+def fastest_rate(f, t: float, x: np.ndarray) -> float:
+    """The spectral radius (1/s) of the Jacobian of x' = f(t, x) at x:
+    the rate of the loop's fastest mode there. inf where the derivatives
+    are not finite."""
+    J = jacobian(f, t, x)
+    if J is None:
         return math.inf
     return float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
 
@@ -184,14 +192,18 @@ def signal_table(sizes: dict[str, int], times: np.ndarray,
 def compile_loop(diagram, loggers: dict, backend: str = "auto",
                  integrator: str | None = None, accuracy: float = 1e-6,
                  max_step_size: float = 0.01,
-                 max_steps: float = 1e9) -> Loop:
+                 max_steps: float = 1e9, x0: np.ndarray | None = None,
+                 t_final: float | None = None) -> Loop:
     """The closed ``diagram``'s compiled loop computing the signals of
     ``loggers`` (name -> VectorLogSink). ``backend`` "auto" is native
     where a C compiler builds it, else casadi (the reason is in the
-    loop's ``notes``); ``integrator`` None is the backend's first.
-    Raises RuntimeError when a system has no symbolic form, and
-    native.CompileError (a RuntimeError) when native is asked for and
-    cannot be built here."""
+    loop's ``fallback``); given the run's start ``x0`` (at t = 0) and
+    ``t_final``, and no ``integrator``, "auto" runs casadi instead where
+    drake_flex.backends.choice finds the loop stiff and clean of
+    rounding (why, either way, in the loop's ``choice``).
+    ``integrator`` None is the backend's first. Raises RuntimeError when
+    a system has no symbolic form, and native.CompileError (a
+    RuntimeError) when native is asked for and cannot be built here."""
     from drake_flex import native
     from drake_flex.tracing import trace
 
@@ -202,7 +214,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
     name = f"{diagram.get_name()}_compiled"
     options = dict(accuracy=accuracy, max_step_size=max_step_size,
                    max_steps=max_steps)
-    fallback = None
+    fallback, choice = None, None
     if backend in ("auto", "native"):
         from drake_flex.backends.native import native_loop
 
@@ -210,14 +222,24 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             loop = native_loop(traced, name, integrator or "dopri5",
                                **options)
             loop.notes = tuple(native.NOTES)
-            return loop
         except native.CompileError as err:
             if backend == "native":
                 raise
             fallback = f"native backend unavailable ({err}); ran casadi"
             integrator = None
+        else:
+            if backend == "native" or integrator is not None or \
+                    x0 is None or t_final is None:
+                return loop
+            from drake_flex.backends.choice import prefer_casadi
+
+            casadi, choice = prefer_casadi(loop.derivatives, 0.0, x0,
+                                           t_final, accuracy)
+            if not casadi:
+                loop.choice = choice
+                return loop
     from drake_flex.backends.casadi import CasadiLoop
 
     loop = CasadiLoop(traced, name, integrator or "cvodes", **options)
-    loop.fallback = fallback
+    loop.fallback, loop.choice = fallback, choice
     return loop

@@ -120,6 +120,16 @@ class CasadiLoop(SampledLoop):
         x[:] = xs[-1]
         self.reached(t_to, x)
 
+    def steps_over(self, x: np.ndarray, t0: float, window: float,
+                   accuracy: float) -> int:
+        """CVODES's steps from the state x at t0 over ``window`` s at
+        rtol = atol = ``accuracy`` (benchmarks/bench_rounding.py)."""
+        options = dict(self._options, abstol=accuracy, reltol=accuracy)
+        f = ca.integrator("window", "cvodes", self._dae, 0.0, [window],
+                          options)
+        f(x0=np.asarray(x, float), p=t0)
+        return int(f.stats()["nsteps"])
+
     def collect(self, times: np.ndarray) -> dict:
         times = np.ascontiguousarray(times, float)
         k = times.size

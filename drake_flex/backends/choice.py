@@ -1,0 +1,79 @@
+"""Which compiled backend ``auto`` runs where a C compiler builds both
+(drake_flex.backends): native (dopri5 in C) unless the loop is stiff for
+an explicit method and its derivatives are clean of amplified rounding;
+there CVODES (casadi) steps over the fast modes that bound dopri5's
+steps.
+
+Both estimates come from the Jacobian J of x' = f(t, x) at the start:
+
+- dopri5's steps: at least T rho / 3.3 (its stability bound), rho the
+  spectral radius of J.
+- the rounding index T nu / accuracy, nu = eps max_i sum_j |J_ij|: the
+  rounding a derivative carries when the states are of order one (SI
+  units, radians). A derivative that one rounding of a state moves by
+  nu makes every error-controlled integrator take steps of about
+  accuracy / nu: the step counts of both backends then grow as
+  1 / accuracy, and CVODES's steps cost more than dopri5's.
+
+The thresholds come from benchmarks/bench.py's loops (docs/performance.md):
+casadi was the faster on every loop above STIFF_STEPS whose index is below
+ROUNDING_INDEX, native on every loop below it and on every loop above the
+index (the thesis's filter at K1 = 1e4: index 3e8, casadi 13x slower).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from drake_flex.backends import DOPRI5_STABILITY, jacobian
+
+STIFF_STEPS = 3e4  # dopri5 steps above which CVODES is the faster
+ROUNDING_INDEX = 1e6  # T nu / accuracy below which the derivatives are clean
+
+
+@dataclasses.dataclass
+class Estimate:
+    """What the start tells of a loop (module doc)."""
+
+    rate: float  # the spectral radius of J [1/s]
+    steps: float  # dopri5's stability bound over the run
+    index: float  # the rounding index T nu / accuracy
+
+    def figures(self) -> str:
+        return (f"dopri5's stability bound: about {self.steps:.2g} steps "
+                f"(fastest rate {self.rate:.3g} 1/s); rounding index "
+                f"{self.index:.2g}")
+
+
+def estimate(f, t0: float, x0: np.ndarray, t_end: float,
+             accuracy: float) -> Estimate | None:
+    """The estimates for x' = f(t, x) from x0 at t0 to t_end, or None
+    where the derivatives at the start are not finite."""
+    J = jacobian(f, t0, x0)
+    if J is None:
+        return None
+    T = t_end - t0
+    rate = float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
+    nu = np.finfo(float).eps * float(np.max(np.abs(J).sum(axis=1),
+                                            initial=0.0))
+    return Estimate(rate, T * rate / DOPRI5_STABILITY, T * nu / accuracy)
+
+
+def prefer_casadi(f, t0: float, x0: np.ndarray, t_end: float,
+                  accuracy: float) -> tuple[bool, str]:
+    """(whether casadi should run, why) for the loop x' = f(t, x) from x0
+    at t0 to t_end (module doc)."""
+    e = estimate(f, t0, x0, t_end, accuracy)
+    if e is None:
+        return False, "native: its derivatives at the start are not finite"
+    if e.steps <= STIFF_STEPS:
+        return False, (f"native: {e.figures()}, not stiff "
+                       f"(<= {STIFF_STEPS:g})")
+    if e.index >= ROUNDING_INDEX:
+        return False, (f"native: {e.figures()}, rounding-bound (>= "
+                       f"{ROUNDING_INDEX:g}: both integrators chase "
+                       f"rounding, dopri5's steps are cheaper)")
+    return True, (f"casadi: {e.figures()}, stiff (> {STIFF_STEPS:g}) and "
+                  f"clean of rounding (< {ROUNDING_INDEX:g})")
