@@ -12,10 +12,15 @@ prefiltered step, gains 100); the flex2 + dynamic loop at K1 = 400,
 1000 and 1e4 (its filter scaled with the gain: stiffer) and with five
 modes, where only the compiled peers run (at K1 = 1e4 only our default
 and casadi: Drake's explicit methods and RK45 need about 1e7 evaluations
-there, and LSODA had not finished after 6 minutes). Each 10 s, accuracy 1e-6.
+there, and LSODA had not finished after 6 minutes); and the design rule's
+flex2 + dynamic loop (the law integrated once, no filter) at K1 = 1e4,
+stiff but clean of rounding (benchmarks/bench_choice.py), with our
+default, casadi and LSODA. Each 10 s, accuracy 1e-6.
 Peers:
 
-- ours: the default (the native backend: the loop as generated C in a
+- ours: ``auto``, what a run takes by default where a compiler exists
+  (native or casadi by drake_flex.backends.choice); the default of the
+  ratios (the native backend: the loop as generated C in a
   cached shared library, integrating itself by Dormand-Prince 5(4) in
   C inside a discrete Drake system, rtol = atol = accuracy); the same
   library integrated by Drake's Simulator (runge_kutta3, the scenario's
@@ -108,13 +113,18 @@ def loops() -> dict[str, Scenario]:
     s = copy.deepcopy(dyn)
     s.n_modes = 5
     out["flex2_dynamic_5_modes"] = s
+    s = Scenario.for_plant("flex2", "dynamic")  # the design rule
+    s.n_modes = 2
+    s.dynamic.K1 = [1e4, 1e4]
+    out["flex2_rule_K1_10000"] = s
     return out
 
 
 # loops on which only the compiled peers run (the Python systems and
 # python-control would take minutes to hours)
 STIFF = ("flex2_dynamic_K1_400", "flex2_dynamic_K1_1000",
-         "flex2_dynamic_K1_10000", "flex2_dynamic_5_modes")
+         "flex2_dynamic_K1_10000", "flex2_dynamic_5_modes",
+         "flex2_rule_K1_10000")
 
 
 def reference_state(name: str, scenario: Scenario) -> np.ndarray:
@@ -152,6 +162,9 @@ def timed(fn, repeats: int, warm: bool = True):
     return statistics.median(times), out
 
 
+RAN = {}  # the backend of ours' last run
+
+
 def ours(scenario: Scenario, fast: bool, scheme: str | None = None,
          backend: str = "native", integrator: str = "dopri5"):
     """Our run; ``scheme`` None keeps the scenario's Drake integrator
@@ -165,7 +178,8 @@ def ours(scenario: Scenario, fast: bool, scheme: str | None = None,
         integration_scheme=scheme or config.integration_scheme,
         accuracy=config.accuracy, max_step_size=config.max_step_size)
     r = run(s)
-    if fast and r.metrics["backend"] != backend:
+    RAN["backend"] = r.metrics["backend"]
+    if fast and backend != "auto" and r.metrics["backend"] != backend:
         raise RuntimeError(f"the {backend} backend did not run: "
                            f"{r.metrics.get('fast_path_fallback')}")
     return r.derivative_evaluations, r.signals["state"][1][:, -1]
@@ -404,6 +418,9 @@ def main() -> None:
         peers = {
             "ours (default: native, dopri5 in C)":
                 lambda s=scenario: ours(s, True),
+            "ours (auto)":
+                lambda s=scenario: ours(s, True, backend="auto",
+                                        integrator="auto"),
             "ours (native, Drake runge_kutta3)":
                 lambda s=scenario: ours(s, True, integrator="drake"),
             "ours (native, Drake bogacki_shampine3)":
@@ -429,9 +446,12 @@ def main() -> None:
         if name in STIFF:
             peers = {k: v for k, v in peers.items()
                      if "Python" not in k}
-        if name.endswith("10000"):  # the others take many minutes
+        if name == "flex2_dynamic_K1_10000":  # the others take minutes
             peers = {k: v for k, v in peers.items()
-                     if k == DEFAULT or "casadi" in k}
+                     if k == DEFAULT or "casadi" in k or "auto" in k}
+        if name == "flex2_rule_K1_10000":  # Drake's explicit methods and
+            peers = {k: v for k, v in peers.items()  # RK45: 4e6 evaluations
+                     if "Drake" not in k and "RK45" not in k}
         if args.slow_peers:
             peers["ours (Python systems, Drake bogacki_shampine3)"] = \
                 lambda s=scenario: ours(s, False, "bogacki_shampine3")
@@ -454,6 +474,8 @@ def main() -> None:
                 print(f"{name:15} {peer:42} failed: {rows[peer]['error']}",
                       flush=True)
                 continue
+            if peer == "ours (auto)":
+                peer = f"ours (auto: {RAN['backend']})"
             rows[peer] = {"wall_s": wall, "evals": int(evals),
                           "us_per_eval": 1e6 * wall / max(evals, 1),
                           "x_final": np.asarray(x, float).tolist()}

@@ -105,6 +105,8 @@ class Library:
         self._batch(self._lib.df_rhs_at, self.n, times, states, p, out)
 
     def signals(self, times, states, p, out) -> None:
+        """The signals at ``times`` (k) and ``states`` (k x n) into out
+        (m x k: each entry's samples together)."""
         self._batch(self._lib.df_signals, self.m, times, states, p, out)
 
     def first_violation(self, x: np.ndarray, limits: np.ndarray) -> int:

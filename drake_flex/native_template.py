@@ -34,8 +34,13 @@ void df_rhs_at(long k, const double* t, const double* xs, const double* p,
 
 void df_signals(long k, const double* t, const double* xs, const double* p,
                 double* out) {
-  for (long i = 0; i < k; ++i)
-    signals(t[i], xs + i * %(n)d, p, out + i * %(m)d);
+  /* out[m][k]: each signal entry's samples together */
+  double row[%(m)d + 1];
+  for (long i = 0; i < k; ++i) {
+    signals(t[i], xs + i * %(n)d, p, row);
+    for (long j = 0; j < %(m)d; ++j)
+      out[j * k + i] = row[j];
+  }
 }
 
 long df_first_violation(const double* x, const double* limits) {

@@ -98,7 +98,7 @@ def test_auto_picks_by_the_estimates(make, backend):
 
 def test_the_thresholds_sit_between_the_benchmarks_loops():
     """The main command's loop is stiff and clean; the thesis filter at
-    K1 = 1e4 is rounding-bound (benchmarks/bench_rounding.py)."""
+    K1 = 1e4 is rounding-bound (benchmarks/bench_choice.py)."""
     for scenario, stiff, clean in ((design_rule(100.0), True, True),
                                    (thesis_filter(1e4), True, False),
                                    (thesis_filter(100.0), False, True)):

@@ -69,9 +69,9 @@ def test_generated_c_equals_drake_evaluation(cache):
         time = float(rng.uniform(0.0, 3.0))
         env = {x: values[0], y: values[1], z: values[2], t: time}
         expected = np.array([e.Evaluate(env) for e in exprs])
-        out = np.empty((1, len(exprs)))
+        out = np.empty((len(exprs), 1))
         module.signals(np.array([time]), values[None, :], p, out)
-        np.testing.assert_allclose(out[0], expected, rtol=1e-13,
+        np.testing.assert_allclose(out[:, 0], expected, rtol=1e-13,
                                    atol=1e-13)
         xdot = np.empty(3)
         module.rhs(time, values, p, xdot)
@@ -90,9 +90,9 @@ def test_shared_stages_are_computed_before_the_outputs(cache):
     module.rhs(0.5, np.array([2.0, 3.0]), p, out)
     np.testing.assert_array_equal(out, [49.0, 7.5])
     times, states = np.array([0.0, 1.0]), np.array([[1.0, 1.0], [2.0, 5.0]])
-    signals = np.empty((2, 1))
+    signals = np.empty((1, 2))
     module.signals(times, states, p, signals)
-    np.testing.assert_array_equal(signals[:, 0], [2.0, 11.0])
+    np.testing.assert_array_equal(signals[0], [2.0, 11.0])
     assert module.first_violation(np.array([1.0, -3.0]),
                                   np.array([2.0, 2.0])) == 1
     assert module.first_violation(np.array([np.nan, 0.0]),

@@ -93,13 +93,17 @@ def test_clean_clone_installs_and_runs_outside_the_checkout(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     m = json.loads((out / "metrics.json").read_text())
     assert m["plant"] == "flex2" and m["ctrl"] == "dynamic" and m["stable"]
-    # the native fast path builds against the installed Python 3.12
-    assert m["backend"] == "native", m.get("fast_path_fallback")
+    # auto's pick (casadi: the main loop is stiff and clean), no fallback
+    assert "fast_path_fallback" not in m, m["fast_path_fallback"]
+    assert m["backend_choice"].startswith(m["backend"] + ": ")
     assert (out / "summary.png").exists()
     # a shipped scenario by name, with the installed package only
     res = run("drake-flex", "--scenario", "table3-1", "--duration", "1",
               "--out", str(elsewhere / "t31"), "--no-plots")
     assert res.returncode == 0, res.stderr[-2000:]
+    # the native fast path builds against the installed Python 3.12
+    m = json.loads((elsewhere / "t31" / "metrics.json").read_text())
+    assert m["backend"] == "native", m.get("fast_path_fallback")
     version = run("python", "-c", "import sys, drake_flex; "
                   "print(sys.version_info[:2], drake_flex.__file__)")
     assert "(3, 12)" in version.stdout

@@ -181,10 +181,14 @@ def over_budget(steps: int, max_steps: float, t: float) -> str | None:
 
 def signal_table(sizes: dict[str, int], times: np.ndarray,
                  values: np.ndarray) -> dict:
-    """Stacked signal values[k, m] split by name into (times, values)."""
+    """Stacked signal values[m, k] split by name into (times, values):
+    views of ``values`` and of one read-only copy of ``times`` (a run's
+    1 ms log grid is megabytes, and every page of a new array costs)."""
+    times = np.array(times, float)
+    times.flags.writeable = False
     out, row = {}, 0
     for name, size in sizes.items():
-        out[name] = (times.copy(), values[:, row:row + size].T.copy())
+        out[name] = (times, values[row:row + size])
         row += size
     return out
 

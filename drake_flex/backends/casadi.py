@@ -123,7 +123,7 @@ class CasadiLoop(SampledLoop):
     def steps_over(self, x: np.ndarray, t0: float, window: float,
                    accuracy: float) -> int:
         """CVODES's steps from the state x at t0 over ``window`` s at
-        rtol = atol = ``accuracy`` (benchmarks/bench_rounding.py)."""
+        rtol = atol = ``accuracy`` (benchmarks/bench_choice.py)."""
         options = dict(self._options, abstol=accuracy, reltol=accuracy)
         f = ca.integrator("window", "cvodes", self._dae, 0.0, [window],
                           options)
@@ -134,7 +134,7 @@ class CasadiLoop(SampledLoop):
         times = np.ascontiguousarray(times, float)
         k = times.size
         states = self.states_at(times, _linear)
-        values = np.zeros((k, self.n_signals))
+        values = np.zeros((self.n_signals, k))
         block = self._block  # the signals on BLOCK samples per call
         t_in, x_in = np.zeros(block), np.zeros((block, self.n))
         out = np.zeros((block, self.n_signals))  # = m x block, by column
@@ -146,7 +146,7 @@ class CasadiLoop(SampledLoop):
             k1 = min(k0 + block, k)
             t_in[:k1 - k0], x_in[:k1 - k0] = times[k0:k1], states[k0:k1]
             run()
-            values[k0:k1] = out[:k1 - k0]
+            values[:, k0:k1] = out[:k1 - k0].T
         return signal_table(self.sizes, times, values)
 
     def statistics(self) -> dict:

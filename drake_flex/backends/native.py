@@ -90,7 +90,7 @@ class _Signals:
 
     def signal_values(self, times: np.ndarray,
                       states: np.ndarray) -> dict:
-        values = np.empty((times.size, self.lib.m))
+        values = np.empty((self.lib.m, times.size))
         self.lib.signals(times, np.ascontiguousarray(states, float),
                          self.p, values)
         return signal_table(self.sizes, times, values)
