@@ -3,10 +3,9 @@
 Drake evaluates an ``Expression`` by walking its tree: every product calls
 ``pow`` for each factor, every variable is a hash-table lookup in a freshly
 built ``Environment``, and a subtree used twice is evaluated twice. This
-module walks the tree once (``Expression.Unapply``), gives every distinct
-subtree one temporary (hash-consing on the node's kind and its children's
-temporaries) and writes straight-line C. Integer powers become products,
-``pow(x, 0.5)`` ``sqrt``.
+module writes the distinct nodes of a drake_flex.expression_graph (one
+walk of the trees) as straight-line C, one temporary per node. Integer
+powers become products, ``pow(x, 0.5)`` ``sqrt``.
 
 ``c_source`` writes functions
 ``static void NAME(double t, const double* x, const double* p, double* out)``:
@@ -22,34 +21,9 @@ from __future__ import annotations
 
 import math
 
-from pydrake.symbolic import (
-    Expression,
-    ExpressionKind,
-    Formula,
-    FormulaKind,
-    Variable,
-)
+from pydrake.symbolic import Expression, Variable
 
-# Drake expression kinds -> the C math functions (drake_flex.casadi_trace
-# takes CasADi's functions of the same names)
-UNARY = {
-    ExpressionKind.Sin: "sin", ExpressionKind.Cos: "cos",
-    ExpressionKind.Tan: "tan", ExpressionKind.Asin: "asin",
-    ExpressionKind.Acos: "acos", ExpressionKind.Atan: "atan",
-    ExpressionKind.Sinh: "sinh", ExpressionKind.Cosh: "cosh",
-    ExpressionKind.Tanh: "tanh", ExpressionKind.Exp: "exp",
-    ExpressionKind.Log: "log", ExpressionKind.Sqrt: "sqrt",
-    ExpressionKind.Abs: "fabs", ExpressionKind.Ceil: "ceil",
-    ExpressionKind.Floor: "floor",
-}
-BINARY = {
-    ExpressionKind.Atan2: "atan2", ExpressionKind.Min: "fmin",
-    ExpressionKind.Max: "fmax", ExpressionKind.Pow: "pow",
-}
-_RELATION = {
-    FormulaKind.Eq: "==", FormulaKind.Neq: "!=", FormulaKind.Lt: "<",
-    FormulaKind.Leq: "<=", FormulaKind.Gt: ">", FormulaKind.Geq: ">=",
-}
+from drake_flex.expression_graph import Graph
 
 
 def _literal(value: float) -> str:
@@ -77,96 +51,76 @@ class _Parameters:
         return self.slot[value]
 
 
-class _Writer:
-    """Straight-line C for a set of expressions, one temporary per
-    distinct subtree."""
+class _Function:
+    """One C function's body: the graph's nodes it needs, in order."""
 
-    def __init__(self, names: dict, number: _Parameters) -> None:
-        self.names = names  # variable id -> C expression
-        self.number = number
-        self.memo: dict[tuple, str] = {}
+    def __init__(self, graph: Graph, number: _Parameters) -> None:
+        self.graph, self.number = graph, number
+        self.names: dict[int, str] = {}
         self.lines: list[str] = []
 
-    def _temp(self, key: tuple, code: str) -> str:
-        name = self.memo.get(key)
-        if name is None:
-            name = f"v{len(self.memo)}"
-            self.memo[key] = name
-            self.lines.append(f"  const double {name} = {code};")
-        return name
+    def name(self, i: int) -> str:
+        """The C of node i: a temporary, an input, the time or a number
+        (numbers are named when used, so an exponent never takes a slot
+        of p)."""
+        node = self.graph.nodes[i]
+        if node[0] == "c":
+            return self.number(node[1])
+        return self.names[i]
 
-    def expression(self, e) -> str:
-        if isinstance(e, Variable):
-            e = Expression(e)
-        if not isinstance(e, Expression):
-            return self.number(float(e))
-        kind = e.get_kind()
-        if kind == ExpressionKind.Constant:
-            return self.number(e.Evaluate())
-        if kind == ExpressionKind.Var:
-            var = next(iter(e.GetVariables()))
-            try:
-                return self.names[var.get_id()]
-            except KeyError:
-                raise RuntimeError(
-                    f"codegen: the variable {var} is not an input") from None
-        _, args = e.Unapply()
-        if kind == ExpressionKind.Add:
-            terms = [self.expression(a) for a in args]
-            return self._temp(("+",) + tuple(terms), " + ".join(terms))
-        if kind == ExpressionKind.Mul:
-            factors = [self.expression(a) for a in args]
-            return self._temp(("*",) + tuple(factors), " * ".join(factors))
-        if kind == ExpressionKind.Div:
-            a, b = (self.expression(a) for a in args)
-            return self._temp(("/", a, b), f"{a} / {b}")
-        if kind == ExpressionKind.Pow:
+    def write(self, outputs: list[int]) -> list[str]:
+        for i in self.graph.needed(outputs):
+            node = self.graph.nodes[i]
+            if node[0] == "x":
+                self.names[i] = f"x[{node[1]}]"
+            elif node[0] == "t":
+                self.names[i] = "t"
+            elif node[0] != "c":
+                temp = self.names[i] = f"v{len(self.lines)}"
+                self.lines.append(f"  const double {temp} = "
+                                  f"{self._code(node)};")
+        return self.lines + [f"  out[{k}] = {self.name(i)};"
+                             for k, i in enumerate(outputs)]
+
+    def _code(self, node: tuple) -> str:
+        op, args = node[0], node[1:]
+        if op in ("+", "*"):
+            return f" {op} ".join(self.name(a) for a in args)
+        if op == "/":
+            return f"{self.name(args[0])} / {self.name(args[1])}"
+        if op == "pow":
             return self._power(*args)
-        if kind in UNARY:
-            a = self.expression(args[0])
-            return self._temp((UNARY[kind], a), f"{UNARY[kind]}({a})")
-        if kind in BINARY:
-            a, b = (self.expression(a) for a in args)
-            fn = BINARY[kind]
-            return self._temp((fn, a, b), f"{fn}({a}, {b})")
-        if kind == ExpressionKind.IfThenElse:
-            cond = self.formula(args[0])
-            a, b = (self.expression(a) for a in args[1:])
-            return self._temp(("?", cond, a, b), f"({cond}) ? {a} : {b}")
-        raise RuntimeError(f"codegen: no C for the expression kind {kind}")
+        if op == "?":
+            return (f"({self.formula(args[0])}) ? {self.name(args[1])} : "
+                    f"{self.name(args[2])}")
+        return f"{op}({', '.join(self.name(a) for a in args)})"
 
-    def _power(self, base, exponent) -> str:
-        b = self.expression(base)
-        if isinstance(exponent, Expression) and \
-                exponent.get_kind() == ExpressionKind.Constant:
-            p = exponent.Evaluate()
+    def _power(self, base: int, exponent: int) -> str:
+        b = self.name(base)
+        node = self.graph.nodes[exponent]
+        if node[0] == "c":
+            p = node[1]
             if p == 0.5:
-                return self._temp(("sqrt", b), f"sqrt({b})")
+                return f"sqrt({b})"
             if p == int(p) and 1 <= abs(p) <= 4:
                 product = " * ".join([b] * int(abs(p)))
-                code = product if p > 0 else f"1.0 / ({product})"
-                return self._temp(("^", b, p), code)
-        e = self.expression(exponent)
-        return self._temp(("pow", b, e), f"pow({b}, {e})")
+                return product if p > 0 else f"1.0 / ({product})"
+        return f"pow({b}, {self.name(exponent)})"
 
-    def formula(self, f: Formula) -> str:
-        kind = f.get_kind()
-        if kind == FormulaKind.True_:
+    def formula(self, f: tuple) -> str:
+        op = f[0]
+        if op == "true":
             return "1"
-        if kind == FormulaKind.False_:
+        if op == "false":
             return "0"
-        fn, args = f.Unapply()
-        if kind in _RELATION:
-            a, b = (self.expression(a) for a in args)
-            return f"({a} {_RELATION[kind]} {b})"
-        if kind == FormulaKind.Isnan:
-            return f"isnan({self.expression(args[0])})"
-        if kind == FormulaKind.Not:
-            return f"!({self.formula(args[0])})"
-        if kind in (FormulaKind.And, FormulaKind.Or):
-            op = " && " if kind == FormulaKind.And else " || "
-            return "(" + op.join(self.formula(a) for a in args) + ")"
-        raise RuntimeError(f"codegen: no C for the formula kind {kind}")
+        if op == "isnan":
+            return f"isnan({self.name(f[1])})"
+        if op == "not":
+            return f"!({self.formula(f[1])})"
+        if op in ("and", "or"):
+            join = " && " if op == "and" else " || "
+            return "(" + join.join(self.formula(g) for g in f[1:]) + ")"
+        return f"({self.name(f[1])} {op} {self.name(f[2])})"
 
 
 def c_source(t: Variable | None, inputs: list[Variable],
@@ -181,19 +135,22 @@ def c_source(t: Variable | None, inputs: list[Variable],
     (variables, expressions): a later stage and the outputs may read the
     variables of the earlier ones (the fast path's shared values).
     """
+    graph = Graph(t, inputs)
+    for variables, exprs in stages:
+        for v, e in zip(variables, exprs, strict=True):
+            graph.bind(v, e)
+    return graph_source(graph, {name: [graph.add(e) for e in outputs]
+                                for name, outputs in functions.items()})
+
+
+def graph_source(graph: Graph, functions: dict[str, list[int]]
+                 ) -> tuple[str, list[float]]:
+    """(C source, p) of one function per entry of ``functions`` (name ->
+    the graph's output nodes), as ``c_source``."""
     number = _Parameters()
     parts = []
     for name, outputs in functions.items():
-        names = {v.get_id(): f"x[{i}]" for i, v in enumerate(inputs)}
-        if t is not None:
-            names[t.get_id()] = "t"
-        writer = _Writer(names, number)
-        for variables, exprs in stages:
-            for v, e in zip(variables, exprs, strict=True):
-                names[v.get_id()] = writer.expression(e)
-        results = [writer.expression(e) for e in outputs]
-        body = writer.lines + [f"  out[{i}] = {r};" for i, r in
-                               enumerate(results)]
+        body = _Function(graph, number).write(outputs)
         parts.append(
             f"static void {name}(double t, const double* x, "
             "const double* p, double* out) {\n"

@@ -6,6 +6,7 @@ levels (a level reads the state and earlier levels)."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 from pydrake.symbolic import Expression, MakeVectorVariable, Variable
@@ -17,6 +18,7 @@ from pydrake.systems.primitives import (
 )
 
 from drake_flex import linalg
+from drake_flex.expression_graph import Graph
 
 
 class SharedValues:
@@ -70,6 +72,18 @@ class Trace:
     @property
     def signal_sizes(self) -> dict[str, int]:
         return {name: len(v) for name, v in self.signals.items()}
+
+    @functools.cached_property
+    def graph(self) -> tuple[Graph, list[int], list[int]]:
+        """(graph, the derivatives' nodes, the stacked signals' nodes):
+        the trace as one drake_flex.expression_graph, built on first use
+        and shared by the backends' writers."""
+        graph = Graph(self.t, self.x)
+        for variables, exprs in self.levels:
+            for v, e in zip(variables, exprs, strict=True):
+                graph.bind(v, e)
+        return (graph, [graph.add(e) for e in self.f],
+                [graph.add(e) for e in self.stacked_signals])
 
 
 def expressions(values) -> list[Expression]:

@@ -52,10 +52,10 @@ def native_loop(traced: Trace, name: str, integrator: str = "dopri5",
                 max_steps: float = 1e9) -> Loop:
     """The traced loop built as C, integrated by ``integrator`` (module
     doc); native.CompileError when it cannot be built here."""
-    signals = traced.stacked_signals
-    source, p = codegen.c_source(traced.t, traced.x, traced.levels,
-                                 {"rhs": traced.f, "signals": signals})
-    lib = native.build(source, len(traced.x), len(signals), len(p))
+    graph, f_nodes, signal_nodes = traced.graph
+    source, p = codegen.graph_source(graph, {"rhs": f_nodes,
+                                             "signals": signal_nodes})
+    lib = native.build(source, len(traced.x), len(signal_nodes), len(p))
     p = np.array(p, float)
     if integrator == "dopri5":
         return Dopri5Loop(lib, p, traced.signal_sizes, name, accuracy,
