@@ -9,9 +9,10 @@ command itself as a process (start-up included).
 
 Prints, per case and backend, the median wall time of
 ``drake_flex.run.run`` (diagram build and simulation; no file output),
-the integrator's steps and derivative evaluations, and the ratio to
-rigid2 + PD on the default backend; then the main command's wall time
-(``--no-plots``, warm caches; then with ``--mat`` too), where its start-up
+the integrator's steps and derivative evaluations, the ratio to
+rigid2 + PD on native, and which backend ``auto`` takes (*); then the
+main command's wall time (``--no-plots``, warm caches; with ``--mat``;
+and on native, which ``auto`` passes over there), where its start-up
 goes (``python -X importtime``: the slowest imports) and how long writing
 its files takes (in this process, after the first writer's imports).
 """
@@ -25,7 +26,10 @@ import sys
 import tempfile
 import time
 
-from drake_flex.run import run
+from drake_flex.backends import compile_loop
+from drake_flex.backends.choice import prefer_casadi
+from drake_flex.diagram import build_diagram
+from drake_flex.run import initialize, run
 from drake_flex.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,18 +52,23 @@ def main_command(repeats: int) -> None:
     # bytecode cached, not compiled from source by every process
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     print()
+    variants = {"--no-plots": ["--no-plots"],
+                "--no-plots --mat": ["--no-plots", "--mat"],
+                "--no-plots, native": ["--no-plots", "--set",
+                                       "fast_path_backend=native"]}
+    times = {name: [] for name in variants}
     with tempfile.TemporaryDirectory() as tmp:
-        for flags in (["--no-plots"], ["--no-plots", "--mat"]):
-            times = []
-            for k in range(repeats + 1):  # the first fills the cache
-                start = time.perf_counter()
+        for k in range(repeats + 1):  # the first fills the caches
+            for i, (name, flags) in enumerate(variants.items()):
+                start = time.perf_counter()  # interleaved: the same load
                 subprocess.run([sys.executable, script, "--plant", "flex2",
                                 "--ctrl", "dynamic", *flags, "--out",
-                                f"{tmp}/run{len(flags)}_{k}"], check=True,
+                                f"{tmp}/run{i}_{k}"], check=True,
                                capture_output=True, env=env)
-                times.append(time.perf_counter() - start)
-            print(f"main command ({' '.join(flags)}, warm): median "
-                  f"{statistics.median(times[1:]):.2f} s wall")
+                times[name].append(time.perf_counter() - start)
+    for name, wall in times.items():
+        print(f"main command ({name}, warm): median "
+              f"{statistics.median(wall[1:]):.2f} s wall")
     done = subprocess.run([sys.executable, "-X", "importtime", script,
                            "--help"], capture_output=True, text=True,
                           env=env)
@@ -76,6 +85,19 @@ def main_command(repeats: int) -> None:
         print(f"  {self_us / 1e6:6.3f} s {name}")
 
 
+def auto_pick(scenario: Scenario) -> str:
+    """The backend ``auto`` takes for ``scenario`` (drake_flex.backends.
+    choice, on the loop built as a run builds it)."""
+    built = build_diagram(scenario)
+    context = built.diagram.CreateDefaultContext()
+    initialize(built, scenario, context)
+    x0 = context.get_continuous_state_vector().CopyToVector()
+    loop = compile_loop(built.diagram, built.loggers, "native")
+    casadi, _ = prefer_casadi(loop.derivatives, 0.0, x0, scenario.duration,
+                              scenario.simulator_config.accuracy)
+    return "casadi" if casadi else "native"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -85,9 +107,10 @@ def main() -> None:
     args = ap.parse_args()
     base = None
     print(f"{'case':24} {'backend':8} {'median wall [s]':>16} "
-          f"{'steps':>10} {'evaluations':>12} {'ratio':>7}")
+          f"{'steps':>10} {'evaluations':>12} {'ratio':>7}  auto's pick")
     for name, (plant, ctrl, dynamic) in CASES.items():
-        for backend in ("auto", "casadi"):
+        pick = None
+        for backend in ("native", "casadi"):
             if args.skip_casadi_filter and backend == "casadi" and \
                     name == SLOW:
                 continue
@@ -99,6 +122,7 @@ def main() -> None:
                 scenario.fast_path_backend = backend
                 for key, value in dynamic.items():
                     setattr(scenario.dynamic, key, value)
+                pick = pick or auto_pick(scenario)
                 start = time.perf_counter()
                 result = run(scenario)
                 times.append(time.perf_counter() - start)
@@ -109,7 +133,8 @@ def main() -> None:
             print(f"{name:24} {result.metrics['backend']:8} {t:16.3f} "
                   f"{stats['num_steps_taken']:10d} "
                   f"{stats['num_derivative_evaluations']:12d} "
-                  f"{t / base:7.2f}", flush=True)
+                  f"{t / base:7.2f}  {'*' if backend == pick else ''}",
+                  flush=True)
     main_command(args.repeats)
     write_times(args.repeats)
 
