@@ -78,8 +78,9 @@ class ScenarioBase:
     fast_path: bool = True
     # who runs the compiled loop (drake_flex.backends): native, generated
     # C built by the machine's C compiler; casadi, the expressions in
-    # CasADi with SUNDIALS' CVODES, no compiler needed; auto: native where
-    # a compiler builds it, else casadi
+    # CasADi with SUNDIALS' CVODES, no compiler needed; auto: casadi where
+    # no compiler builds native, or where the loop is stiff for dopri5
+    # and clean of rounding (drake_flex.backends.choice), else native
     fast_path_backend: str = "auto"
     # who integrates it: for native, dopri5 (the loop itself in C, scipy's
     # RK45 method, rtol = atol = simulator_config.accuracy, steps up to
