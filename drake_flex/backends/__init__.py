@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-# the compiled backends, fastest first where both can run (auto)
+# the compiled backends (auto: native or casadi, compile_loop)
 BACKENDS = ("auto", "native", "casadi")
 INTEGRATORS = {"native": ("dopri5", "drake"), "casadi": ("cvodes",)}
 
