@@ -28,6 +28,9 @@ from drake_flex.scenario import Scenario
 from drake_flex.sweep import run_sweep
 from drake_flex.sweep_jobs import load_sweep
 
+# the entries that say who integrated a run, not what it gave
+WHO = ("backend", "backend_choice", "fast_path_fallback", "integrator")
+
 
 def _largest_difference(a: list, b: list) -> tuple[float, dict]:
     """Largest relative difference between two runs' numeric metrics, and
@@ -35,6 +38,8 @@ def _largest_difference(a: list, b: list) -> tuple[float, dict]:
     found by one run and not the other, ...)."""
     worst, other = 0.0, {}
     for (status_a, ma), (status_b, mb) in zip(a, b, strict=True):
+        ma, mb = ({k: v for k, v in m.items() if k not in WHO}
+                  for m in (ma, mb))
         if status_a != status_b or ma.keys() != mb.keys():
             other["status or keys"] = other.get("status or keys", 0) + 1
             continue
