@@ -79,8 +79,10 @@ def format_summary(metrics: dict, out: Path, name: str | None = None) -> str:
     backend = metrics.get("backend", "python")
     scheme = metrics.get("integrator", {}).get("scheme")
     path = f"{backend} {'systems' if backend == 'python' else 'fast path'}"
-    if scheme:  # the loop integrated itself
-        path += f", {scheme.split(' ')[0]} in C"
+    if scheme:  # the loop integrated itself: dopri5 in C, or CVODES on
+        # the expressions in CasADi's virtual machine
+        where = " in C" if backend == "native" else ""
+        path += f", {scheme.split(' ')[0]}{where}"
     arm = f"{metrics['plant']} + {metrics['ctrl']}"
     if name and name != f"{metrics['plant']}_{metrics['ctrl']}":
         arm = f"{name} ({arm})"
