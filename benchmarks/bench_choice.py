@@ -5,7 +5,7 @@ user will try: the thesis's filter at three gains, the design rule with
 more modes, a heavier payload, gravity and a high gain, and the other
 arms' dynamic loops.
 
-    python benchmarks/bench_choice.py [--window 0.05]
+    python benchmarks/bench_choice.py [--window 0.05] [--shipped]
 
 For each loop (10 s, accuracy 1e-6): the choice's estimates at the start
 (dopri5's stability bound in steps, the rounding index) and its pick;
@@ -17,7 +17,9 @@ CVODES's steps over ``--window`` of simulated time at accuracy 1e-4, 1e-6
 and 1e-8. A smooth loop's step count grows by about 100^(1/(q+1)) per
 100x tighter accuracy (q <= 5, the method's order); a loop whose
 derivatives carry rounding grows by about 100x: its steps follow the
-rounding, not the dynamics.
+rounding, not the dynamics. ``--shipped`` then does the same for every
+scenario shipped in diagrams/ that compiles (pick and wall times only,
+one run each after a warm-up: several take tens of seconds on casadi).
 """
 
 import argparse
@@ -30,9 +32,10 @@ import numpy as np
 
 from drake_flex.backends import compile_loop
 from drake_flex.backends.choice import estimate, prefer_casadi
+from drake_flex.catalog import scenario_dir
 from drake_flex.diagram import build_diagram
-from drake_flex.run import initialize, run
-from drake_flex.scenario import Scenario
+from drake_flex.run import initialize, python_systems_reason, run
+from drake_flex.scenario import Scenario, load_scenario
 from drake_flex.simulate import log_times
 
 
@@ -84,10 +87,37 @@ def wall(scenario: Scenario, backend: str) -> float:
     return statistics.median(times)
 
 
+def shipped() -> None:
+    """auto's pick against both backends' times on the shipped scenarios
+    that compile (module doc)."""
+    print()
+    print("| shipped scenario | auto | native [s] | casadi [s] | faster |")
+    print("| --- | --- | --- | --- | --- |")
+    for path in sorted(scenario_dir().glob("*.yaml")):
+        scenario = load_scenario(filename=str(path))
+        if python_systems_reason(scenario) is not None:
+            continue
+        s = copy.deepcopy(scenario)
+        pick = run(s).metrics["backend"]
+        times = {}
+        for backend in ("native", "casadi"):
+            s = copy.deepcopy(scenario)
+            s.fast_path_backend = backend
+            run(copy.deepcopy(s))
+            start = time.perf_counter()
+            run(s)
+            times[backend] = time.perf_counter() - start
+        faster = min(times, key=times.get)
+        print(f"| {path.stem} | {pick} | {times['native']:.3f} | "
+              f"{times['casadi']:.3f} | {faster} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--window", type=float, default=0.05,
                     help="simulated time of each CVODES count [s]")
+    ap.add_argument("--shipped", action="store_true",
+                    help="also every shipped scenario that compiles")
     args = ap.parse_args()
     print("| loop | dopri5 bound [steps] | rounding index | auto | "
           "native [s] | casadi [s] | faster | max df per rounding step | "
@@ -131,6 +161,8 @@ def main() -> None:
               f"{'casadi' if casadi_s < native_s else 'native'} | "
               f"{change:.2g} | {counts[0]:,} / {counts[1]:,} / "
               f"{counts[2]:,} |", flush=True)
+    if args.shipped:
+        shipped()
 
 
 if __name__ == "__main__":
