@@ -34,7 +34,7 @@ from drake_flex.backends import compile_loop
 from drake_flex.backends.choice import estimate, prefer_casadi
 from drake_flex.catalog import scenario_dir
 from drake_flex.diagram import build_diagram
-from drake_flex.run import initialize, python_systems_reason, run
+from drake_flex.run import initial_state, python_systems_reason, run
 from drake_flex.scenario import Scenario, load_scenario
 from drake_flex.simulate import log_times
 
@@ -125,19 +125,13 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, scenario in loops().items():
         built = build_diagram(scenario)
-        context = built.diagram.CreateDefaultContext()
-        initialize(built, scenario, context)
-        x0 = context.get_continuous_state_vector().CopyToVector()
+        x0 = initial_state(built, scenario)
         accuracy = scenario.simulator_config.accuracy
         loop = compile_loop(built.diagram, built.loggers, "casadi",
                             accuracy=accuracy)
-        rhs = loop._rhs
-
-        def f(t, x, rhs=rhs):
-            return np.array(rhs(t, x)).ravel()
-
+        f = loop.derivatives
         e = estimate(f, 0.0, x0, scenario.duration, accuracy)
-        casadi, _ = prefer_casadi(f, 0.0, x0, scenario.duration, accuracy)
+        casadi, _ = prefer_casadi(e)
         native_s, casadi_s = wall(scenario, "native"), wall(scenario,
                                                              "casadi")
         # the state at half the run

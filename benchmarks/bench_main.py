@@ -27,9 +27,9 @@ import tempfile
 import time
 
 from drake_flex.backends import compile_loop
-from drake_flex.backends.choice import prefer_casadi
+from drake_flex.backends.choice import estimate, prefer_casadi
 from drake_flex.diagram import build_diagram
-from drake_flex.run import initialize, run
+from drake_flex.run import initial_state, run
 from drake_flex.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -89,12 +89,10 @@ def auto_pick(scenario: Scenario) -> str:
     """The backend ``auto`` takes for ``scenario`` (drake_flex.backends.
     choice, on the loop built as a run builds it)."""
     built = build_diagram(scenario)
-    context = built.diagram.CreateDefaultContext()
-    initialize(built, scenario, context)
-    x0 = context.get_continuous_state_vector().CopyToVector()
     loop = compile_loop(built.diagram, built.loggers, "native")
-    casadi, _ = prefer_casadi(loop.derivatives, 0.0, x0, scenario.duration,
-                              scenario.simulator_config.accuracy)
+    casadi, _ = prefer_casadi(estimate(
+        loop.derivatives, 0.0, initial_state(built, scenario),
+        scenario.duration, scenario.simulator_config.accuracy))
     return "casadi" if casadi else "native"
 
 

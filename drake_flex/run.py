@@ -204,6 +204,13 @@ def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
     return python_systems_reason(scenario, meshcat) is None
 
 
+def initial_state(built: BuiltDiagram, scenario: Scenario) -> np.ndarray:
+    """The diagram's continuous state at the start (``initialize``)."""
+    context = built.diagram.CreateDefaultContext()
+    initialize(built, scenario, context)
+    return context.get_continuous_state_vector().CopyToVector()
+
+
 def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
     """Initial state: the scenario's q, v; prefilter and filter at rest at
     the initial output; the dynamic law at v = v' = 0."""

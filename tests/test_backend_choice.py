@@ -8,7 +8,7 @@ import pytest
 from drake_flex.backends import compile_loop
 from drake_flex.backends.choice import ROUNDING_INDEX, STIFF_STEPS, estimate
 from drake_flex.diagram import build_diagram
-from drake_flex.run import initialize
+from drake_flex.run import initial_state
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
 
@@ -53,9 +53,7 @@ def window_steps(scenario: Scenario, t0: float = 3.0,
     """CVODES's steps over ``window`` from the state the loop reaches at
     t0, at accuracy 1e-4 and 1e-6."""
     built = build_diagram(scenario)
-    context = built.diagram.CreateDefaultContext()
-    initialize(built, scenario, context)
-    x0 = context.get_continuous_state_vector().CopyToVector()
+    x0 = initial_state(built, scenario)
     loop = compile_loop(built.diagram, built.loggers, "casadi")
     loop.prepare(log_times(t0, 0.01), np.full(x0.size, 1e9),
                  [str(i) for i in range(x0.size)])
@@ -68,9 +66,9 @@ def window_steps(scenario: Scenario, t0: float = 3.0,
 def test_a_rounding_bound_loop_steps_with_its_rounding():
     """The thesis's filter at K1 = 1e4 (rounding index above the
     threshold): CVODES's steps grow about as 1 / accuracy, as steps that
-    follow rounding do. The design rule's
-    loop at the same gain, stiffer but clean, takes a few more steps per
-    100x (a smooth solution: 100^(1/(q+1)), q <= 5 its order)."""
+    follow rounding do. The design rule's loop at the same gain, stiffer
+    but clean, takes a few more steps per 100x (a smooth solution:
+    100^(1/(q+1)), q <= 5 its order)."""
     noisy, clean = (window_steps(thesis_filter(1e4)),
                     window_steps(design_rule(1e4)))
     assert noisy[1] / noisy[0] > 30.0, noisy
@@ -85,9 +83,7 @@ def test_a_rounding_bound_loop_steps_with_its_rounding():
 def test_auto_picks_by_the_estimates(make, backend):
     scenario = make()
     built = build_diagram(scenario)
-    context = built.diagram.CreateDefaultContext()
-    initialize(built, scenario, context)
-    x0 = context.get_continuous_state_vector().CopyToVector()
+    x0 = initial_state(built, scenario)
     loop = compile_loop(built.diagram, built.loggers, "auto", x0=x0,
                         t_final=scenario.duration)
     assert loop.backend == backend
@@ -103,10 +99,8 @@ def test_the_thresholds_sit_between_the_benchmarks_loops():
                                    (thesis_filter(1e4), True, False),
                                    (thesis_filter(100.0), False, True)):
         built = build_diagram(scenario)
-        context = built.diagram.CreateDefaultContext()
-        initialize(built, scenario, context)
-        x0 = context.get_continuous_state_vector().CopyToVector()
         loop = compile_loop(built.diagram, built.loggers, "native")
-        e = estimate(loop.derivatives, 0.0, x0, scenario.duration, 1e-6)
+        e = estimate(loop.derivatives, 0.0, initial_state(built, scenario),
+                     scenario.duration, 1e-6)
         assert (e.steps > STIFF_STEPS) == stiff
         assert (e.index < ROUNDING_INDEX) == clean

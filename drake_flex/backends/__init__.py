@@ -235,10 +235,10 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             if backend == "native" or integrator is not None or \
                     x0 is None or t_final is None:
                 return loop
-            from drake_flex.backends.choice import prefer_casadi
+            from drake_flex.backends.choice import estimate, prefer_casadi
 
-            casadi, choice = prefer_casadi(loop.derivatives, 0.0, x0,
-                                           t_final, accuracy)
+            casadi, choice = prefer_casadi(estimate(
+                loop.derivatives, 0.0, x0, t_final, accuracy))
             if not casadi:
                 loop.choice = choice
                 return loop

@@ -59,7 +59,7 @@ class CasadiLoop(SampledLoop):
         # 1 us per sample to build
         self._block = 256
         self._mapped = self._signals.map(self._block, "serial")
-        self._rhs = ca.Function("rhs", [sx.t, sx.x], [sx.f])
+        self._f = ca.Function("f", [sx.t, sx.x], [sx.f])
         self._integrators: dict[tuple, ca.Function] = {}
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
@@ -119,6 +119,10 @@ class CasadiLoop(SampledLoop):
         self.keep(xs[:grid.size], grid.size)
         x[:] = xs[-1]
         self.reached(t_to, x)
+
+    def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
+        """x' = f(t, x), evaluated by CasADi (as native's)."""
+        return np.array(self._f(t, x)).ravel()
 
     def steps_over(self, x: np.ndarray, t0: float, window: float,
                    accuracy: float) -> int:

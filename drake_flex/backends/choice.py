@@ -61,11 +61,9 @@ def estimate(f, t0: float, x0: np.ndarray, t_end: float,
     return Estimate(rate, T * rate / DOPRI5_STABILITY, T * nu / accuracy)
 
 
-def prefer_casadi(f, t0: float, x0: np.ndarray, t_end: float,
-                  accuracy: float) -> tuple[bool, str]:
-    """(whether casadi should run, why) for the loop x' = f(t, x) from x0
-    at t0 to t_end (module doc)."""
-    e = estimate(f, t0, x0, t_end, accuracy)
+def prefer_casadi(e: Estimate | None) -> tuple[bool, str]:
+    """(whether casadi should run, why) for a loop with the estimates
+    ``e`` (``estimate``; module doc)."""
     if e is None:
         return False, "native: its derivatives at the start are not finite"
     if e.steps <= STIFF_STEPS:
