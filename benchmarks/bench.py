@@ -26,8 +26,9 @@ Peers:
   library integrated by Drake's Simulator (runge_kutta3, the scenario's
   integrator; also bogacki_shampine3 and runge_kutta5); the casadi
   backend, which needs no compiler (CasADi SX, CVODES BDF with exact
-  Jacobians, rtol = atol = accuracy); the Python systems
-  (``fast_path: false``, runge_kutta3), and with ``--slow-peers``
+  Jacobians, rtol = atol = accuracy / 10: drake_flex.backends.casadi);
+  the Python systems (``fast_path: false``, runge_kutta3), and with
+  ``--slow-peers``
   bogacki_shampine3 on them, whose loggers cut its steps (radau3 and
   radau1, with finite-difference Jacobians, take several seconds on the
   flex2 + dynamic loop and are left out);

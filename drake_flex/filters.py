@@ -90,6 +90,13 @@ def DifferentiatingFilter_(T):
                 np.concatenate([x[self.n:], self._yddot(context)])
             )
 
+        def tracking_states(self) -> list[tuple[int, int, int]]:
+            """(state entry, input port, input entry): y_hat[i] tracks
+            y[i]. A compiled loop integrates y[i] - y_hat[i] instead of
+            y_hat[i] (drake_flex.error_coordinates): (3.24) divides that
+            small difference by mu^2."""
+            return [(i, 0, i) for i in range(self.n)]
+
         def set_initial_output(self, context, y0) -> None:
             """Start at rest at y0 (``context`` is this system's)."""
             context.SetContinuousState(

@@ -1,7 +1,9 @@
 """The closed loop traced once (drake_flex.backends): the diagram converted
 to ``Expression``, its time derivatives and logged signals, with the
 values the models mark with ``linalg.shared`` replaced by variables w in
-levels (a level reads the state and earlier levels)."""
+levels (a level reads the state and earlier levels), and the state
+entries that track an input in error coordinates
+(drake_flex.error_coordinates)."""
 
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from drake_flex import linalg
+from drake_flex import error_coordinates, linalg
 from drake_flex.expression_graph import Graph
 
 
@@ -63,6 +65,20 @@ class Trace:
     f: list[Expression]
     levels: list[tuple[list[Variable], list[Expression]]]
     signals: dict[str, list[Expression]]
+    # k -> y_k: entry k of x is the error y_k - (the diagram's entry k)
+    errors: dict[int, Expression] = dataclasses.field(default_factory=dict)
+
+    def loop_state(self, x0: np.ndarray, t0: float = 0.0) -> np.ndarray:
+        """The diagram's continuous state x0 (at t0) as the loop
+        integrates it: entry k of ``errors`` as y_k(x0) - x0[k]."""
+        z = np.array(x0, float)
+        if self.errors:
+            env = {v: float(x0[i]) for i, v in enumerate(self.x)
+                   if i not in self.errors}
+            env[self.t] = float(t0)
+            for k, y in self.errors.items():
+                z[k] = y.Evaluate(env) - z[k]
+        return z
 
     @property
     def stacked_signals(self) -> list[Expression]:
@@ -91,10 +107,13 @@ def expressions(values) -> list[Expression]:
             for v in np.asarray(values).flat]
 
 
-def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
+def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
+          errors: bool = True) -> Trace:
     """Trace the closed ``diagram`` (no free inputs) symbolically: its
-    derivatives and the signals of ``loggers`` (by name). Raises
-    RuntimeError when a system of the diagram has no symbolic form."""
+    derivatives and the signals of ``loggers`` (by name), with the state
+    entries that track an input in error coordinates (``errors`` False:
+    every entry as the diagram has it). Raises RuntimeError when a
+    system of the diagram has no symbolic form."""
     sym = diagram.ToSymbolic()
     context = sym.CreateDefaultContext()
     n = context.num_continuous_states()
@@ -113,5 +132,9 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink]) -> Trace:
             sink = sym.GetSubsystemByName(logger.get_name())
             logged[name] = expressions(sink.get_input_port().Eval(
                 sink.GetMyContextFromRoot(context)))
-    return Trace(t, x, f, share.levels, logged)
+    if not errors:
+        return Trace(t, x, f, share.levels, logged)
+    tracks = error_coordinates.tracked(sym, x, t)
+    return Trace(t, *error_coordinates.transform(
+        t, x, f, share.levels, logged, tracks))
 

@@ -1,16 +1,20 @@
 """The auto backend's choice (drake_flex.backends.choice): its estimates
 are the loop's own, a loop it calls rounding-bound steps with its
-rounding, and it picks the backends the benchmarks found faster."""
+rounding (and error coordinates take that rounding out), and it picks
+the backends the benchmarks found faster."""
 
 import numpy as np
 import pytest
 
 from drake_flex.backends import compile_loop
+from drake_flex.backends.casadi import CasadiLoop
 from drake_flex.backends.choice import ROUNDING_INDEX, STIFF_STEPS, estimate
+from drake_flex.backends.native import native_loop
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
+from drake_flex.tracing import trace
 
 
 def test_the_estimates_of_a_linear_loop():
@@ -48,13 +52,22 @@ def design_rule(k1: float) -> Scenario:
     return s
 
 
-def window_steps(scenario: Scenario, t0: float = 3.0,
+def _loop(scenario: Scenario, backend: str, errors: bool = True):
+    """(loop, its start) on ``backend``, the filter's entries in error
+    coordinates or (``errors`` False) as the diagram has them."""
+    built = build_diagram(scenario)
+    traced = trace(built.diagram, built.loggers, errors=errors)
+    loop = (CasadiLoop(traced, "loop") if backend == "casadi" else
+            native_loop(traced, "loop"))
+    loop.loop_state = traced.loop_state
+    return loop, initial_state(built, scenario), list(traced.errors)
+
+
+def window_steps(scenario: Scenario, errors: bool = True, t0: float = 3.0,
                  window: float = 0.05) -> tuple[int, int]:
     """CVODES's steps over ``window`` from the state the loop reaches at
     t0, at accuracy 1e-4 and 1e-6."""
-    built = build_diagram(scenario)
-    x0 = initial_state(built, scenario)
-    loop = compile_loop(built.diagram, built.loggers, "casadi")
+    loop, x0, _ = _loop(scenario, "casadi", errors)
     loop.prepare(log_times(t0, 0.01), np.full(x0.size, 1e9),
                  [str(i) for i in range(x0.size)])
     loop.set_state(x0)
@@ -64,20 +77,22 @@ def window_steps(scenario: Scenario, t0: float = 3.0,
 
 
 def test_a_rounding_bound_loop_steps_with_its_rounding():
-    """The thesis's filter at K1 = 1e4 (rounding index above the
-    threshold): CVODES's steps grow about as 1 / accuracy, as steps that
-    follow rounding do. The design rule's loop at the same gain, stiffer
-    but clean, takes a few more steps per 100x (a smooth solution:
+    """The thesis's filter at K1 = 1e4 integrated as the diagram has it
+    (rounding index above the threshold): CVODES's steps grow about as
+    1 / accuracy, as steps that follow rounding do. In error coordinates
+    (drake_flex.error_coordinates), and the design rule's loop at the
+    same gain, take a few more steps per 100x (a smooth solution:
     100^(1/(q+1)), q <= 5 its order)."""
-    noisy, clean = (window_steps(thesis_filter(1e4)),
-                    window_steps(design_rule(1e4)))
+    noisy = window_steps(thesis_filter(1e4), errors=False)
     assert noisy[1] / noisy[0] > 30.0, noisy
-    assert clean[1] / clean[0] < 5.0, clean
+    for clean in (window_steps(thesis_filter(1e4)),
+                  window_steps(design_rule(1e4))):
+        assert clean[1] / clean[0] < 5.0, clean
 
 
 @pytest.mark.parametrize("make, backend", [
     (lambda: Scenario.for_plant("rigid2", "pd"), "native"),  # not stiff
-    (lambda: thesis_filter(1e4), "native"),  # stiff, rounding-bound
+    (lambda: thesis_filter(1e4), "casadi"),  # stiff, clean in errors
     (lambda: design_rule(1e4), "casadi"),  # stiff and clean
 ])
 def test_auto_picks_by_the_estimates(make, backend):
@@ -94,13 +109,15 @@ def test_auto_picks_by_the_estimates(make, backend):
 
 def test_the_thresholds_sit_between_the_benchmarks_loops():
     """The main command's loop is stiff and clean; the thesis filter at
-    K1 = 1e4 is rounding-bound (benchmarks/bench_choice.py)."""
-    for scenario, stiff, clean in ((design_rule(100.0), True, True),
-                                   (thesis_filter(1e4), True, False),
-                                   (thesis_filter(100.0), False, True)):
-        built = build_diagram(scenario)
-        loop = compile_loop(built.diagram, built.loggers, "native")
-        e = estimate(loop.derivatives, 0.0, initial_state(built, scenario),
-                     scenario.duration, 1e-6)
+    K1 = 1e4 is rounding-bound as the diagram has it, clean in error
+    coordinates (benchmarks/bench_choice.py)."""
+    for scenario, errors, stiff, clean in (
+            (design_rule(100.0), True, True, True),
+            (thesis_filter(1e4), False, True, False),
+            (thesis_filter(1e4), True, True, True),
+            (thesis_filter(100.0), True, False, True)):
+        loop, x0, entries = _loop(scenario, "native", errors)
+        e = estimate(loop.derivatives, 0.0, loop.loop_state(x0),
+                     scenario.duration, 1e-6, errors=entries)
         assert (e.steps > STIFF_STEPS) == stiff
         assert (e.index < ROUNDING_INDEX) == clean

@@ -63,6 +63,11 @@ class Loop(abc.ABC):
     def set_state(self, x0: np.ndarray) -> None:
         """The initial continuous state, in the diagram's order."""
 
+    def loop_state(self, x0: np.ndarray) -> np.ndarray:
+        """x0 (the diagram's order) as this loop integrates it: a traced
+        loop's error coordinates (drake_flex.tracing.Trace.loop_state)."""
+        return np.asarray(x0, float)
+
     @abc.abstractmethod
     def advance(self, t_end: float) -> Stop | None:
         """Integrate to ``t_end``; a Stop when the run ended early."""
@@ -95,7 +100,7 @@ class SimulatorLoop(Loop):
 
     def set_state(self, x0: np.ndarray) -> None:
         self.context.SetTime(0.0)
-        self.context.SetContinuousState(x0)
+        self.context.SetContinuousState(self.loop_state(x0))
 
     def advance(self, t_end: float) -> Stop | None:
         try:
@@ -226,6 +231,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             loop = native_loop(traced, name, integrator or "dopri5",
                                **options)
             loop.notes = tuple(native.NOTES)
+            loop.loop_state = traced.loop_state
         except native.CompileError as err:
             if backend == "native":
                 raise
@@ -238,7 +244,8 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             from drake_flex.backends.choice import estimate, prefer_casadi
 
             casadi, choice = prefer_casadi(estimate(
-                loop.derivatives, 0.0, x0, t_final, accuracy))
+                loop.derivatives, 0.0, traced.loop_state(x0), t_final,
+                accuracy, errors=list(traced.errors)))
             if not casadi:
                 loop.choice = choice
                 return loop
@@ -246,4 +253,5 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
 
     loop = CasadiLoop(traced, name, integrator or "cvodes", **options)
     loop.fallback, loop.choice = fallback, choice
+    loop.loop_state = traced.loop_state
     return loop

@@ -11,10 +11,14 @@ at the next: the divergence limits are checked on every logged state,
 and a run that leaves them stops at the first logged time outside. Each
 restart begins again at order 1 with a small step, so the chunk is not
 shorter than 0.5 s: on the short loops the restarts are much of CVODES's
-work. Its
-tolerances are rtol = atol = ``accuracy``, as dopri5's and scipy's (a
-tenth of that cost 19x the evaluations on the benchmark's stiff K1 =
-1000 loop, benchmarks/bench.py run with each).
+work.
+
+Its tolerances are rtol = atol = TOLERANCE x ``accuracy``: at the
+accuracy itself, CVODES's states on bench.py's flex2 loops were 2-10x
+the accuracy away from a reference solution (dopri5's, which its
+stability bound keeps to small steps, within 1e-9), and the thesis table
+4-3's K1 = 400 final error moved in its third digit; at a tenth they were
+0.2-2x, for about the same wall time (docs/performance.md).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from drake_flex.casadi_trace import sx_loop
 from drake_flex.tracing import Trace
 
 PERIOD = 0.5  # simulated time per CVODES call [s] (module doc)
+TOLERANCE = 0.1  # CVODES's rtol = atol per unit of accuracy (module doc)
 
 
 class CasadiLoop(SampledLoop):
@@ -48,7 +53,8 @@ class CasadiLoop(SampledLoop):
         t0, tau = ca.SX.sym("t0"), sx.t
         self._dae = {"x": sx.x, "p": t0, "t": tau,
                      "ode": ca.substitute(sx.f, sx.t, t0 + tau)}
-        self._options = {"abstol": accuracy, "reltol": accuracy,
+        self._options = {"abstol": TOLERANCE * accuracy,
+                         "reltol": TOLERANCE * accuracy,
                          "max_step_size": max_step_size,
                          "max_num_steps": int(min(max_steps, 2**31 - 1)),
                          "show_eval_warnings": False,

@@ -8,17 +8,20 @@ Both estimates come from the Jacobian J of x' = f(t, x) at the start:
 
 - dopri5's steps: at least T rho / 3.3 (its stability bound), rho the
   spectral radius of J.
-- the rounding index T nu / accuracy, nu = eps max_i sum_j |J_ij|: the
-  rounding a derivative carries when the states are of order one (SI
-  units, radians). A derivative that one rounding of a state moves by
-  nu makes every error-controlled integrator take steps of about
+- the rounding index T nu / accuracy, nu = eps max_i sum_j |J_ij| s_j:
+  the rounding a derivative carries when the states are of order one
+  (s_j = 1; SI units, radians), an error coordinate's (drake_flex.
+  error_coordinates) of its own size at the start (s_j = |x0_j|; zero
+  for a filter at rest). A derivative that one rounding of a state moves
+  by nu makes every error-controlled integrator take steps of about
   accuracy / nu: the step counts of both backends then grow as
   1 / accuracy, and CVODES's steps cost more than dopri5's.
 
 The thresholds come from benchmarks/bench.py's loops (docs/performance.md):
 casadi was the faster on every loop above STIFF_STEPS whose index is below
 ROUNDING_INDEX, native on every loop below it and on every loop above the
-index (the thesis's filter at K1 = 1e4: index 3e8, casadi 13x slower).
+index (the thesis's filter at K1 = 1e4 integrated in value coordinates:
+index 3e8, casadi 13x slower).
 """
 
 from __future__ import annotations
@@ -48,15 +51,18 @@ class Estimate:
 
 
 def estimate(f, t0: float, x0: np.ndarray, t_end: float,
-             accuracy: float) -> Estimate | None:
+             accuracy: float, errors: list[int] = ()) -> Estimate | None:
     """The estimates for x' = f(t, x) from x0 at t0 to t_end, or None
-    where the derivatives at the start are not finite."""
+    where the derivatives at the start are not finite; ``errors`` are
+    the entries of x in error coordinates (module doc)."""
     J = jacobian(f, t0, x0)
     if J is None:
         return None
     T = t_end - t0
     rate = float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
-    nu = np.finfo(float).eps * float(np.max(np.abs(J).sum(axis=1),
+    scale = np.ones(J.shape[1])
+    scale[list(errors)] = np.abs(np.asarray(x0, float)[list(errors)])
+    nu = np.finfo(float).eps * float(np.max(np.abs(J) @ scale,
                                             initial=0.0))
     return Estimate(rate, T * rate / DOPRI5_STABILITY, T * nu / accuracy)
 

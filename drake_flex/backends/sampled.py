@@ -75,7 +75,7 @@ class SampledLoop(Loop):
         self._stop, self._end, self.updates = None, None, 0
 
     def set_state(self, x0: np.ndarray) -> None:
-        x0 = np.asarray(x0, float)
+        x0 = self.loop_state(x0)
         context = self.context
         context.SetTime(0.0)
         context.SetDiscreteState(self.system.x_index, x0)
