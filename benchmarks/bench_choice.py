@@ -31,7 +31,7 @@ import bench
 import numpy as np
 
 from drake_flex.backends import compile_loop
-from drake_flex.backends.choice import estimate, prefer_casadi
+from drake_flex.backends.choice import estimate_for, prefer_casadi
 from drake_flex.catalog import scenario_dir
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state, python_systems_reason, run
@@ -129,8 +129,8 @@ def main() -> None:
         accuracy = scenario.simulator_config.accuracy
         loop = compile_loop(built.diagram, built.loggers, "casadi",
                             accuracy=accuracy)
-        f = loop.derivatives
-        e = estimate(f, 0.0, x0, scenario.duration, accuracy)
+        f = loop.derivatives  # of the loop's state (error coordinates)
+        e = estimate_for(loop, x0, scenario.duration, accuracy)
         casadi, _ = prefer_casadi(e)
         native_s, casadi_s = wall(scenario, "native"), wall(scenario,
                                                              "casadi")

@@ -5,7 +5,7 @@ differentiating filter and with the exact acceleration) beside rigid2 +
 PD and flex2 + computed torque, on each backend, in one run; and the main
 command itself as a process (start-up included).
 
-    python benchmarks/bench_main.py [--repeats 3] [--skip-casadi-filter]
+    python benchmarks/bench_main.py [--repeats 3]
 
 Prints, per case and backend, the median wall time of
 ``drake_flex.run.run`` (diagram build and simulation; no file output),
@@ -27,7 +27,6 @@ import tempfile
 import time
 
 from drake_flex.backends import compile_loop
-from drake_flex.backends.choice import estimate, prefer_casadi
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state, run
 from drake_flex.scenario import Scenario
@@ -42,7 +41,6 @@ CASES = {
     "flex2 + dynamic, exact": ("flex2", "dynamic",
                                {"acceleration": "exact"}),
 }
-SLOW = "flex2 + dynamic, filter"  # one run on casadi: about a minute
 
 
 def main_command(repeats: int) -> None:
@@ -89,19 +87,14 @@ def auto_pick(scenario: Scenario) -> str:
     """The backend ``auto`` takes for ``scenario`` (drake_flex.backends.
     choice, on the loop built as a run builds it)."""
     built = build_diagram(scenario)
-    loop = compile_loop(built.diagram, built.loggers, "native")
-    casadi, _ = prefer_casadi(estimate(
-        loop.derivatives, 0.0, initial_state(built, scenario),
-        scenario.duration, scenario.simulator_config.accuracy))
-    return "casadi" if casadi else "native"
+    return compile_loop(built.diagram, built.loggers, "auto",
+                        x0=initial_state(built, scenario),
+                        t_final=scenario.duration).backend
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--skip-casadi-filter", action="store_true",
-                    help="leave out the thesis's filter loop on casadi "
-                    "(about a minute: 17.7 million CVODES steps)")
     args = ap.parse_args()
     base = None
     print(f"{'case':24} {'backend':8} {'median wall [s]':>16} "
@@ -109,13 +102,8 @@ def main() -> None:
     for name, (plant, ctrl, dynamic) in CASES.items():
         pick = None
         for backend in ("native", "casadi"):
-            if args.skip_casadi_filter and backend == "casadi" and \
-                    name == SLOW:
-                continue
             times = []
-            repeats = 1 if name == SLOW and backend == "casadi" \
-                else args.repeats
-            for _ in range(repeats):
+            for _ in range(args.repeats):
                 scenario = Scenario.for_plant(plant, ctrl)
                 scenario.fast_path_backend = backend
                 for key, value in dynamic.items():

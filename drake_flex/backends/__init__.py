@@ -83,6 +83,7 @@ class Loop(abc.ABC):
     notes: tuple[str, ...] = ()  # e.g. a module cache passed over
     fallback: str | None = None  # why the asked-for backend did not run
     choice: str | None = None  # why "auto" ran this backend, by estimate
+    errors: tuple[int, ...] = ()  # entries in error coordinates (tracing)
     bar = None  # a tqdm bar of the simulated time, moved by ``tick``
 
     def tick(self, t: float) -> None:
@@ -232,6 +233,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
                                **options)
             loop.notes = tuple(native.NOTES)
             loop.loop_state = traced.loop_state
+            loop.errors = tuple(traced.errors)
         except native.CompileError as err:
             if backend == "native":
                 raise
@@ -241,11 +243,10 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             if backend == "native" or integrator is not None or \
                     x0 is None or t_final is None:
                 return loop
-            from drake_flex.backends.choice import estimate, prefer_casadi
+            from drake_flex.backends import choice as rule
 
-            casadi, choice = prefer_casadi(estimate(
-                loop.derivatives, 0.0, traced.loop_state(x0), t_final,
-                accuracy, errors=list(traced.errors)))
+            casadi, choice = rule.prefer_casadi(
+                rule.estimate_for(loop, x0, t_final, accuracy))
             if not casadi:
                 loop.choice = choice
                 return loop
@@ -253,5 +254,5 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
 
     loop = CasadiLoop(traced, name, integrator or "cvodes", **options)
     loop.fallback, loop.choice = fallback, choice
-    loop.loop_state = traced.loop_state
+    loop.loop_state, loop.errors = traced.loop_state, tuple(traced.errors)
     return loop

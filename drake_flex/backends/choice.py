@@ -67,6 +67,14 @@ def estimate(f, t0: float, x0: np.ndarray, t_end: float,
     return Estimate(rate, T * rate / DOPRI5_STABILITY, T * nu / accuracy)
 
 
+def estimate_for(loop, x0: np.ndarray, t_end: float,
+                 accuracy: float) -> Estimate | None:
+    """``estimate`` for a compiled loop (drake_flex.backends.Loop) from
+    the diagram's continuous state x0 at t = 0."""
+    return estimate(loop.derivatives, 0.0, loop.loop_state(x0), t_end,
+                    accuracy, errors=loop.errors)
+
+
 def prefer_casadi(e: Estimate | None) -> tuple[bool, str]:
     """(whether casadi should run, why) for a loop with the estimates
     ``e`` (``estimate``; module doc)."""
