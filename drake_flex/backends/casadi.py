@@ -14,11 +14,12 @@ shorter than 0.5 s: on the short loops the restarts are much of CVODES's
 work.
 
 Its tolerances are rtol = atol = TOLERANCE x ``accuracy``: at the
-accuracy itself, CVODES's states on bench.py's flex2 loops were 2-10x
-the accuracy away from a reference solution (dopri5's, which its
-stability bound keeps to small steps, within 1e-9), and the thesis table
-4-3's K1 = 400 final error moved in its third digit; at a tenth they were
-0.2-2x, for about the same wall time (docs/performance.md).
+accuracy itself, CVODES's states on bench.py's flex2 + dynamic loops
+were 1.7-9.6x the accuracy away from a reference solution (dopri5's,
+which its stability bound keeps to small steps, at most 0.49x), and the
+thesis table 4-3's K1 = 400 final error moved in its third digit; at a
+tenth they were 0.17-2.2x, for about the same wall time
+(benchmarks/bench_accuracy.py).
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ The thresholds come from benchmarks/bench.py's loops (docs/performance.md):
 casadi was the faster on every loop above STIFF_STEPS whose index is below
 ROUNDING_INDEX, native on every loop below it and on every loop above the
 index (the thesis's filter at K1 = 1e4 integrated in value coordinates:
-index 3e8, casadi 13x slower).
+index 3e8, casadi 13x slower; 8.9e3 in error coordinates).
 """
 
 from __future__ import annotations
