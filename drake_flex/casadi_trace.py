@@ -26,9 +26,12 @@ _RELATIONS = {
 }
 
 
-def sx_nodes(graph: Graph, t: ca.SX, x: ca.SX) -> list:
-    """Every node of ``graph`` as SX of (t, x), in the graph's order."""
+def sx_nodes(graph: Graph, t: ca.SX, x: ca.SX,
+             data: dict | None = None) -> list:
+    """Every node of ``graph`` as SX of (t, x), in the graph's order; the
+    numbers of ``data`` (node index -> SX, a parameter) as given."""
     values: list = []
+    data = data or {}
 
     def formula(f: tuple):
         op = f[0]
@@ -53,7 +56,9 @@ def sx_nodes(graph: Graph, t: ca.SX, x: ca.SX) -> list:
         elif op == "t":
             value = t
         elif op == "c":
-            value = ca.SX(args[0])
+            value = data.get(len(values))
+            if value is None:
+                value = ca.SX(args[0])
         elif op in ("+", "*"):
             value = values[args[0]]
             for a in args[1:]:
@@ -71,22 +76,28 @@ def sx_nodes(graph: Graph, t: ca.SX, x: ca.SX) -> list:
 
 @dataclasses.dataclass
 class SXLoop:
-    """x' = f(t, x) and the stacked logged signals s(t, x) as SX."""
+    """x' = f(t, x, p) and the stacked logged signals s(t, x, p) as SX,
+    p the trace's numbers that are data (drake_flex.expression_graph.
+    split_numbers; empty unless asked for)."""
 
     t: ca.SX
     x: ca.SX
+    p: ca.SX
     f: ca.SX
     signals: ca.SX
     uses_time: bool
 
 
-def sx_loop(traced: Trace) -> SXLoop:
-    """The trace's derivatives and signals as SX of (t, x)."""
+def sx_loop(traced: Trace, slots: dict | None = None) -> SXLoop:
+    """The trace's derivatives and signals as SX of (t, x, p), with the
+    numbers of ``slots`` (node index -> slot of p) read from p."""
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", len(traced.x))
+    slots = slots or {}
+    p = ca.SX.sym("p", max(slots.values(), default=-1) + 1)
     graph, f_nodes, signal_nodes = traced.graph
-    values = sx_nodes(graph, t, x)
+    values = sx_nodes(graph, t, x, {i: p[k] for i, k in slots.items()})
     f = ca.vertcat(*[values[i] for i in f_nodes])
     signals = ca.vertcat(*[values[i] for i in signal_nodes])
     uses_time = bool(ca.depends_on(ca.vertcat(f, signals), t))
-    return SXLoop(t, x, f, signals, uses_time)
+    return SXLoop(t, x, p, f, signals, uses_time)

@@ -23,7 +23,7 @@ import math
 
 from pydrake.symbolic import Expression, Variable
 
-from drake_flex.expression_graph import Graph
+from drake_flex.expression_graph import Graph, is_structure
 
 
 def _literal(value: float) -> str:
@@ -42,8 +42,7 @@ class _Parameters:
         self.slot: dict[float, str] = {}
 
     def __call__(self, value: float) -> str:
-        if not math.isfinite(value) or (value == int(value)
-                                        and abs(value) <= 16.0):
+        if is_structure(value):
             return _literal(value)  # structure, not data
         if value not in self.slot:
             self.slot[value] = f"p[{len(self.values)}]"

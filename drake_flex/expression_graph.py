@@ -19,6 +19,8 @@ a, b)`` with cond a formula: ``(relation, a, b)`` for relation in
 
 from __future__ import annotations
 
+import math
+
 from pydrake.symbolic import (
     Expression,
     ExpressionKind,
@@ -49,6 +51,34 @@ RELATIONS = {
     FormulaKind.Eq: "==", FormulaKind.Neq: "!=", FormulaKind.Lt: "<",
     FormulaKind.Leq: "<=", FormulaKind.Gt: ">", FormulaKind.Geq: ">=",
 }
+
+
+def is_structure(value: float) -> bool:
+    """Whether a number is the expressions' structure (written into them)
+    rather than data (read from a parameter vector, so that loops that
+    differ only in their data share one compiled form): non-finite values
+    and integers up to 16 in magnitude."""
+    return not math.isfinite(value) or (value == int(value)
+                                        and abs(value) <= 16.0)
+
+
+def split_numbers(graph: Graph) -> tuple[tuple, list[float], dict]:
+    """(key, data, slots): the graph's nodes with each number that is data
+    replaced by its slot (the key of its structure), the data by slot,
+    and node index -> slot. An exponent stays a number."""
+    nodes = graph.nodes
+    exponents = {n[2] for n in nodes if n[0] == "pow" and
+                 nodes[n[2]][0] == "c"}
+    slot_of: dict[float, int] = {}
+    key, slots = [], {}
+    for i, node in enumerate(nodes):
+        if node[0] == "c" and i not in exponents and \
+                not is_structure(node[1]):
+            slots[i] = slot_of.setdefault(node[1], len(slot_of))
+            key.append(("p", slots[i]))
+        else:
+            key.append(node)
+    return tuple(key), list(slot_of), slots
 
 
 class Graph:

@@ -5,6 +5,11 @@ differentiation) through CasADi's ``integrator``. It needs no C compiler
 and no Python headers: CasADi evaluates the expressions in its own
 virtual machine.
 
+The CasADi functions of a loop structure (its numbers read from a
+parameter vector, as the native backend's are) are built once per
+process and kept for the next loop of that structure (``KEPT`` of them):
+the runs of a sweep, or a benchmark's repeats, build them once.
+
 CVODES integrates over one chunk of the log grid per update of a Drake
 system (drake_flex.backends.sampled, every ``PERIOD`` s) and restarts
 at the next: the divergence limits are checked on every logged state,
@@ -24,16 +29,84 @@ tenth they were 0.17-2.2x, for about the same wall time
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import casadi as ca
 import numpy as np
 
 from drake_flex.backends import signal_table, violation
 from drake_flex.backends.sampled import SampledLoop
 from drake_flex.casadi_trace import sx_loop
+from drake_flex.expression_graph import split_numbers
 from drake_flex.tracing import Trace
 
 PERIOD = 0.5  # simulated time per CVODES call [s] (module doc)
+BLOCK = 256  # samples of the signals per call (collect)
+KEPT = 8  # loop structures (and integrators of each) kept in a process
 TOLERANCE = 0.1  # CVODES's rtol = atol per unit of accuracy (module doc)
+
+
+class _Compiled:
+    """A loop structure's CasADi functions (shared by the runs of loops
+    that differ only in their numbers, which they read from p): the DAE
+    of one chunk, x' = f(t0 + tau, x; [t0, p]), its CVODES integrators by
+    output grid and options, the signals and the derivatives."""
+
+    def __init__(self, traced: Trace, slots: dict) -> None:
+        sx = sx_loop(traced, slots)
+        self.n = int(sx.x.numel())
+        t0, tau = ca.SX.sym("t0"), sx.t
+        self.dae = {"x": sx.x, "p": ca.vertcat(t0, sx.p), "t": tau,
+                    "ode": ca.substitute(sx.f, sx.t, t0 + tau)}
+        self.signals = ca.Function("signals", [sx.t, sx.x, sx.p],
+                                   [sx.signals])
+        self.n_signals = int(sx.signals.numel())
+        # mapped once over a block (p the same for all): a map over all k
+        # samples costs about 1 us per sample to build
+        self.mapped = self.signals.map("mapped", "serial", BLOCK, [2], [])
+        self.f = ca.Function("f", [sx.t, sx.x, sx.p], [sx.f])
+        self.integrators: OrderedDict = OrderedDict()
+
+    def integrator(self, offsets: np.ndarray, options: dict, n_p: int,
+                   options_key: tuple) -> tuple:
+        """CVODES from tau = 0 to each of ``offsets`` as (run, x0, p, out,
+        buf): ``run()`` integrates from the arrays x0 and p = [t0, data]
+        into out[len(offsets), n], which CasADi reads and writes in place
+        (its buffer interface: no conversion of its matrices)."""
+        key = (np.round(offsets, 12).tobytes(), options_key)
+        entry = self.integrators.get(key)
+        if entry is None:
+            f = ca.integrator("cvodes", "cvodes", self.dae, 0.0,
+                              list(offsets), options)
+            x0, p = np.zeros(self.n), np.zeros(1 + n_p)
+            out = np.zeros((offsets.size, self.n))  # = xf, column-major
+            buf, run = f.buffer()
+            buf.set_arg(f.index_in("x0"), memoryview(x0))
+            buf.set_arg(f.index_in("p"), memoryview(p))
+            buf.set_res(f.index_out("xf"), memoryview(out))
+            entry = self.integrators[key] = (f, run, x0, p, out, buf)
+            while len(self.integrators) > KEPT:
+                self.integrators.popitem(last=False)
+        self.integrators.move_to_end(key)
+        return entry
+
+
+_COMPILED: OrderedDict = OrderedDict()  # structure key -> _Compiled
+
+
+def compiled(traced: Trace) -> tuple[_Compiled, np.ndarray]:
+    """The loop's CasADi functions (built, or kept from a loop of the same
+    structure in this process) and its data p."""
+    graph, f_nodes, signal_nodes = traced.graph
+    structure, data, slots = split_numbers(graph)
+    key = (len(traced.x), structure, tuple(f_nodes), tuple(signal_nodes))
+    entry = _COMPILED.get(key)
+    if entry is None:
+        entry = _COMPILED[key] = _Compiled(traced, slots)
+        while len(_COMPILED) > KEPT:
+            _COMPILED.popitem(last=False)
+    _COMPILED.move_to_end(key)
+    return entry, np.array(data, float)
 
 
 class CasadiLoop(SampledLoop):
@@ -47,50 +120,18 @@ class CasadiLoop(SampledLoop):
         if integrator != "cvodes":
             raise ValueError(f"the casadi backend's integrator must be "
                              f"cvodes, got {integrator!r}")
-        sx = sx_loop(traced)
+        self._compiled, self._data = compiled(traced)
         self.sizes = traced.signal_sizes
-        n = int(sx.x.numel())
-        # the chunk starts at t0 (a parameter): x' = f(t0 + tau, x)
-        t0, tau = ca.SX.sym("t0"), sx.t
-        self._dae = {"x": sx.x, "p": t0, "t": tau,
-                     "ode": ca.substitute(sx.f, sx.t, t0 + tau)}
         self._options = {"abstol": TOLERANCE * accuracy,
                          "reltol": TOLERANCE * accuracy,
                          "max_step_size": max_step_size,
                          "max_num_steps": int(min(max_steps, 2**31 - 1)),
                          "show_eval_warnings": False,
                          "disable_internal_warnings": True}
-        self._signals = ca.Function("signals", [sx.t, sx.x], [sx.signals])
-        self.n_signals = int(sx.signals.numel())
-        # mapped once over a block: a map over all k samples costs about
-        # 1 us per sample to build
-        self._block = 256
-        self._mapped = self._signals.map(self._block, "serial")
-        self._f = ca.Function("f", [sx.t, sx.x], [sx.f])
-        self._integrators: dict[tuple, ca.Function] = {}
+        self._options_key = tuple(sorted(self._options.items()))
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
-        SampledLoop.__init__(self, n, 0, PERIOD, name)
-
-    def _integrator(self, offsets: np.ndarray):
-        """CVODES from tau = 0 to each of ``offsets`` (cached by them) as
-        (run, x0, t0, out): ``run()`` integrates from the arrays x0 and t0
-        into out[len(offsets), n], which CasADi reads and writes in place
-        (its buffer interface: no conversion of its matrices)."""
-        key = tuple(np.round(offsets, 12))
-        entry = self._integrators.get(key)
-        if entry is None:
-            f = ca.integrator("cvodes", "cvodes", self._dae, 0.0,
-                              list(offsets), self._options)
-            x0, t0 = np.zeros(self.n), np.zeros(1)
-            out = np.zeros((offsets.size, self.n))  # = xf, column-major
-            buf, run = f.buffer()
-            buf.set_arg(f.index_in("x0"), memoryview(x0))
-            buf.set_arg(f.index_in("p"), memoryview(t0))
-            buf.set_res(f.index_out("xf"), memoryview(out))
-            entry = (f, run, x0, t0, out, buf)
-            self._integrators[key] = entry
-        return entry
+        SampledLoop.__init__(self, self._compiled.n, 0, PERIOD, name)
 
     def prepare(self, times, limits, names) -> None:
         super().prepare(times, limits, names)
@@ -105,8 +146,10 @@ class CasadiLoop(SampledLoop):
             grid, k0 = grid[1:], k0 + 1
         ends = grid if grid.size and grid[-1] == t_to else \
             np.append(grid, t_to)
-        _, run, x0, t0, xs, buf = self._integrator(ends - t_from)
-        x0[:], t0[0] = x, t_from
+        _, run, x0, p, xs, buf = self._compiled.integrator(
+            ends - t_from, self._options, self._data.size,
+            self._options_key)
+        x0[:], p[0], p[1:] = x, t_from, self._data
         try:
             run()
         except RuntimeError as err:
@@ -129,28 +172,29 @@ class CasadiLoop(SampledLoop):
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         """x' = f(t, x), evaluated by CasADi (as native's)."""
-        return np.array(self._f(t, x)).ravel()
+        return np.array(self._compiled.f(t, x, self._data)).ravel()
 
     def steps_over(self, x: np.ndarray, t0: float, window: float,
                    accuracy: float) -> int:
         """CVODES's steps from the state x at t0 over ``window`` s at
         rtol = atol = ``accuracy`` (benchmarks/bench_choice.py)."""
         options = dict(self._options, abstol=accuracy, reltol=accuracy)
-        f = ca.integrator("window", "cvodes", self._dae, 0.0, [window],
-                          options)
-        f(x0=np.asarray(x, float), p=t0)
+        f = ca.integrator("window", "cvodes", self._compiled.dae, 0.0,
+                          [window], options)
+        f(x0=np.asarray(x, float), p=np.concatenate([[t0], self._data]))
         return int(f.stats()["nsteps"])
 
     def collect(self, times: np.ndarray) -> dict:
         times = np.ascontiguousarray(times, float)
         k = times.size
         states = self.states_at(times, _linear)
-        values = np.zeros((self.n_signals, k))
-        block = self._block  # the signals on BLOCK samples per call
+        m = self._compiled.n_signals
+        values = np.zeros((m, k))
+        block = BLOCK  # the signals on BLOCK samples per call
         t_in, x_in = np.zeros(block), np.zeros((block, self.n))
-        out = np.zeros((block, self.n_signals))  # = m x block, by column
-        buf, run = self._mapped.buffer()
-        for arg, array in enumerate((t_in, x_in)):
+        out = np.zeros((block, m))  # = m x block, by column
+        buf, run = self._compiled.mapped.buffer()
+        for arg, array in enumerate((t_in, x_in, self._data)):
             buf.set_arg(arg, memoryview(array))
         buf.set_res(0, memoryview(out))
         for k0 in range(0, k, block):
