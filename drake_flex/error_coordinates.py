@@ -42,6 +42,14 @@ def tracked(sym_diagram, x: list[Variable], t: Variable) -> dict:
         sub = system.GetMyContextFromRoot(context)
         state = sub.get_continuous_state_vector().CopyToVector()
         for i, port, j in pairs():
+            if not (0 <= i < state.size and 0 <= port <
+                    system.num_input_ports() and 0 <= j <
+                    system.get_input_port(port).size()):
+                raise ValueError(
+                    f"{system.get_name()}.tracking_states() names (state "
+                    f"{i}, input port {port}, entry {j}); it has "
+                    f"{state.size} continuous states and "
+                    f"{system.num_input_ports()} input ports")
             (variable,) = state[i].GetVariables()
             y = system.get_input_port(port).Eval(sub)[j]
             out[index[variable.get_id()]] = _expression(y)

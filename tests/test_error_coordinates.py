@@ -14,6 +14,7 @@ from pydrake.systems.primitives import (
 )
 import pytest
 
+from drake_flex import error_coordinates
 from drake_flex.backends import compile_loop
 from drake_flex.backends.native import native_loop
 from drake_flex.diagram import build_diagram
@@ -179,3 +180,17 @@ def test_error_coordinates_apply_only_where_they_can(why):
         assert traced.errors == {}
     else:  # the first filter's y_hat tracks the ramp; the second reads it
         assert len(traced.errors) == 1
+
+
+def test_a_wrong_tracking_declaration_is_named():
+    """A system of one's own that names a state or input it does not
+    have is told so, by name, when its diagram is traced."""
+
+    diagram, loggers = _filtered(lambda b: _ramp(b).get_output_port())
+    sym = diagram.ToSymbolic()
+    system = next(s for s in sym.GetSystems()
+                  if hasattr(s, "tracking_states"))
+    system.tracking_states = lambda: [(5, 0, 0)]
+    traced = trace(diagram, loggers, errors=False)
+    with pytest.raises(ValueError, match=r"names \(state 5, input port 0"):
+        error_coordinates.tracked(sym, traced.x, traced.t)
