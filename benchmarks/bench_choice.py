@@ -18,8 +18,8 @@ and 1e-8. A smooth loop's step count grows by about 100^(1/(q+1)) per
 100x tighter accuracy (q <= 5, the method's order); a loop whose
 derivatives carry rounding grows by about 100x: its steps follow the
 rounding, not the dynamics. ``--shipped`` then does the same for every
-scenario shipped in diagrams/ that compiles (pick and wall times only,
-one run each after a warm-up: several take tens of seconds on casadi).
+scenario shipped in diagrams/ that compiles (the stability bound, the
+pick and wall times only, one run each after a warm-up).
 """
 
 import argparse
@@ -91,12 +91,19 @@ def shipped() -> None:
     """auto's pick against both backends' times on the shipped scenarios
     that compile (module doc)."""
     print()
-    print("| shipped scenario | auto | native [s] | casadi [s] | faster |")
-    print("| --- | --- | --- | --- | --- |")
+    print("| shipped scenario | dopri5 bound [steps] | auto | native [s] | "
+          "casadi [s] | faster |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for path in sorted(scenario_dir().glob("*.yaml")):
         scenario = load_scenario(filename=str(path))
         if python_systems_reason(scenario) is not None:
             continue
+        built = build_diagram(scenario)
+        accuracy = scenario.simulator_config.accuracy
+        e = estimate_for(compile_loop(built.diagram, built.loggers,
+                                      "native", accuracy=accuracy),
+                         initial_state(built, scenario), scenario.duration,
+                         accuracy)
         s = copy.deepcopy(scenario)
         pick = run(s).metrics["backend"]
         times = {}
@@ -108,7 +115,8 @@ def shipped() -> None:
             run(s)
             times[backend] = time.perf_counter() - start
         faster = min(times, key=times.get)
-        print(f"| {path.stem} | {pick} | {times['native']:.3f} | "
+        bound = f"{e.steps:.2g}" if e is not None else "-"
+        print(f"| {path.stem} | {bound} | {pick} | {times['native']:.3f} | "
               f"{times['casadi']:.3f} | {faster} |", flush=True)
 
 
