@@ -111,21 +111,33 @@ def test_cvodes_steps_over_the_high_gain_filter_loop():
     assert np.max(np.abs(a - b)) < 1e-5
 
 
-def test_value_and_error_coordinates_give_the_same_run():
-    """The K1 = 100 thesis filter loop, both ways on dopri5 for 2 s."""
-    s, built = _filter_loop(100.0)
+@pytest.mark.parametrize("change", ["thesis", "5 modes", "payload",
+                                    "gravity"])
+def test_value_and_error_coordinates_give_the_same_run(change):
+    """The K1 = 100 thesis filter loop, both ways on dopri5 for 2 s, as
+    the thesis has it and with the changes a user tries."""
+    s = thesis_filter(100.0)
+    if change == "5 modes":
+        s.n_modes = 5
+    elif change == "payload":
+        s.flex2.beam.payload_mass = 0.5
+    elif change == "gravity":
+        s.flex2.gravity = 9.81
+    built = build_diagram(s)
     x0 = initial_state(built, s)
     times = log_times(2.0, 0.01)
     states = []
     for errors in (False, True):
         traced = trace(built.diagram, built.loggers, errors=errors)
+        assert len(traced.errors) == (2 if errors else 0)
         loop = native_loop(traced, "loop", accuracy=1e-8)
         loop.loop_state = traced.loop_state
         loop.prepare(times, np.full(x0.size, 1e9), [""] * x0.size)
         loop.set_state(x0)
         assert loop.advance(2.0) is None
         states.append(loop.collect(times)["state"][1])
-    assert np.max(np.abs(states[1] - states[0])) < 1e-6
+    scale = max(1.0, float(np.max(np.abs(states[0]))))
+    assert np.max(np.abs(states[1] - states[0])) < 1e-6 * scale
 
 
 def _filtered(source_builder) -> tuple:
