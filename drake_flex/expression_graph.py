@@ -111,16 +111,16 @@ class Graph:
         if not isinstance(e, Expression):
             return self._node(("c", float(e)))
         kind = e.get_kind()
+        _, args = e.Unapply()  # a constant's value, a variable, children
         if kind == ExpressionKind.Constant:
-            return self._node(("c", e.Evaluate()))
+            return self._node(("c", float(args[0])))
         if kind == ExpressionKind.Var:
-            var = next(iter(e.GetVariables()))
+            var = args[0]
             try:
                 return self._names[var.get_id()]
             except KeyError:
                 raise RuntimeError(
                     f"the variable {var} is not an input") from None
-        _, args = e.Unapply()
         if kind == ExpressionKind.IfThenElse:
             cond = self.formula(args[0])
             return self._node(("?", cond, self.add(args[1]),

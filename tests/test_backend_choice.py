@@ -60,7 +60,7 @@ def _loop(scenario: Scenario, backend: str, errors: bool = True):
     loop = (CasadiLoop(traced, "loop") if backend == "casadi" else
             native_loop(traced, "loop"))
     loop.loop_state = traced.loop_state
-    return loop, initial_state(built, scenario), list(traced.errors)
+    return loop, initial_state(built, scenario), tuple(traced.errors)
 
 
 def window_steps(scenario: Scenario, errors: bool = True, t0: float = 3.0,

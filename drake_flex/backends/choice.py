@@ -51,7 +51,8 @@ class Estimate:
 
 
 def estimate(f, t0: float, x0: np.ndarray, t_end: float,
-             accuracy: float, errors: list[int] = ()) -> Estimate | None:
+             accuracy: float,
+             errors: tuple[int, ...] = ()) -> Estimate | None:
     """The estimates for x' = f(t, x) from x0 at t0 to t_end, or None
     where the derivatives at the start are not finite; ``errors`` are
     the entries of x in error coordinates (module doc)."""
