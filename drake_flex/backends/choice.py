@@ -19,9 +19,13 @@ Both estimates come from the Jacobian J of x' = f(t, x) at the start:
 
 The thresholds come from benchmarks/bench.py's loops (docs/performance.md):
 casadi was the faster on every loop above STIFF_STEPS whose index is below
-ROUNDING_INDEX, native on every loop below it and on every loop above the
-index (the thesis's filter at K1 = 1e4 integrated in value coordinates:
-index 3e8, casadi 13x slower; 8.9e3 in error coordinates).
+ROUNDING_INDEX, native on every loop above the index (the thesis's filter
+at K1 = 1e4 integrated in value coordinates: index 3e8, casadi 13x
+slower; 8.9e3 in error coordinates). Below STIFF_STEPS native was the
+faster on most loops; casadi was on flex2's thesis filter at K1 = 100 and
+1000 (bounds 8.7e3 and 2.7e4, by 20-33%), native on flex1's at 1.8e4
+(table 4-3): the bound in steps does not see what an evaluation costs
+(benchmarks/bench_choice.py --shipped).
 """
 
 from __future__ import annotations
