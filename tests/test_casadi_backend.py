@@ -30,3 +30,16 @@ def test_loops_that_differ_in_numbers_share_their_functions():
     casadi_backend._COMPILED.clear()
     fresh = _run(0.5)
     np.testing.assert_array_equal(fresh, heavy)
+
+
+def test_runs_in_threads_keep_their_own_buffers():
+    """Loops of one structure run in threads at once give each its own
+    serial run: they share the functions, not the arrays."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    payloads = [0.2, 0.5] * 3
+    serial = {m: _run(m) for m in (0.2, 0.5)}
+    with ThreadPoolExecutor(2) as pool:
+        threaded = list(pool.map(_run, payloads))
+    for payload, states in zip(payloads, threaded, strict=True):
+        np.testing.assert_array_equal(states, serial[payload])

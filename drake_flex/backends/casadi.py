@@ -8,7 +8,9 @@ virtual machine.
 The CasADi functions of a loop structure (its numbers read from a
 parameter vector, as the native backend's are) are built once per
 process and kept for the next loop of that structure (``KEPT`` of them):
-the runs of a sweep, or a benchmark's repeats, build them once.
+the runs of a sweep, or a benchmark's repeats, build them once. Each
+loop keeps its own arrays for them, so loops run in threads at once do
+not share state.
 
 CVODES integrates over one chunk of the log grid per update of a Drake
 system (drake_flex.backends.sampled, every ``PERIOD`` s) and restarts
@@ -30,6 +32,7 @@ tenth they were 0.17-2.2x, for about the same wall time
 from __future__ import annotations
 
 from collections import OrderedDict
+import threading
 
 import casadi as ca
 import numpy as np
@@ -67,31 +70,24 @@ class _Compiled:
         self.f = ca.Function("f", [sx.t, sx.x, sx.p], [sx.f])
         self.integrators: OrderedDict = OrderedDict()
 
-    def integrator(self, offsets: np.ndarray, options: dict, n_p: int,
-                   options_key: tuple) -> tuple:
-        """CVODES from tau = 0 to each of ``offsets`` as (run, x0, p, out,
-        buf): ``run()`` integrates from the arrays x0 and p = [t0, data]
-        into out[len(offsets), n], which CasADi reads and writes in place
-        (its buffer interface: no conversion of its matrices)."""
+    def integrator(self, offsets: np.ndarray, options: dict,
+                   options_key: tuple) -> ca.Function:
+        """CVODES from tau = 0 to each of ``offsets``, built once."""
         key = (np.round(offsets, 12).tobytes(), options_key)
-        entry = self.integrators.get(key)
-        if entry is None:
-            f = ca.integrator("cvodes", "cvodes", self.dae, 0.0,
-                              list(offsets), options)
-            x0, p = np.zeros(self.n), np.zeros(1 + n_p)
-            out = np.zeros((offsets.size, self.n))  # = xf, column-major
-            buf, run = f.buffer()
-            buf.set_arg(f.index_in("x0"), memoryview(x0))
-            buf.set_arg(f.index_in("p"), memoryview(p))
-            buf.set_res(f.index_out("xf"), memoryview(out))
-            entry = self.integrators[key] = (f, run, x0, p, out, buf)
-            while len(self.integrators) > KEPT:
-                self.integrators.popitem(last=False)
-        self.integrators.move_to_end(key)
-        return entry
+        with _LOCK:
+            f = self.integrators.get(key)
+            if f is None:
+                f = self.integrators[key] = ca.integrator(
+                    "cvodes", "cvodes", self.dae, 0.0, list(offsets),
+                    options)
+                while len(self.integrators) > KEPT:
+                    self.integrators.popitem(last=False)
+            self.integrators.move_to_end(key)
+        return f
 
 
 _COMPILED: OrderedDict = OrderedDict()  # structure key -> _Compiled
+_LOCK = threading.Lock()  # for both caches (runs in threads share them)
 
 
 def compiled(traced: Trace) -> tuple[_Compiled, np.ndarray]:
@@ -100,12 +96,13 @@ def compiled(traced: Trace) -> tuple[_Compiled, np.ndarray]:
     graph, f_nodes, signal_nodes = traced.graph
     structure, data, slots = split_numbers(graph)
     key = (len(traced.x), structure, tuple(f_nodes), tuple(signal_nodes))
-    entry = _COMPILED.get(key)
-    if entry is None:
-        entry = _COMPILED[key] = _Compiled(traced, slots)
-        while len(_COMPILED) > KEPT:
-            _COMPILED.popitem(last=False)
-    _COMPILED.move_to_end(key)
+    with _LOCK:
+        entry = _COMPILED.get(key)
+        if entry is None:
+            entry = _COMPILED[key] = _Compiled(traced, slots)
+            while len(_COMPILED) > KEPT:
+                _COMPILED.popitem(last=False)
+        _COMPILED.move_to_end(key)
     return entry, np.array(data, float)
 
 
@@ -129,6 +126,7 @@ class CasadiLoop(SampledLoop):
                          "show_eval_warnings": False,
                          "disable_internal_warnings": True}
         self._options_key = tuple(sorted(self._options.items()))
+        self._buffers: dict[int, tuple] = {}  # this loop's, by integrator
         self._counts = dict.fromkeys(("nsteps", "nfevals", "netfails",
                                       "nlinsetups"), 0)
         SampledLoop.__init__(self, self._compiled.n, 0, PERIOD, name)
@@ -146,9 +144,7 @@ class CasadiLoop(SampledLoop):
             grid, k0 = grid[1:], k0 + 1
         ends = grid if grid.size and grid[-1] == t_to else \
             np.append(grid, t_to)
-        _, run, x0, p, xs, buf = self._compiled.integrator(
-            ends - t_from, self._options, self._data.size,
-            self._options_key)
+        run, x0, p, xs, buf = self._buffer(ends - t_from)
         x0[:], p[0], p[1:] = x, t_from, self._data
         try:
             run()
@@ -169,6 +165,25 @@ class CasadiLoop(SampledLoop):
         self.keep(xs[:grid.size], grid.size)
         x[:] = xs[-1]
         self.reached(t_to, x)
+
+    def _buffer(self, offsets: np.ndarray) -> tuple:
+        """(run, x0, p, out, buf) of the integrator to ``offsets``:
+        ``run()`` integrates from the arrays x0 and p = [t0, data] into
+        out[len(offsets), n], which CasADi reads and writes in place (its
+        buffer interface: no conversion of its matrices). The arrays are
+        this loop's own."""
+        f = self._compiled.integrator(offsets, self._options,
+                                      self._options_key)
+        entry = self._buffers.get(id(f))
+        if entry is None or entry[0] is not f:
+            x0, p = np.zeros(self.n), np.zeros(1 + self._data.size)
+            out = np.zeros((offsets.size, self.n))  # = xf, column-major
+            buf, run = f.buffer()
+            buf.set_arg(f.index_in("x0"), memoryview(x0))
+            buf.set_arg(f.index_in("p"), memoryview(p))
+            buf.set_res(f.index_out("xf"), memoryview(out))
+            entry = self._buffers[id(f)] = (f, run, x0, p, out, buf)
+        return entry[1:]
 
     def derivatives(self, t: float, x: np.ndarray) -> np.ndarray:
         """x' = f(t, x), evaluated by CasADi (as native's)."""
