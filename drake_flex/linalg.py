@@ -10,35 +10,42 @@ values is left unformed, see ``_unformed``).
 from __future__ import annotations
 
 import contextlib
+import threading
 
 import numpy as np
 from pydrake.symbolic import Expression, uninterpreted_function
 
-# Set by drake_flex.tracing while it traces a diagram symbolically
-# (``sharing``): called with an array of Expressions that will be used more
-# than once; it may return fresh variables standing for them (evaluated
-# once per step).
-_share = None
+# ``share`` is set by drake_flex.tracing while it traces a diagram
+# symbolically (``sharing``), per thread (diagrams traced in threads at
+# once each have their own): called with an array of Expressions that will
+# be used more than once; it may return fresh variables standing for them
+# (evaluated once per step).
+_tracing = threading.local()
 
 
 @contextlib.contextmanager
 def sharing(share):
-    """Within the block, ``shared`` hands its values to ``share``."""
-    global _share
-    _share = share
+    """Within the block, ``shared`` (in this thread) hands its values to
+    ``share``."""
+    _tracing.share = share
     try:
         yield
     finally:
-        _share = None
+        _tracing.share = None
+
+
+def _is_tracing() -> bool:
+    return getattr(_tracing, "share", None) is not None
 
 
 def shared(values: np.ndarray) -> np.ndarray:
     """Mark ``values`` as a common subexpression (a no-op outside the fast
     path's tracing; Drake's Expression trees have no sharing of their own,
     so a value used twice is otherwise evaluated twice)."""
-    if _share is None or np.asarray(values).dtype != object:
+    share = getattr(_tracing, "share", None)
+    if share is None or np.asarray(values).dtype != object:
         return values
-    out = _share(np.asarray(values))
+    out = share(np.asarray(values))
     return values if out is None else out
 
 
@@ -56,7 +63,7 @@ def solve_spd(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     if M.dtype != object and b.dtype != object:
         return np.linalg.solve(M, b)
     n = M.shape[0]
-    if _share is None and any(isinstance(e, Expression) for e in M.flat):
+    if not _is_tracing() and any(isinstance(e, Expression) for e in M.flat):
         return _unformed(M, b)
     L = np.eye(n, dtype=object)
     d = np.empty(n, dtype=object)
@@ -128,7 +135,7 @@ def solve_small(A: np.ndarray, b: np.ndarray) -> np.ndarray:
         ])
     if A.dtype != object and b.dtype != object:
         return np.linalg.solve(A, b)
-    if _share is None and any(isinstance(e, Expression) for e in A.flat):
+    if not _is_tracing() and any(isinstance(e, Expression) for e in A.flat):
         return _unformed(A, b)
     return _solve_lu(A, b)
 

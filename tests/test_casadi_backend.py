@@ -33,13 +33,14 @@ def test_loops_that_differ_in_numbers_share_their_functions():
 
 
 def test_runs_in_threads_keep_their_own_buffers():
-    """Loops of one structure run in threads at once give each its own
-    serial run: they share the functions, not the arrays."""
+    """Loops of one structure traced and run in threads at once give each
+    its own serial run: they share the functions, not the arrays, and
+    each thread traces its own diagram (drake_flex.linalg.sharing)."""
     from concurrent.futures import ThreadPoolExecutor
 
-    payloads = [0.2, 0.5] * 3
+    payloads = [0.2, 0.5] * 6
     serial = {m: _run(m) for m in (0.2, 0.5)}
-    with ThreadPoolExecutor(2) as pool:
+    with ThreadPoolExecutor(4) as pool:
         threaded = list(pool.map(_run, payloads))
     for payload, states in zip(payloads, threaded, strict=True):
         np.testing.assert_array_equal(states, serial[payload])

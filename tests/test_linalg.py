@@ -28,3 +28,29 @@ def test_solve_spd_matches_numpy_for_float_and_autodiff(n):
     B = rng.normal(size=(n, 2))
     np.testing.assert_allclose(np.asarray(solve_spd(M, B), float),
                                np.linalg.solve(M, B), rtol=1e-12)
+
+
+def test_sharing_is_per_thread():
+    """A trace in one thread does not take the shared values of a trace
+    in another (diagrams traced in threads at once)."""
+    import threading
+
+    from pydrake.symbolic import Expression, Variable
+
+    from drake_flex import linalg
+
+    values = np.array([Expression(Variable("a")) * 2.0], dtype=object)
+    seen, inside, done = [], threading.Event(), threading.Event()
+
+    def trace_in_a():
+        with linalg.sharing(lambda v: seen.append(v)):
+            inside.set()
+            done.wait(5.0)
+
+    a = threading.Thread(target=trace_in_a)
+    a.start()
+    assert inside.wait(5.0)
+    out = linalg.shared(values)  # this thread is not tracing
+    done.set()
+    a.join()
+    assert out is values and seen == []
