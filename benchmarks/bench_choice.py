@@ -6,6 +6,7 @@ more modes, a heavier payload, gravity and a high gain, and the other
 arms' dynamic loops.
 
     python benchmarks/bench_choice.py [--window 0.05] [--shipped]
+        [--value-coordinates]
 
 For each loop (10 s, accuracy 1e-6): the choice's estimates at the start
 (dopri5's stability bound in steps, the rounding index) and its pick;
@@ -20,6 +21,9 @@ derivatives carry rounding grows by about 100x: its steps follow the
 rounding, not the dynamics. ``--shipped`` then does the same for every
 scenario shipped in diagrams/ that compiles (the stability bound, the
 pick and wall times only, one run each after a warm-up).
+``--value-coordinates`` runs the loops with every state as the diagram
+has it (no error coordinates, drake_flex.error_coordinates), timing the
+compiled loop's run alone: the thesis filter's rounding at K1 = 1e4.
 """
 
 import argparse
@@ -87,6 +91,27 @@ def wall(scenario: Scenario, backend: str) -> float:
     return statistics.median(times)
 
 
+def wall_loop(scenario: Scenario, backend: str, errors: bool) -> float:
+    """The median wall time of the compiled loop's run alone (trace,
+    build, integrate, collect; as ``wall``, without run()'s metrics),
+    its filter in error coordinates or as the diagram has it."""
+    times = []
+    while len(times) < 4 and sum(times[1:]) < 1.0:
+        start = time.perf_counter()
+        built = build_diagram(scenario)
+        x0 = initial_state(built, scenario)
+        loop = compile_loop(built.diagram, built.loggers, backend,
+                            accuracy=scenario.simulator_config.accuracy,
+                            errors=errors)
+        grid = log_times(scenario.duration, scenario.log_period)
+        loop.prepare(grid, np.full(x0.size, 1e9), [""] * x0.size)
+        loop.set_state(x0)
+        loop.advance(scenario.duration)
+        loop.collect(grid)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times[1:] or times)
+
+
 def shipped() -> None:
     """auto's pick against both backends' times on the shipped scenarios
     that compile (module doc)."""
@@ -126,7 +151,12 @@ def main() -> None:
                     help="simulated time of each CVODES count [s]")
     ap.add_argument("--shipped", action="store_true",
                     help="also every shipped scenario that compiles")
+    ap.add_argument("--value-coordinates", action="store_true",
+                    help="the loops without error coordinates (every "
+                    "state as the diagram has it; times of the loop's "
+                    "run alone): the thesis filter's rounding")
     args = ap.parse_args()
+    errors = not args.value_coordinates
     print("| loop | dopri5 bound [steps] | rounding index | auto | "
           "native [s] | casadi [s] | faster | max df per rounding step | "
           "CVODES steps at 1e-4 / 1e-6 / 1e-8 |")
@@ -136,12 +166,16 @@ def main() -> None:
         x0 = initial_state(built, scenario)
         accuracy = scenario.simulator_config.accuracy
         loop = compile_loop(built.diagram, built.loggers, "casadi",
-                            accuracy=accuracy)
-        f = loop.derivatives  # of the loop's state (error coordinates)
+                            accuracy=accuracy, errors=errors)
+        f = loop.derivatives  # of the loop's own state
         e = estimate_for(loop, x0, scenario.duration, accuracy)
         casadi, _ = prefer_casadi(e)
-        native_s, casadi_s = wall(scenario, "native"), wall(scenario,
-                                                             "casadi")
+        if errors:
+            native_s, casadi_s = (wall(scenario, b) for b in ("native",
+                                                              "casadi"))
+        else:
+            native_s, casadi_s = (wall_loop(scenario, b, False)
+                                  for b in ("native", "casadi"))
         # the state at half the run
         t_mid = scenario.duration / 2
         loop.prepare(log_times(t_mid, scenario.log_period),

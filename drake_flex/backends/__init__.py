@@ -203,7 +203,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
                  integrator: str | None = None, accuracy: float = 1e-6,
                  max_step_size: float = 0.01,
                  max_steps: float = 1e9, x0: np.ndarray | None = None,
-                 t_final: float | None = None) -> Loop:
+                 t_final: float | None = None, errors: bool = True) -> Loop:
     """The closed ``diagram``'s compiled loop computing the signals of
     ``loggers`` (name -> VectorLogSink). ``backend`` "auto" is native
     where a C compiler builds it, else casadi (the reason is in the
@@ -211,7 +211,9 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
     ``t_final``, and no ``integrator``, "auto" runs casadi instead where
     drake_flex.backends.choice finds the loop stiff and clean of
     rounding (why, either way, in the loop's ``choice``).
-    ``integrator`` None is the backend's first. Raises RuntimeError when
+    ``integrator`` None is the backend's first. ``errors`` False traces
+    every state entry as the diagram has it, without error coordinates
+    (drake_flex.error_coordinates; for comparison). Raises RuntimeError when
     a system has no symbolic form, and native.CompileError (a
     RuntimeError) when native is asked for and cannot be built here."""
     from drake_flex import native
@@ -220,7 +222,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
     if backend not in BACKENDS:
         raise ValueError(f"fast path backend must be one of "
                          f"{', '.join(BACKENDS)}, got {backend!r}")
-    traced = trace(diagram, loggers)
+    traced = trace(diagram, loggers, errors=errors)
     name = f"{diagram.get_name()}_compiled"
     options = dict(accuracy=accuracy, max_step_size=max_step_size,
                    max_steps=max_steps)
