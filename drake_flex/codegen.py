@@ -134,10 +134,7 @@ def c_source(t: Variable | None, inputs: list[Variable],
     (variables, expressions): a later stage and the outputs may read the
     variables of the earlier ones (the fast path's shared values).
     """
-    graph = Graph(t, inputs)
-    for variables, exprs in stages:
-        for v, e in zip(variables, exprs, strict=True):
-            graph.bind(v, e)
+    graph = Graph(t, inputs, stages)
     return graph_source(graph, {name: [graph.add(e) for e in outputs]
                                 for name, outputs in functions.items()})
 

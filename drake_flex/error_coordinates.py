@@ -30,6 +30,8 @@ from pydrake.symbolic import Expression, ExpressionKind, Variable
 def tracked(sym_diagram, x: list[Variable], t: Variable) -> dict:
     """k -> y_k for every entry k of the state ``x`` of the symbolic
     diagram that tracks an input expression y_k (of x and t)."""
+    # a context of its own: the trace's caches its ports' values with the
+    # shared variables w in them, and y_k must be of x and t alone
     context = sym_diagram.CreateDefaultContext()
     context.SetTime(Expression(t))
     context.SetContinuousState([Expression(v) for v in x])

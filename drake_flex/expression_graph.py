@@ -85,13 +85,20 @@ class Graph:
     """The distinct nodes of a set of expressions in the variables
     ``inputs`` (``("x", i)``) and ``t`` (``("t",)``; None: no time)."""
 
-    def __init__(self, t: Variable | None, inputs: list[Variable]) -> None:
+    def __init__(self, t: Variable | None, inputs: list[Variable],
+                 stages: list = ()) -> None:
+        """``stages``: (variables, expressions) bound in order, each
+        variable standing for its expression (a trace's shared values;
+        a later stage may read the variables of earlier ones)."""
         self.nodes: list[tuple] = []
         self._index: dict[tuple, int] = {}
         self._names = {v.get_id(): self._node(("x", i))
                        for i, v in enumerate(inputs)}
         if t is not None:
             self._names[t.get_id()] = self._node(("t",))
+        for variables, exprs in stages:
+            for v, e in zip(variables, exprs, strict=True):
+                self.bind(v, e)
 
     def _node(self, node: tuple) -> int:
         index = self._index.get(node)

@@ -94,10 +94,7 @@ class Trace:
         """(graph, the derivatives' nodes, the stacked signals' nodes):
         the trace as one drake_flex.expression_graph, built on first use
         and shared by the backends' writers."""
-        graph = Graph(self.t, self.x)
-        for variables, exprs in self.levels:
-            for v, e in zip(variables, exprs, strict=True):
-                graph.bind(v, e)
+        graph = Graph(self.t, self.x, self.levels)
         return (graph, [graph.add(e) for e in self.f],
                 [graph.add(e) for e in self.stacked_signals])
 

@@ -59,7 +59,6 @@ def _loop(scenario: Scenario, backend: str, errors: bool = True):
     traced = trace(built.diagram, built.loggers, errors=errors)
     loop = (CasadiLoop(traced, "loop") if backend == "casadi" else
             native_loop(traced, "loop"))
-    loop.loop_state = traced.loop_state
     return loop, initial_state(built, scenario), tuple(traced.errors)
 
 

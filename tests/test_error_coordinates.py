@@ -131,7 +131,6 @@ def test_value_and_error_coordinates_give_the_same_run(change):
         traced = trace(built.diagram, built.loggers, errors=errors)
         assert len(traced.errors) == (2 if errors else 0)
         loop = native_loop(traced, "loop", accuracy=1e-8)
-        loop.loop_state = traced.loop_state
         loop.prepare(times, np.full(x0.size, 1e9), [""] * x0.size)
         loop.set_state(x0)
         assert loop.advance(2.0) is None

@@ -66,7 +66,14 @@ class Loop(abc.ABC):
     def loop_state(self, x0: np.ndarray) -> np.ndarray:
         """x0 (the diagram's order) as this loop integrates it: a traced
         loop's error coordinates (drake_flex.tracing.Trace.loop_state)."""
-        return np.asarray(x0, float)
+        if self.trace is None:
+            return np.asarray(x0, float)
+        return self.trace.loop_state(x0)
+
+    @property
+    def errors(self) -> tuple[int, ...]:
+        """The entries of the loop's state in error coordinates."""
+        return () if self.trace is None else tuple(self.trace.errors)
 
     @abc.abstractmethod
     def advance(self, t_end: float) -> Stop | None:
@@ -83,7 +90,7 @@ class Loop(abc.ABC):
     notes: tuple[str, ...] = ()  # e.g. a module cache passed over
     fallback: str | None = None  # why the asked-for backend did not run
     choice: str | None = None  # why "auto" ran this backend, by estimate
-    errors: tuple[int, ...] = ()  # entries in error coordinates (tracing)
+    trace = None  # a compiled loop's drake_flex.tracing.Trace (its state)
     bar = None  # a tqdm bar of the simulated time, moved by ``tick``
 
     def tick(self, t: float) -> None:
@@ -152,8 +159,11 @@ def fastest_rate(f, t: float, x: np.ndarray) -> float:
     the rate of the loop's fastest mode there. inf where the derivatives
     are not finite."""
     J = jacobian(f, t, x)
-    if J is None:
-        return math.inf
+    return math.inf if J is None else spectral_radius(J)
+
+
+def spectral_radius(J: np.ndarray) -> float:
+    """The largest |eigenvalue| of J [1/s for a loop's Jacobian]."""
     return float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
 
 
@@ -234,8 +244,6 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
             loop = native_loop(traced, name, integrator or "dopri5",
                                **options)
             loop.notes = tuple(native.NOTES)
-            loop.loop_state = traced.loop_state
-            loop.errors = tuple(traced.errors)
         except native.CompileError as err:
             if backend == "native":
                 raise
@@ -256,5 +264,4 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
 
     loop = CasadiLoop(traced, name, integrator or "cvodes", **options)
     loop.fallback, loop.choice = fallback, choice
-    loop.loop_state, loop.errors = traced.loop_state, tuple(traced.errors)
     return loop

@@ -22,10 +22,10 @@ work.
 
 Its tolerances are rtol = atol = TOLERANCE x ``accuracy``: at the
 accuracy itself, CVODES's states on bench.py's flex2 + dynamic loops
-were 1.7-9.6x the accuracy away from a reference solution (dopri5's,
+were 1.2-11x the accuracy away from a reference solution (dopri5's,
 which its stability bound keeps to small steps, at most 0.49x), and the
 thesis table 4-3's K1 = 400 final error moved in its third digit; at a
-tenth they were 0.17-2.2x, for about the same wall time
+tenth they were 0.14-2.3x, for about the same wall time
 (benchmarks/bench_accuracy.py).
 """
 
@@ -118,6 +118,7 @@ class CasadiLoop(SampledLoop):
             raise ValueError(f"the casadi backend's integrator must be "
                              f"cvodes, got {integrator!r}")
         self._compiled, self._data = compiled(traced)
+        self.trace = traced  # its state is the trace's (error coordinates)
         self.sizes = traced.signal_sizes
         self._options = {"abstol": TOLERANCE * accuracy,
                          "reltol": TOLERANCE * accuracy,

@@ -34,7 +34,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_flex.backends import DOPRI5_STABILITY, jacobian
+from drake_flex.backends import DOPRI5_STABILITY, jacobian, spectral_radius
 
 STIFF_STEPS = 3e4  # dopri5 steps above which CVODES is the faster
 ROUNDING_INDEX = 1e6  # T nu / accuracy below which the derivatives are clean
@@ -64,7 +64,7 @@ def estimate(f, t0: float, x0: np.ndarray, t_end: float,
     if J is None:
         return None
     T = t_end - t0
-    rate = float(np.max(np.abs(np.linalg.eigvals(J)), initial=0.0))
+    rate = spectral_radius(J)
     scale = np.ones(J.shape[1])
     scale[list(errors)] = np.abs(np.asarray(x0, float)[list(errors)])
     nu = np.finfo(float).eps * float(np.max(np.abs(J) @ scale,

@@ -58,12 +58,15 @@ def native_loop(traced: Trace, name: str, integrator: str = "dopri5",
     lib = native.build(source, len(traced.x), len(signal_nodes), len(p))
     p = np.array(p, float)
     if integrator == "dopri5":
-        return Dopri5Loop(lib, p, traced.signal_sizes, name, accuracy,
+        loop = Dopri5Loop(lib, p, traced.signal_sizes, name, accuracy,
                           max_step_size, max_steps)
-    if integrator == "drake":
-        return DrakeLoop(lib, p, traced.signal_sizes, name, max_steps)
-    raise ValueError(f"the native backend's integrator must be dopri5 or "
-                     f"drake, got {integrator!r}")
+    elif integrator == "drake":
+        loop = DrakeLoop(lib, p, traced.signal_sizes, name, max_steps)
+    else:
+        raise ValueError(f"the native backend's integrator must be dopri5 "
+                         f"or drake, got {integrator!r}")
+    loop.trace = traced  # its state is the trace's (error coordinates)
+    return loop
 
 
 class _Signals:
