@@ -200,6 +200,25 @@ class ModalLink:
         return self.phi_tip.size
 
 
+ROUNDING = 1e-12  # an off-diagonal entry below this, relative: rounding
+
+
+def orthogonal(A: np.ndarray) -> np.ndarray:
+    """``A`` with the off-diagonal entries that are rounding set to zero:
+    those below ROUNDING times sqrt(|A_ii A_jj|). The clamped-mass modes
+    are orthogonal in mass and stiffness, so the quadrature leaves
+    residues of 1e-16 relative there (the tip terms of a fixed basis, or
+    a payload's inertia, couple them at 1e-3 and more); kept, they would
+    make the traced loop's structure depend on which residues happen to
+    be equal (drake_flex.expression_graph keeps one node per number)."""
+    A = np.array(A, float)
+    d = np.sqrt(np.abs(np.diag(A)))
+    tiny = np.abs(A) <= ROUNDING * np.outer(d, d)
+    np.fill_diagonal(tiny, False)
+    A[tiny] = 0.0
+    return A
+
+
 def modal_link(length: float, mass: float, EI: float, n_modes: int,
                payload_mass: float = 0.0,
                payload_inertia: float = 0.0,
@@ -221,9 +240,9 @@ def modal_link(length: float, mass: float, EI: float, n_modes: int,
     dphi1 = shapes.dphi(1.0)[:, 0]
     v = m_b * (phi @ wq) + Mp * phi1
     w = rhoA * L**2 * (phi @ (x * wq)) + Mp * L * phi1 + Jp * dphi1 / L
-    N = m_b * (phi * wq) @ phi.T + Mp * np.outer(phi1, phi1)
-    M_dd = N + Jp * np.outer(dphi1, dphi1) / L**2
-    K = EI / L**3 * (ddphi * wq) @ ddphi.T
+    N = orthogonal(m_b * (phi * wq) @ phi.T + Mp * np.outer(phi1, phi1))
+    M_dd = orthogonal(N + Jp * np.outer(dphi1, dphi1) / L**2)
+    K = orthogonal(EI / L**3 * (ddphi * wq) @ ddphi.T)
     omega = shapes.beta**2 * math.sqrt(EI / (rhoA * L**4))
     return ModalLink(
         length=L, mass=m_b, EI=EI, payload_mass=Mp, payload_inertia=Jp,
@@ -235,8 +254,14 @@ def modal_link(length: float, mass: float, EI: float, n_modes: int,
 
 def damping_matrix(link: ModalLink, ratios=None) -> np.ndarray:
     """E2: the thesis's diag(0.2 sqrt(K_ii)) when ``ratios`` is None, else
-    diag(2 zeta_i omega_i (M_dd)_ii) for the damping ratios zeta_i."""
+    diag(2 zeta_i omega_i (M_dd)_ii) for the damping ratios zeta_i.
+
+    ``ratios`` holds one ratio for every mode, or one per mode in order
+    (as measured); a model with more modes than ratios (the design's
+    check on a refined beam) gives its higher modes the last ratio, one
+    with fewer takes the first."""
     if ratios is None or len(ratios) == 0:
         return np.diag(0.2 * np.sqrt(np.diag(link.K)))
-    zeta = np.broadcast_to(np.asarray(ratios, float), (link.n_modes,))
+    given = np.asarray(ratios, float).ravel()
+    zeta = given[np.minimum(np.arange(link.n_modes), given.size - 1)]
     return np.diag(2.0 * zeta * link.omega * np.diag(link.M_dd))

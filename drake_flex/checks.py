@@ -3,6 +3,7 @@ what is allowed."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 
@@ -53,3 +54,15 @@ def per_joint(*values: float):
 
     return dataclasses.field(default_factory=lambda: list(values),
                              metadata={"per_joint": True})
+
+
+def check_damping_counts(prefix: str, params, n_modes: int) -> None:
+    """Each beam of ``params`` has no damping ratio, one for every mode,
+    or one per mode of its ``n_modes``."""
+    for field in dataclasses.fields(params):
+        ratios = getattr(getattr(params, field.name), "damping_ratios", None)
+        if ratios is not None and len(ratios) not in (0, 1, n_modes):
+            raise ValueError(
+                f"{prefix}.{field.name}.damping_ratios has {len(ratios)} "
+                f"ratios: give one for every mode or one per mode "
+                f"(n_modes = {n_modes})")

@@ -12,6 +12,7 @@ import argparse
 from pathlib import Path
 import sys
 
+from drake_flex import interrupts
 from drake_flex.errors import first_line
 from drake_flex.flags import (
     BadInput,
@@ -118,6 +119,7 @@ def format_summary(metrics: dict, out: Path, name: str | None = None) -> str:
     return "\n".join(lines)
 
 
+@interrupts.entry_point("run_diagram.py")
 def main(argv: list[str] | None = None) -> int:
     """Parse, run, write outputs, print the summary; return the exit code."""
     prog = "run_diagram.py"
@@ -159,10 +161,10 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:  # a law refusing its model (e.g. alpha*)
         print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:  # Ctrl-C: outputs are written whole or not
+    except KeyboardInterrupt as err:  # outputs are written whole or not
         print(f"{prog}: interrupted; nothing written to {out}",
               file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupts.exit_code(err)
     print(format_summary(result.metrics, out, name))
     if args.html:
         from drake_flex.outputs import write_text

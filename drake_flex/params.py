@@ -85,11 +85,13 @@ class BeamParams:
     thickness^3 / 12 follow from these fields. ``damping_ratios`` empty
     selects the thesis's E2 = diag(0.2 sqrt(K_ii)); otherwise
     E2 = diag(2 zeta_i omega_i (M_dd)_ii) with one ratio (for every mode)
-    or one per mode. ``geometric_stiffening`` keeps the link's axial
-    foreshortening to second order in its kinematics and the whole
-    kinetic energy of it (drake_flex.models.chain_stiffening: the arm is
-    then its planar chain): the centrifugal stiffening a fast spin
-    brings; off, the thesis's model.
+    or one per mode (a model refined past them gives its higher modes
+    the last one: drake_flex.beam.damping_matrix).
+    ``geometric_stiffening`` keeps the link's axial foreshortening to
+    second order in its kinematics and the whole kinetic energy of it
+    (drake_flex.models.chain_stiffening: the arm is then its planar
+    chain): the centrifugal stiffening a fast spin brings; off, the
+    thesis's model.
     """
 
     length: float = 1.2

@@ -13,6 +13,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig
 
+from drake_flex import interrupts
 from drake_flex.backends import compile_loop
 from drake_flex.backends.python import PythonLoop
 from drake_flex.controllers.design import gain_growth_warning
@@ -50,6 +51,7 @@ class RunResult:
         return "diverged_at" in self.metrics
 
 
+@interrupts.guard
 def run(scenario: Scenario, meshcat=None,
         realtime_rate: float | None = None,
         progress: bool = False, recording=None) -> RunResult:
@@ -64,6 +66,9 @@ def run(scenario: Scenario, meshcat=None,
     ``recording``: a Meshcat instance that gets the finished run's
     recording, replayed from the logged states (the
     run itself compiles; ``recording.StaticHtml()`` then saves it).
+
+    Ctrl-C raises drake_flex.interrupts.Interrupted (a
+    KeyboardInterrupt) wherever it lands, a library's callback included.
     """
     scenario.validate()
     built = build_diagram(scenario, meshcat)
@@ -159,6 +164,7 @@ def _compile(built: BuiltDiagram, scenario: Scenario, x0: np.ndarray):
             config.max_step_size, scenario.max_steps, x0=x0,
             t_final=scenario.duration)
     except RuntimeError as err:  # a system without a symbolic form
+        interrupts.reraise(err)
         return None, f"no symbolic form: {str(err).splitlines()[0]}"
     return loop, loop.fallback
 

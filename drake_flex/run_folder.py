@@ -14,6 +14,8 @@ from pathlib import Path
 import shutil
 import tempfile
 
+from drake_flex import interrupts
+
 MARKER = ".drake_flex_run.json"  # in every run folder: name and files
 
 
@@ -145,13 +147,14 @@ class FolderWriter:
         files = sorted(p.name for p in tmp.iterdir())
         (tmp / MARKER).write_text(json.dumps({"name": self.name,
                                               "files": files}))
-        # the earlier output goes as a whole: no stale file of it stays
-        for old in (self.previous or {}).get("files", []):
-            if old not in files and "/" not in old and old != MARKER:
-                with contextlib.suppress(OSError):
-                    (out / old).unlink()
-        for item in [*files, MARKER]:  # the marker last
-            os.replace(tmp / item, out / item)
+        with interrupts.deferred():  # a signal waits for the whole swap
+            # the earlier output goes as a whole: no stale file of it stays
+            for old in (self.previous or {}).get("files", []):
+                if old not in files and "/" not in old and old != MARKER:
+                    with contextlib.suppress(OSError):
+                        (out / old).unlink()
+            for item in [*files, MARKER]:  # the marker last
+                os.replace(tmp / item, out / item)
         self.written = [out / item for item in files]
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from drake_flex import kinds
+from drake_flex import checks, kinds
 from drake_flex.backends import BACKENDS, INTEGRATORS
 from drake_flex.checks import check_choice, check_count, check_vector
 from drake_flex.sections import (
@@ -148,6 +148,9 @@ class ScenarioBase:
                      self.fast_path_integrator, allowed)
         check_count("n_modes", self.n_modes)
         self.plant_params().validate()
+        if arm.flexible:
+            checks.check_damping_counts(arm.name, self.plant_params(),
+                                        self.n_modes)
         law.config.validate(self.law_config(), arm)
         self._validate_sections(arm)
         self._validate_simulator()

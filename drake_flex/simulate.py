@@ -9,6 +9,7 @@ import numpy as np
 from pydrake.systems.framework import Context, Diagram
 from pydrake.systems.primitives import VectorLogSink
 
+from drake_flex import interrupts
 from drake_flex.backends import Stop, compile_loop
 from drake_flex.backends.python import PythonLoop
 
@@ -51,6 +52,7 @@ def log_times(t_end: float, period: float) -> np.ndarray:
     return np.unique(np.append(times[times <= t_end], t_end))
 
 
+@interrupts.guard
 def simulate(diagram: Diagram, t_final: float,
              loggers: dict[str, VectorLogSink] | None = None,
              initial_state: Context | np.ndarray | None = None,
@@ -97,6 +99,7 @@ def simulate(diagram: Diagram, t_final: float,
                             max_step_size, x0=x0, t_final=t_final)
         reason = loop.fallback
     except RuntimeError as err:  # no symbolic form, or not continuous
+        interrupts.reraise(err)
         reason = f"not compiled: {str(err).splitlines()[0]}"
         loop = PythonLoop(diagram, loggers, context)
         integrator = loop.simulator.get_mutable_integrator()

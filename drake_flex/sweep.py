@@ -32,6 +32,7 @@ import time
 
 from pydrake.common.yaml import yaml_load_typed
 
+from drake_flex import interrupts
 from drake_flex.errors import first_line
 from drake_flex.outputs import write_text
 from drake_flex.scenario import Scenario
@@ -61,6 +62,7 @@ def run_job(job: Job) -> dict:
             x_final=np.asarray(state[:, -1], float).tolist(),
         )
     except Exception as err:  # recorded, and the sweep goes on
+        interrupts.reraise(err)
         record.update(status="error", error=first_line(err), metrics={})
     record["wall_time"] = time.perf_counter() - start
     return record
@@ -166,7 +168,7 @@ def _run_processes(todo: list, workers: int, finished,
 
     broken = []
     with _one_thread_per_worker():
-        with pool(workers) as executor:
+        with _stopped_on_interrupt(pool(workers)) as executor:
             futures = {executor.submit(function, job): job for job in todo}
             for future in concurrent.futures.as_completed(futures):
                 try:
@@ -175,13 +177,31 @@ def _run_processes(todo: list, workers: int, finished,
                     broken.append(futures[future])
         for job in sorted(broken, key=lambda j: j.index):
             try:
-                with pool(1) as alone:
+                with _stopped_on_interrupt(pool(1)) as alone:
                     finished(alone.submit(function, job).result())
             except concurrent.futures.process.BrokenProcessPool:
                 finished({"index": job.index, "key": job.key,
                           "params": job.params, "status": "error",
                           "error": "its worker process died",
                           "metrics": {}, "wall_time": 0.0})
+
+
+@contextlib.contextmanager
+def _stopped_on_interrupt(executor):
+    """The pool, shut down as usual on a normal exit; on an interrupt
+    (or any error) its workers are ended at once instead of awaited, so
+    a sweep of long runs stops when asked. Every finished run is already
+    written by this process, whole (ResultStore)."""
+    try:
+        yield executor
+    except BaseException:
+        processes = list((executor._processes or {}).values())
+        executor.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            with contextlib.suppress(OSError, AttributeError):
+                process.kill()
+        raise
+    executor.shutdown(wait=True)
 
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",

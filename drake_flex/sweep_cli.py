@@ -8,6 +8,7 @@ import os
 from pathlib import Path
 import sys
 
+from drake_flex import interrupts
 from drake_flex.cli import require_writable
 from drake_flex.errors import first_line
 from drake_flex.flags import BadInput, Parser
@@ -83,6 +84,7 @@ def _claim(out: Path, jobs) -> None:
     write_text(manifest, json.dumps({"keys": keys}))
 
 
+@interrupts.entry_point("sweep.py")
 def main(argv: list[str] | None = None) -> int:
     from drake_flex.progress import Progress
     from drake_flex.sweep import run_sweep
@@ -119,14 +121,14 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as err:  # e.g. the scheduler cannot be reached
         print(f"sweep.py: error: {first_line(err)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         kept = len(list((out / "runs").glob("*.json")))
         print(f"\nsweep.py: interrupted: {kept} of {len(jobs)} runs kept "
               f"in {out}/runs; the same command completes the rest",
               file=sys.stderr, flush=True)
         # now: a pool would wait for its running runs; the workers end
         # with this process (PR_SET_PDEATHSIG), each run file is whole
-        os._exit(130)
+        os._exit(interrupts.exit_code(err))
     counts = {s: sum(r["status"] == s for r in records)
               for s in ("ok", "diverged", "error")}
     print(f"{len(records)} runs ({counts['ok']} ok, {counts['diverged']} "

@@ -15,7 +15,10 @@ from pathlib import Path
 import sys
 import time
 
+from drake_flex import interrupts
 
+
+@interrupts.entry_point("compare_laws.py")
 def main(argv=None) -> int:
     from drake_flex import compare
 
@@ -64,12 +67,12 @@ def main(argv=None) -> int:
     try:
         records = run_sweep(jobs, "processes", args.workers, out,
                             progress=Progress(len(jobs), "compare"))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         kept = len(list((out / "runs").glob("*.json")))
         print(f"compare_laws.py: interrupted; {kept} of {len(jobs)} runs "
               f"kept in {out}/runs; the same command completes the rest",
               file=sys.stderr)
-        return 130
+        return interrupts.exit_code(err)
     except ValueError as err:  # another sweep's folder, a lock
         print(f"compare_laws.py: error: {str(err).splitlines()[0]}",
               file=sys.stderr)

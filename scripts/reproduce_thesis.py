@@ -14,10 +14,12 @@ from pathlib import Path
 import sys
 import time
 
+from drake_flex import interrupts
 from drake_flex.reproduce import chapter3_rows, run_rows, write_report
 from drake_flex.run_folder import unwritable
 
 
+@interrupts.entry_point("reproduce_thesis.py")
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="results/thesis", help="output folder")
@@ -64,12 +66,13 @@ def main(argv=None) -> int:
         records = run_rows(rows, args.workers,
                            "dask" if args.dask else "processes",
                            Path(args.out))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         kept = len(list((Path(args.out) / "runs").glob("*.json")))
         print(f"\nreproduce_thesis.py: interrupted: {kept} of {len(rows)} "
               f"runs kept in {args.out}/runs; the same command completes "
               "the rest", file=sys.stderr, flush=True)
-        os._exit(130)  # a pool would wait for its running runs
+        # a pool would wait for its running runs
+        os._exit(interrupts.exit_code(err))
     write_report(records, Path(args.out), time.monotonic() - start)
     print(f"wrote {args.out}/report.md and report.json "
           f"({len(records)} runs, {time.monotonic() - start:.0f} s)")

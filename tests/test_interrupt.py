@@ -79,3 +79,67 @@ def test_an_interrupted_reproduction_keeps_its_finished_runs(tmp_path):
     assert code == 130, err
     assert "interrupted:" in err and "runs kept" in err and took < 30
     assert "Traceback" not in err and not (out / "report.md").exists()
+
+
+def _interrupt_with(sig, cmd, cwd, wait_for, settle=1.0):
+    """As _interrupt, with any signal; also returns the process's pid."""
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ, MPLBACKEND="Agg"),
+                            preexec_fn=lambda: signal.signal(
+                                signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while not wait_for() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(settle)
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    return proc.returncode, err, time.monotonic() - sent
+
+
+def _children_of(pid: int) -> list[int]:
+    children = []
+    for status in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = status.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            children.append(int(status.parent.name))
+    return children
+
+
+def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
+    # two workers on slow Python-systems runs: the pool's shutdown would
+    # wait minutes for them; Ctrl-C ends them within 2 s
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: main\nset: {duration: 10.0, fast_path: 0}"
+                     "\ngrid:\n  dynamic.K1: [100, 200, 300, 400]\n")
+    out = tmp_path / "out"
+    code, err, took = _interrupt_with(
+        signal.SIGINT,
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(out), "--workers", "2"],
+        tmp_path, lambda: (out / "runs").exists(), settle=6.0)
+    assert code == 130, err
+    assert took < 2.0, took
+    assert "interrupted:" in err and "Traceback" not in err
+    assert not list((out / "runs").glob("*.json"))  # none had finished
+
+
+def test_sigterm_stops_a_run_with_143_and_leaves_nothing(tmp_path):
+    started = tmp_path / "started"
+    code, err, took = _interrupt_with(
+        signal.SIGTERM,
+        [sys.executable, "-c",
+         "import pathlib, sys; import drake_flex.run; "
+         f"pathlib.Path({str(started)!r}).touch(); "
+         "from drake_flex.cli import main; sys.exit(main(sys.argv[1:]))",
+         *SLOW, "--out", str(tmp_path / "out")],
+        tmp_path, started.exists)
+    assert code == 143, err
+    assert "interrupted; nothing written" in err and "Traceback" not in err
+    assert took < 2.0
+    assert not (tmp_path / "out").exists() or not any(
+        (tmp_path / "out").iterdir())

@@ -31,6 +31,8 @@ import math
 
 import numpy as np
 
+from drake_flex import interrupts
+
 # the compiled backends (auto: native or casadi, compile_loop)
 BACKENDS = ("auto", "native", "casadi")
 INTEGRATORS = {"native": ("dopri5", "drake"), "casadi": ("cvodes",)}
@@ -115,6 +117,7 @@ class SimulatorLoop(Loop):
             self.simulator.Initialize()
             self.simulator.AdvanceTo(t_end)
         except RuntimeError as err:
+            interrupts.reraise(err)
             self._stop = Stop(self.context.get_time(), "the integrator "
                               f"failed: {str(err).splitlines()[0]}")
         return self._stop
@@ -245,6 +248,7 @@ def compile_loop(diagram, loggers: dict, backend: str = "auto",
                                **options)
             loop.notes = tuple(native.NOTES)
         except native.CompileError as err:
+            interrupts.reraise(err)
             if backend == "native":
                 raise
             fallback = f"native backend unavailable ({err}); ran casadi"

@@ -37,6 +37,7 @@ import threading
 import casadi as ca
 import numpy as np
 
+from drake_flex import interrupts
 from drake_flex.backends import signal_table, violation
 from drake_flex.backends.sampled import SampledLoop
 from drake_flex.casadi_trace import sx_loop
@@ -149,7 +150,8 @@ class CasadiLoop(SampledLoop):
         x0[:], p[0], p[1:] = x, t_from, self._data
         try:
             run()
-        except RuntimeError as err:
+        except RuntimeError as err:  # CasADi's, or a Ctrl-C it caught
+            interrupts.reraise(err)
             self.stopped(t_from, x, "the integrator failed: " +
                          _reason(str(err), t_from, t_to))
             return

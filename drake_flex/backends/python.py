@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_flex import interrupts
 from drake_flex.backends import SimulatorLoop, Stop, over_budget, violation
 
 
@@ -34,6 +35,7 @@ class PythonLoop(SimulatorLoop):
 
         def monitor(root_context):
             steps[0] += 1
+            interrupts.check()  # a signal a library swallowed
             # every continuous state of the diagram: a controller or
             # filter state can blow up before the plant's does
             x = root_context.get_continuous_state_vector().CopyToVector()[:n]

@@ -10,6 +10,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_flex import interrupts
 from drake_flex.backends import Loop, Stop
 
 # simulated time between two updates of the native loop, which checks
@@ -107,6 +108,7 @@ class SampledLoop(Loop):
         self.updates += 1
 
     def _monitor(self, root_context):
+        interrupts.check()  # a signal a library swallowed
         self.tick(root_context.get_time())
         if self._stop is None:
             return EventStatus.Succeeded()
