@@ -12,6 +12,7 @@ nav:
       - The command line: cli.md
       - From Python: library.md
       - Scenarios: scenarios.md
+      - Scenario keys: scenario_keys.md
       - Sweeps: sweeps.md
       - Reproducing the thesis: reproduction.md
       - Thesis tables: thesis_tables.md

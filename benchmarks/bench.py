@@ -19,14 +19,14 @@ default, casadi and LSODA. Each 10 s, accuracy 1e-6.
 Peers:
 
 - ours: ``auto``, what a run takes by default where a compiler exists
-  (native or casadi by drake_flex.backends.choice); the default of the
+  (native or casadi by drake_flex.compiled.backends.choice); the default of the
   ratios (the native backend: the loop as generated C in a
   cached shared library, integrating itself by Dormand-Prince 5(4) in
   C inside a discrete Drake system, rtol = atol = accuracy); the same
   library integrated by Drake's Simulator (runge_kutta3, the scenario's
   integrator; also bogacki_shampine3 and runge_kutta5); the casadi
   backend, which needs no compiler (CasADi SX, CVODES BDF with exact
-  Jacobians, rtol = atol = accuracy / 10: drake_flex.backends.casadi);
+  Jacobians, rtol = atol = accuracy / 10: drake_flex.compiled.backends.casadi);
   the Python systems (``fast_path: false``, runge_kutta3), and with
   ``--slow-peers``
   bogacki_shampine3 on them, whose loggers cut its steps (radau3 and
@@ -68,11 +68,11 @@ import time
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_flex.backends import compile_loop
-from drake_flex.catalog import resolve
+from drake_flex.compiled.backends import compile_loop
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initialize, run, state_owners
 from drake_flex.scenario import Scenario, load_scenario
+from drake_flex.scenario.catalog import resolve
 from drake_flex.simulate import log_times
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -322,9 +322,9 @@ def mbp_peer(scenario: Scenario):
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import Adder, Saturation
 
-    from drake_flex.blocks import StepDisturbance
     from drake_flex.diagram import add_reference, make_controller, make_plant
-    from drake_flex.models.multibody import make_multibody_rigid2
+    from drake_flex.systems.blocks import StepDisturbance
+    from drake_flex.systems.multibody import make_multibody_rigid2
 
     builder = DiagramBuilder()
     mbp = builder.AddNamedSystem("mbp", make_multibody_rigid2(

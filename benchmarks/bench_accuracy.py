@@ -19,7 +19,7 @@ import time
 import bench
 import numpy as np
 
-import drake_flex.backends.casadi as casadi_backend
+import drake_flex.compiled.backends.casadi as casadi_backend
 from drake_flex.run import run
 
 

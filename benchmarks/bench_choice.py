@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """What the ``auto`` backend reads before a run, and whether it picks the
-faster backend (drake_flex.backends.choice), over the configurations a
+faster backend (drake_flex.compiled.backends.choice), over the configurations a
 user will try: the thesis's filter at three gains, the design rule with
 more modes, a heavier payload, gravity and a high gain, and the other
 arms' dynamic loops.
@@ -22,7 +22,7 @@ rounding, not the dynamics. ``--shipped`` then does the same for every
 scenario shipped in diagrams/ that compiles (the stability bound, the
 pick and wall times only, one run each after a warm-up).
 ``--value-coordinates`` runs the loops with every state as the diagram
-has it (no error coordinates, drake_flex.error_coordinates), timing the
+has it (no error coordinates, drake_flex.compiled.error_coordinates), timing the
 compiled loop's run alone: the thesis filter's rounding at K1 = 1e4.
 """
 
@@ -34,12 +34,12 @@ import time
 import bench
 import numpy as np
 
-from drake_flex.backends import compile_loop
-from drake_flex.backends.choice import estimate_for, prefer_casadi
-from drake_flex.catalog import scenario_dir
+from drake_flex.compiled.backends import compile_loop
+from drake_flex.compiled.backends.choice import estimate_for, prefer_casadi
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state, python_systems_reason, run
 from drake_flex.scenario import Scenario, load_scenario
+from drake_flex.scenario.catalog import scenario_dir
 from drake_flex.simulate import log_times
 
 

@@ -19,8 +19,8 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 
 from drake_flex.models.chain_arm import ChainArmModel
-from drake_flex.params import RigidFlexibleParams
-from drake_flex.plants import (
+from drake_flex.models.params import RigidFlexibleParams
+from drake_flex.systems.plants import (
     FlexibleLinkPlant,
     RigidFlexibleTwoLinkPlant,
     RigidTwoLinkPlant,

@@ -26,7 +26,7 @@ import sys
 import tempfile
 import time
 
-from drake_flex.backends import compile_loop
+from drake_flex.compiled.backends import compile_loop
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state, run
 from drake_flex.scenario import Scenario
@@ -84,8 +84,9 @@ def main_command(repeats: int) -> None:
 
 
 def auto_pick(scenario: Scenario) -> str:
-    """The backend ``auto`` takes for ``scenario`` (drake_flex.backends.
-    choice, on the loop built as a run builds it)."""
+    """The backend ``auto`` takes for ``scenario``
+    (drake_flex.compiled.backends.choice, on the loop built as a run
+    builds it)."""
     built = build_diagram(scenario)
     return compile_loop(built.diagram, built.loggers, "auto",
                         x0=initial_state(built, scenario),
@@ -128,7 +129,7 @@ def main() -> None:
 def write_times(repeats: int) -> None:
     """The main command's run written to a folder (``write_outputs``,
     ``--no-plots``), median of ``repeats``."""
-    from drake_flex.outputs import write_outputs
+    from drake_flex.app.outputs import write_outputs
 
     result = run(Scenario.for_plant("flex2", "dynamic"))
     times = []

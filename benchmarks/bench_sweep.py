@@ -23,10 +23,10 @@ import time
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_flex.catalog import scenario_dir
+from drake_flex.app.sweep import run_sweep
+from drake_flex.app.sweep_jobs import load_sweep
 from drake_flex.scenario import Scenario
-from drake_flex.sweep import run_sweep
-from drake_flex.sweep_jobs import load_sweep
+from drake_flex.scenario.catalog import scenario_dir
 
 # the entries that say who integrated a run, not what it gave
 WHO = ("backend", "backend_choice", "fast_path_fallback", "integrator")

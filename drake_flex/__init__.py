@@ -4,67 +4,70 @@ Plants, controllers and blocks are pydrake LeafSystems with named ports, so
 each can be dropped into any Drake diagram. Arms and laws are registered
 kinds (drake_flex.kinds): ``register_plant`` and ``register_law`` add
 one. ``simulate`` runs any closed diagram of them (or of other
-scalar-generic systems) on the compiled path (drake_flex.backends).
+scalar-generic systems) on the compiled path (drake_flex.compiled.backends).
 """
 
-from drake_flex.lazy import lazy_names as _lazy_names
+from drake_flex.base import moved as _moved
+from drake_flex.base.lazy import lazy_names as _lazy_names
 
 # the function, not its module (a submodule's name would otherwise hide it)
 from drake_flex.simulate import Simulation as Simulation
 from drake_flex.simulate import simulate as simulate
 
-# each public name -> its module, imported on first use (drake_flex.lazy)
+_CONTROLLERS = "drake_flex.systems.controllers"
+# each public name -> its module, imported on first use (drake_flex.base.lazy)
 _EXPORTS = {
-    "BeamParams": "drake_flex.params",
+    "BeamParams": "drake_flex.models.params",
     "ChainArmModel": "drake_flex.models.chain_arm",
-    "ComputedTorqueController": "drake_flex.controllers.computed_torque",
-    "ComputedTorqueController_": "drake_flex.controllers.computed_torque",
-    "DifferentiatingFilter": "drake_flex.filters",
-    "DifferentiatingFilter_": "drake_flex.filters",
-    "DynamicController": "drake_flex.controllers.dynamic",
-    "DynamicController_": "drake_flex.controllers.dynamic",
+    "ComputedTorqueController": _CONTROLLERS + ".computed_torque",
+    "ComputedTorqueController_": _CONTROLLERS + ".computed_torque",
+    "DifferentiatingFilter": "drake_flex.systems.filters",
+    "DifferentiatingFilter_": "drake_flex.systems.filters",
+    "DynamicController": "drake_flex.systems.controllers.dynamic",
+    "DynamicController_": "drake_flex.systems.controllers.dynamic",
     "FlexibleLink": "drake_flex.models.chain_parts",
     "FlexibleLinkModel": "drake_flex.models.flex1",
-    "FlexibleLinkParams": "drake_flex.params",
-    "FlexibleLinkPlant": "drake_flex.plants",
-    "FlexibleLinkPlant_": "drake_flex.plants",
+    "FlexibleLinkParams": "drake_flex.models.params",
+    "FlexibleLinkPlant": "drake_flex.systems.plants",
+    "FlexibleLinkPlant_": "drake_flex.systems.plants",
     "Hub": "drake_flex.models.chain_parts",
     "LawKind": "drake_flex.kinds",
     "LawSystems": "drake_flex.kinds",
-    "LocalizationController": "drake_flex.controllers.localization",
-    "LocalizationController_": "drake_flex.controllers.localization",
-    "PdController": "drake_flex.controllers.pd",
-    "PdController_": "drake_flex.controllers.pd",
+    "LocalizationController": "drake_flex.systems.controllers.localization",
+    "LocalizationController_": "drake_flex.systems.controllers.localization",
+    "PdController": "drake_flex.systems.controllers.pd",
+    "PdController_": "drake_flex.systems.controllers.pd",
     "PlanarChain": "drake_flex.models.chain",
-    "PlanarChainPlant": "drake_flex.plants",
-    "PlanarChainPlant_": "drake_flex.plants",
+    "PlanarChainPlant": "drake_flex.systems.plants",
+    "PlanarChainPlant_": "drake_flex.systems.plants",
     "PlantKind": "drake_flex.kinds",
-    "RigidFlexibleParams": "drake_flex.params",
+    "RigidFlexibleParams": "drake_flex.models.params",
     "RigidFlexibleTwoLinkModel": "drake_flex.models.flex2",
-    "RigidFlexibleTwoLinkPlant": "drake_flex.plants",
-    "RigidFlexibleTwoLinkPlant_": "drake_flex.plants",
+    "RigidFlexibleTwoLinkPlant": "drake_flex.systems.plants",
+    "RigidFlexibleTwoLinkPlant_": "drake_flex.systems.plants",
     "RigidLink": "drake_flex.models.chain_parts",
     "RigidTwoLinkModel": "drake_flex.models",
-    "RigidTwoLinkParams": "drake_flex.params",
-    "RigidTwoLinkPlant": "drake_flex.plants",
-    "RigidTwoLinkPlant_": "drake_flex.plants",
-    "SecondOrderPrefilter": "drake_flex.blocks",
-    "ShapedStepReference": "drake_flex.shaped_reference",
-    "ShapedStepReference_": "drake_flex.shaped_reference",
-    "SineReference": "drake_flex.blocks",
-    "SpinUpReference": "drake_flex.blocks",
-    "SpinUpReference_": "drake_flex.blocks",
-    "StepDisturbance": "drake_flex.blocks",
-    "StepReference": "drake_flex.blocks",
+    "RigidTwoLinkParams": "drake_flex.models.params",
+    "RigidTwoLinkPlant": "drake_flex.systems.plants",
+    "RigidTwoLinkPlant_": "drake_flex.systems.plants",
+    "SecondOrderPrefilter": "drake_flex.systems.blocks",
+    "ShapedStepReference": "drake_flex.systems.shaped_reference",
+    "ShapedStepReference_": "drake_flex.systems.shaped_reference",
+    "SineReference": "drake_flex.systems.blocks",
+    "SpinUpReference": "drake_flex.systems.blocks",
+    "SpinUpReference_": "drake_flex.systems.blocks",
+    "StepDisturbance": "drake_flex.systems.blocks",
+    "StepReference": "drake_flex.systems.blocks",
     "TwoFlexibleLinkModel": "drake_flex.models.flexflex",
-    "TwoFlexibleLinkPlant": "drake_flex.plants",
-    "TwoFlexibleLinkPlant_": "drake_flex.plants",
-    "TwoFlexibleParams": "drake_flex.params",
+    "TwoFlexibleLinkPlant": "drake_flex.systems.plants",
+    "TwoFlexibleLinkPlant_": "drake_flex.systems.plants",
+    "TwoFlexibleParams": "drake_flex.models.params",
     "register_law": "drake_flex.kinds",
     "register_plant": "drake_flex.kinds",
 }
 
 
+_moved.install()  # the old module paths, for one release
 _lazy_getattr, __dir__ = _lazy_names(__name__, _EXPORTS)
 
 

@@ -26,18 +26,18 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from drake_flex.blocks import (
+from drake_flex.kinds import LawSystems
+from drake_flex.scenario import Scenario
+from drake_flex.systems.blocks import (
     SecondOrderPrefilter,
     SineReference,
     SpinUpReference,
     StepDisturbance,
     StepReference,
 )
-from drake_flex.kinds import LawSystems
-from drake_flex.scenario import Scenario
 
 if TYPE_CHECKING:  # the filter's module is imported by the laws using it
-    from drake_flex.filters import DifferentiatingFilter
+    from drake_flex.systems.filters import DifferentiatingFilter
 
 
 @dataclasses.dataclass
@@ -159,14 +159,15 @@ def _shaped_step(scenario: Scenario):
     shaper = scenario.reference.shaper
     if shaper.kind == "none":
         return None
-    from drake_flex.shaped_reference import ShapedStepReference
-    from drake_flex.shaping import design
+    from drake_flex.models.shaping import design
+    from drake_flex.systems.shaped_reference import ShapedStepReference
 
     omega, zeta = shaper.frequency, shaper.damping
     if omega is None or zeta is None:
-        from drake_flex.analysis.shaper_mode import first_flexible_mode
+        from drake_flex.linearize import flexible_mode_of, unshaped
 
-        found = first_flexible_mode(scenario)
+        plain = unshaped(scenario)
+        found = flexible_mode_of(build_diagram(plain), plain)
         omega = found[0] if omega is None else omega
         zeta = found[1] if zeta is None else zeta
     n = scenario.num_joints()
@@ -273,7 +274,7 @@ def build_diagram(scenario: Scenario, meshcat=None,
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     if meshcat is not None:
-        from drake_flex.visualization import ArmVisualizer
+        from drake_flex.systems.visualization import ArmVisualizer
 
         visualizer = builder.AddNamedSystem(
             "visualizer", ArmVisualizer(meshcat, plant.model))

@@ -171,7 +171,7 @@ def residual_vibration(metrics: dict, model, signals: dict) -> None:
     if model.n_q == model.n_u or "state" not in signals or \
             metrics.get("reference") != "step":
         return
-    from drake_flex.analysis.zero_dynamics import natural_frequencies
+    from drake_flex.models.zero_dynamics import natural_frequencies
 
     t, x = signals["state"]
     if t.size < 3:

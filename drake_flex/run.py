@@ -13,12 +13,11 @@ import dataclasses
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig
 
-from drake_flex import interrupts
-from drake_flex.backends import compile_loop
-from drake_flex.backends.python import PythonLoop
-from drake_flex.controllers.design import gain_growth_warning
-from drake_flex.controllers.design_loop import damping_warning
+from drake_flex.base import interrupts
+from drake_flex.compiled.backends import compile_loop
+from drake_flex.compiled.backends.python import PythonLoop
 from drake_flex.diagram import BuiltDiagram, build_diagram
+from drake_flex.linearize import initial_state, initialize
 from drake_flex.metrics import (
     compute_metrics,
     flag_large_deflection,
@@ -27,6 +26,13 @@ from drake_flex.metrics import (
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
 from drake_flex.simulate import state_names as state_owners
+from drake_flex.systems.controllers.design import gain_growth_warning
+from drake_flex.systems.controllers.design_loop import damping_warning
+
+# initial_state and initialize live with the linearisation (the diagram
+# uses them); a run is where users meet them
+__all__ = ["RunResult", "initial_state", "initialize", "python_systems_reason",
+           "run", "use_fast_path"]
 
 PROGRESS_DELAY = 2.0  # s of wall time before a compiled run shows its bar
 
@@ -43,7 +49,7 @@ class RunResult:
 
     @property
     def fast_path(self) -> bool:
-        """Whether the compiled loop ran (drake_flex.backends)."""
+        """Whether the compiled loop ran (drake_flex.compiled.backends)."""
         return bool(self.metrics.get("fast_path"))
 
     @property
@@ -67,7 +73,7 @@ def run(scenario: Scenario, meshcat=None,
     recording, replayed from the logged states (the
     run itself compiles; ``recording.StaticHtml()`` then saves it).
 
-    Ctrl-C raises drake_flex.interrupts.Interrupted (a
+    Ctrl-C raises drake_flex.base.interrupts.Interrupted (a
     KeyboardInterrupt) wherever it lands, a library's callback included.
     """
     scenario.validate()
@@ -114,7 +120,7 @@ def run(scenario: Scenario, meshcat=None,
     signals = loop.collect(log_times(
         stop.time if stop else scenario.duration, period))
     if recording is not None:
-        from drake_flex.visualization import record
+        from drake_flex.systems.visualization import record
 
         record(recording, plant.model, *signals["state"])
     metrics = compute_metrics(
@@ -153,7 +159,7 @@ def run(scenario: Scenario, meshcat=None,
 
 def _compile(built: BuiltDiagram, scenario: Scenario, x0: np.ndarray):
     """The run's compiled loop from ``x0`` by the scenario's backend and
-    integrator (drake_flex.backends); (None, reason) for a diagram
+    integrator (drake_flex.compiled.backends); (None, reason) for a diagram
     without a symbolic form. Returns (loop, fallback)."""
     config = scenario.simulator_config
     integrator = scenario.fast_path_integrator
@@ -191,7 +197,7 @@ def _progress_bar(scenario: Scenario, delay: float):
 
 def python_systems_reason(scenario: Scenario, meshcat=None) -> str | None:
     """Why a run integrates the Python systems instead of compiling its
-    diagram (drake_flex.backends), or None when it compiles."""
+    diagram (drake_flex.compiled.backends), or None when it compiles."""
     if not scenario.fast_path:
         return "fast_path is false"
     kind = scenario.law_kind()
@@ -208,39 +214,3 @@ def use_fast_path(scenario: Scenario, meshcat=None) -> bool:
     ``scenario.fast_path`` and possible (no Meshcat drawing, which is
     Python)."""
     return python_systems_reason(scenario, meshcat) is None
-
-
-def initial_state(built: BuiltDiagram, scenario: Scenario) -> np.ndarray:
-    """The diagram's continuous state at the start (``initialize``)."""
-    context = built.diagram.CreateDefaultContext()
-    initialize(built, scenario, context)
-    return context.get_continuous_state_vector().CopyToVector()
-
-
-def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
-    """Initial state: the scenario's q, v; prefilter and filter at rest at
-    the initial output; the dynamic law at v = v' = 0."""
-    plant = built.plant
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    ic = scenario.initial_condition
-    nq = plant.model.n_q
-    q0 = np.zeros(nq)
-    v0 = np.zeros(nq)
-    q0[: len(ic.q)] = ic.q
-    v0[: len(ic.v)] = ic.v
-    plant_context.SetContinuousState(np.concatenate([q0, v0]))
-    if built.prefilter is not None:
-        built.prefilter.set_initial_output(
-            built.prefilter.GetMyMutableContextFromRoot(context),
-            q0[: plant.model.n_u],
-        )
-    n = plant.model.n_u
-    output = plant.GetOutputPort("controlled_output").Eval(plant_context)
-    if built.filter is not None:
-        built.filter.set_initial_output(
-            built.filter.GetMyMutableContextFromRoot(context), output[:n])
-    state_at = getattr(built.controller, "state_at", None)
-    if state_at is not None:  # v = v' = 0 in the law's own realization
-        built.controller.GetMyMutableContextFromRoot(context) \
-            .SetContinuousState(state_at(np.zeros(n), np.zeros(n),
-                                         output[n:]))

@@ -1,5 +1,5 @@
 """``simulate``: any closed diagram on the compiled path, or on Drake's
-Simulator when it cannot be compiled (drake_flex.backends)."""
+Simulator when it cannot be compiled (drake_flex.compiled.backends)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import numpy as np
 from pydrake.systems.framework import Context, Diagram
 from pydrake.systems.primitives import VectorLogSink
 
-from drake_flex import interrupts
-from drake_flex.backends import Stop, compile_loop
-from drake_flex.backends.python import PythonLoop
+from drake_flex.base import interrupts
+from drake_flex.compiled.backends import Stop, compile_loop
+from drake_flex.compiled.backends.python import PythonLoop
 
 
 @dataclasses.dataclass

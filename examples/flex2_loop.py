@@ -115,7 +115,7 @@ fig.tight_layout()
 # %% [markdown]
 # ## A Meshcat recording
 #
-# `drake_flex.visualization.record` replays the logged states into
+# `drake_flex.systems.visualization.record` replays the logged states into
 # Meshcat's recording; `StaticHtml()` is a self-contained page, shown
 # inline where the notebook runs in a browser (Meshcat needs a local
 # port: where none may be opened the cell says so).
@@ -123,7 +123,7 @@ fig.tight_layout()
 # %%
 from IPython.display import HTML, display  # noqa: E402
 
-from drake_flex.visualization import record, start_meshcat  # noqa: E402
+from drake_flex.systems.visualization import record, start_meshcat  # noqa: E402
 
 try:
     meshcat = start_meshcat()

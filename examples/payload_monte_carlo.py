@@ -16,9 +16,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from pydrake.common.schema import Uniform
 
-from drake_flex.catalog import resolve
+from drake_flex.app.sweep import make_jobs, run_sweep
 from drake_flex.scenario import load_scenario
-from drake_flex.sweep import make_jobs, run_sweep
+from drake_flex.scenario.catalog import resolve
 
 SAMPLES = 24  # raise it for a real study: runs take well under a second
 

@@ -82,8 +82,8 @@ def main(argv=None) -> int:
 
     from drake_flex.analysis.figures import FIGURES
     from drake_flex.analysis.study import study
-    from drake_flex.errors import first_line
-    from drake_flex.run_folder import open_folder
+    from drake_flex.app.run_folder import open_folder
+    from drake_flex.base.errors import first_line
 
     try:
         writer = open_folder(out, name)

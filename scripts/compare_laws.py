@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Every law on flex1 and flex2 for the same move, nominal, with a
 disturbance and with a 30% payload error in the law's model: one table
-and one figure per arm (drake_flex.compare), through the sweep machinery
+and one figure per arm (drake_flex.app.compare), through the sweep machinery
 (all cores; an interrupted run resumes from OUT/runs).
 
     python scripts/compare_laws.py [--arms flex1,flex2] [--laws pd,ct]
@@ -15,12 +15,12 @@ from pathlib import Path
 import sys
 import time
 
-from drake_flex import interrupts
+from drake_flex.base import interrupts
 
 
 @interrupts.entry_point("compare_laws.py")
 def main(argv=None) -> int:
-    from drake_flex import compare
+    from drake_flex.app import compare
 
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0].replace("\n", " "))
@@ -36,8 +36,8 @@ def main(argv=None) -> int:
                     help="output folder (default results/comparison)")
     args = ap.parse_args(argv)
     from drake_flex import kinds
-    from drake_flex.outputs import write_text
-    from drake_flex.run_folder import unwritable
+    from drake_flex.app.outputs import write_text
+    from drake_flex.app.run_folder import unwritable
 
     arms = [a for a in args.arms.split(",") if a]
     laws = [x for x in args.laws.split(",") if x] if args.laws else None
@@ -59,8 +59,8 @@ def main(argv=None) -> int:
     if problems:
         print(f"compare_laws.py: error: {problems[0]}", file=sys.stderr)
         return 2
-    from drake_flex.progress import Progress
-    from drake_flex.sweep import run_sweep
+    from drake_flex.app.progress import Progress
+    from drake_flex.app.sweep import run_sweep
 
     jobs = compare.comparison_jobs(arms, laws, args.duration)
     start = time.monotonic()

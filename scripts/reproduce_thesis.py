@@ -4,7 +4,7 @@
     python scripts/reproduce_thesis.py [--out results/thesis]
         [--tables 3-1,3-10,tracking] [--workers N] [--dask]
 
-The rows run through drake_flex.sweep: each finished run is kept under
+The rows run through drake_flex.app.sweep: each finished run is kept under
 OUT/runs, so an interrupted reproduction rerun with the same --out resumes.
 """
 
@@ -14,9 +14,9 @@ from pathlib import Path
 import sys
 import time
 
-from drake_flex import interrupts
-from drake_flex.reproduce import chapter3_rows, run_rows, write_report
-from drake_flex.run_folder import unwritable
+from drake_flex.app.run_folder import unwritable
+from drake_flex.base import interrupts
+from drake_flex.thesis.reproduce import chapter3_rows, run_rows, write_report
 
 
 @interrupts.entry_point("reproduce_thesis.py")

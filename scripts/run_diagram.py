@@ -3,7 +3,7 @@
 
 import sys
 
-from drake_flex.cli import main
+from drake_flex.app.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -26,11 +26,11 @@ def main(argv=None) -> int:
     out = Path(args.out)
 
     from drake_flex.analysis.shaping_study import modal_probe, robustness
-    from drake_flex.catalog import resolve
-    from drake_flex.overrides import set_value
+    from drake_flex.app.run_folder import open_folder
     from drake_flex.run import run
-    from drake_flex.run_folder import open_folder
     from drake_flex.scenario import load_scenario
+    from drake_flex.scenario.catalog import resolve
+    from drake_flex.scenario.overrides import set_value
 
     try:
         writer = open_folder(out, "shaper_robustness")

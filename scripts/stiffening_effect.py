@@ -18,9 +18,9 @@ import sys
 
 import numpy as np
 
-from drake_flex.catalog import resolve, scenario_names
 from drake_flex.run import run
 from drake_flex.scenario import load_scenario
+from drake_flex.scenario.catalog import resolve, scenario_names
 
 KEYS = ("settling_time", "final_error", "max_abs_torque")
 

@@ -13,7 +13,7 @@ and DIR/table.json. Exit status 0, or 2 for bad input (one line).
 
 import sys
 
-from drake_flex.sweep_cli import main
+from drake_flex.app.sweep_cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -19,14 +19,14 @@ from drake_flex.analysis import (  # noqa: E402
     alpha_star,
     zero_dynamics_eigenvalues,
 )
+from drake_flex.app.run_folder import unwritable  # noqa: E402
 from drake_flex.models.flex1 import FlexibleLinkModel  # noqa: E402
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel  # noqa: E402
-from drake_flex.params import (  # noqa: E402
+from drake_flex.models.params import (  # noqa: E402
     BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,
 )
-from drake_flex.run_folder import unwritable  # noqa: E402
 
 
 def models(plant: str, payload: bool, n: int):

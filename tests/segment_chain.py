@@ -25,7 +25,7 @@ from pydrake.systems.analysis import (
 )
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
-from drake_flex.params import (
+from drake_flex.models.params import (
     FlexibleLinkParams,
     RigidFlexibleParams,
     TwoFlexibleParams,
@@ -234,7 +234,7 @@ def prescribed_spin_up(params: FlexibleLinkParams, N: int, rate: float,
                        ramp_time: float, t_end: float, dt: float = 0.05):
     """(times, the tip's transverse deflection in the hub frame) of the
     chain whose hub follows Kane's spin-up profile."""
-    from drake_flex.blocks import SpinUpReference
+    from drake_flex.systems.blocks import SpinUpReference
 
     params = copy.deepcopy(params)
     params.hub_inertia = 1e6

@@ -17,15 +17,15 @@ from drake_flex import (
     RigidFlexibleTwoLinkPlant,
 )
 from drake_flex.analysis import alpha_star
-from drake_flex.analysis.linear import (
+from drake_flex.analysis.sensitivity import input_sensitivity
+from drake_flex.analysis.study import scenario_for
+from drake_flex.systems.linear import (
     alpha_star_from_zeros,
     linearize_plant,
     modes,
     output_matrix,
     transmission_zeros,
 )
-from drake_flex.analysis.sensitivity import input_sensitivity
-from drake_flex.analysis.study import scenario_for
 
 PLANTS = {"flex1": FlexibleLinkPlant, "flex2": RigidFlexibleTwoLinkPlant}
 

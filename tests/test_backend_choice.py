@@ -1,20 +1,24 @@
-"""The auto backend's choice (drake_flex.backends.choice): its estimates
-are the loop's own, a loop it calls rounding-bound steps with its
+"""The auto backend's choice (drake_flex.compiled.backends.choice): its
+estimates are the loop's own, a loop it calls rounding-bound steps with its
 rounding (and error coordinates take that rounding out), and it picks
 the backends the benchmarks found faster."""
 
 import numpy as np
 import pytest
 
-from drake_flex.backends import compile_loop
-from drake_flex.backends.casadi import CasadiLoop
-from drake_flex.backends.choice import ROUNDING_INDEX, STIFF_STEPS, estimate
-from drake_flex.backends.native import native_loop
+from drake_flex.compiled.backends import compile_loop
+from drake_flex.compiled.backends.casadi import CasadiLoop
+from drake_flex.compiled.backends.choice import (
+    ROUNDING_INDEX,
+    STIFF_STEPS,
+    estimate,
+)
+from drake_flex.compiled.backends.native import native_loop
+from drake_flex.compiled.tracing import trace
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initial_state
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
-from drake_flex.tracing import trace
 
 
 def test_the_estimates_of_a_linear_loop():
@@ -79,7 +83,7 @@ def test_a_rounding_bound_loop_steps_with_its_rounding():
     """The thesis's filter at K1 = 1e4 integrated as the diagram has it
     (rounding index above the threshold): CVODES's steps grow about as
     1 / accuracy, as steps that follow rounding do. In error coordinates
-    (drake_flex.error_coordinates), and the design rule's loop at the
+    (drake_flex.compiled.error_coordinates), and the design rule's loop at the
     same gain, take a few more steps per 100x (a smooth solution:
     100^(1/(q+1)), q <= 5 its order)."""
     noisy = window_steps(thesis_filter(1e4), errors=False)

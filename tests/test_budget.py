@@ -9,7 +9,7 @@ from conftest import run_cli
 import numpy as np
 import pytest
 
-from drake_flex.backends import fastest_rate, too_stiff
+from drake_flex.compiled.backends import fastest_rate, too_stiff
 
 
 def test_the_fastest_rate_is_the_jacobians_spectral_radius():

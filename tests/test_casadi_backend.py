@@ -1,11 +1,11 @@
 """The casadi backend's functions kept per loop structure
-(drake_flex.backends.casadi): loops that differ only in their numbers
+(drake_flex.compiled.backends.casadi): loops that differ only in their numbers
 share one set, read their numbers from its parameter vector, and a run
 on kept functions is the run on freshly built ones, bit for bit."""
 
 import numpy as np
 
-import drake_flex.backends.casadi as casadi_backend
+import drake_flex.compiled.backends.casadi as casadi_backend
 from drake_flex.run import run
 from drake_flex.scenario import Scenario
 
@@ -35,7 +35,7 @@ def test_loops_that_differ_in_numbers_share_their_functions():
 def test_runs_in_threads_keep_their_own_buffers():
     """Loops of one structure traced and run in threads at once give each
     its own serial run: they share the functions, not the arrays, and
-    each thread traces its own diagram (drake_flex.linalg.sharing)."""
+    each thread traces its own diagram (drake_flex.base.linalg.sharing)."""
     from concurrent.futures import ThreadPoolExecutor
 
     payloads = [0.2, 0.5] * 6

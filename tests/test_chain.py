@@ -27,7 +27,7 @@ from drake_flex.models.chains import (
 )
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
-from drake_flex.params import (
+from drake_flex.models.params import (
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,

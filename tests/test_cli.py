@@ -173,10 +173,11 @@ def test_help_imports_neither_matplotlib_nor_meshcat():
     import subprocess
     import sys
 
-    code = ("import sys\nfrom drake_flex.cli import main\n"
+    code = ("import sys\nfrom drake_flex.app.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('matplotlib', 'drake_flex.visualization',"
-            " 'drake_flex.plotting') if m in sys.modules))")
+            "print(sorted(m for m in ('matplotlib', "
+            "'drake_flex.systems.visualization', "
+            "'drake_flex.app.plotting') if m in sys.modules))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True,
                          text=True, timeout=120)
     assert res.returncode == 0, res.stderr

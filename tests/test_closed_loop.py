@@ -17,7 +17,7 @@ from drake_flex import (
     RigidTwoLinkParams,
     RigidTwoLinkPlant,
 )
-from drake_flex.arms.rigid2 import INITIAL_CONDITIONS
+from drake_flex.kinds.arm_kinds.rigid2 import INITIAL_CONDITIONS
 from drake_flex.run import run
 from drake_flex.scenario import RIGID_TARGET, Scenario
 

@@ -1,6 +1,6 @@
-"""Generated C (drake_flex.codegen, drake_flex.native) against Drake's own
-evaluation of the same expressions, and the native module's cache and
-failure modes."""
+"""Generated C (drake_flex.compiled.codegen, drake_flex.compiled.native) against
+Drake's own evaluation of the same expressions, and the native module's cache
+and failure modes."""
 
 import numpy as np
 from pydrake.symbolic import (
@@ -22,8 +22,8 @@ from pydrake.symbolic import min as sym_min
 from pydrake.symbolic import pow as sym_pow
 import pytest
 
-from drake_flex import codegen, native, native_library
-from drake_flex.backends.steps import StepLog, hermite
+from drake_flex.compiled import codegen, native, native_library
+from drake_flex.compiled.backends.steps import StepLog, hermite
 
 x, y, z, t = Variable("x"), Variable("y"), Variable("z"), Variable("t")
 

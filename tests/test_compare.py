@@ -8,7 +8,7 @@ import sys
 from conftest import ROOT
 import pytest
 
-from drake_flex import compare
+from drake_flex.app import compare
 
 
 def test_the_jobs_cover_every_law_and_condition():

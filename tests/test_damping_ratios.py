@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from drake_flex import FlexibleLinkModel
-from drake_flex.controllers.design_loop import refined
-from drake_flex.params import FlexibleLinkParams
+from drake_flex.models.params import FlexibleLinkParams
 from drake_flex.scenario import load_scenario
+from drake_flex.systems.controllers.design_loop import refined
 
 
 def decay_ratios(model) -> np.ndarray:

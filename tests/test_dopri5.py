@@ -8,11 +8,11 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from drake_flex import codegen, native
+from drake_flex.compiled import codegen, native
+from drake_flex.compiled.tracing import trace
 from drake_flex.diagram import build_diagram
 from drake_flex.run import initialize
 from drake_flex.scenario import Scenario
-from drake_flex.tracing import trace
 
 t = Variable("t")
 

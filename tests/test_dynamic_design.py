@@ -1,5 +1,5 @@
 """The dynamic controller's design rule on the flexible arms
-(drake_flex.controllers.design): the slow motion is the reference model
+(drake_flex.systems.controllers.design): the slow motion is the reference model
 (2 s + 1)/(s + 1)^2 for any number of modes, with payload and gravity, and
 the closed loop's poles say so; in both realizations of the law, the
 default (acceleration none: the law integrated once) and the thesis's
@@ -22,16 +22,16 @@ from drake_flex.analysis import (
     reference_model_deviation,
     reference_model_response,
 )
-from drake_flex.controllers.design import design_dynamic
-from drake_flex.controllers.design_loop import (
-    closed_loop_matrix,
-    refined,
-    required_damping,
-)
 from drake_flex.diagram import build_diagram
 from drake_flex.metrics import BAND, settling_time
 from drake_flex.run import run
 from drake_flex.scenario import Scenario
+from drake_flex.systems.controllers.design import design_dynamic
+from drake_flex.systems.controllers.design_loop import (
+    closed_loop_matrix,
+    refined,
+    required_damping,
+)
 
 PAYLOAD = 0.251  # kg, flex2's payload (thesis ref. [55])
 REALIZATIONS = ("none", "filter")

@@ -1,4 +1,4 @@
-"""Error coordinates (drake_flex.error_coordinates): the traced loop
+"""Error coordinates (drake_flex.compiled.error_coordinates): the traced loop
 integrates a filter's y - y_hat instead of y_hat. The same ODE (its
 derivatives are the diagram's, mapped, against the plant model's own
 output), the same runs, without the rounding that the thesis filter's
@@ -14,14 +14,14 @@ from pydrake.systems.primitives import (
 )
 import pytest
 
-from drake_flex import error_coordinates
-from drake_flex.backends import compile_loop
-from drake_flex.backends.native import native_loop
+from drake_flex.compiled import error_coordinates
+from drake_flex.compiled.backends import compile_loop
+from drake_flex.compiled.backends.native import native_loop
+from drake_flex.compiled.tracing import trace
 from drake_flex.diagram import build_diagram
-from drake_flex.filters import DifferentiatingFilter
 from drake_flex.run import initial_state, run
 from drake_flex.simulate import log_times
-from drake_flex.tracing import trace
+from drake_flex.systems.filters import DifferentiatingFilter
 from tests.test_backend_choice import thesis_filter
 
 

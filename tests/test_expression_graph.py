@@ -1,7 +1,7 @@
 """The trace's graph of distinct subexpressions
-(drake_flex.expression_graph): each distinct subtree is one node, a
+(drake_flex.compiled.expression_graph): each distinct subtree is one node, a
 node's children come before it, and CasADi's SX from the graph
-(drake_flex.casadi_trace) evaluates as Drake does."""
+(drake_flex.compiled.casadi_trace) evaluates as Drake does."""
 
 import casadi as ca
 import numpy as np
@@ -9,8 +9,8 @@ from pydrake.symbolic import Variable, cos, sin
 import pytest
 from test_codegen import _expressions, t, x, y, z
 
-from drake_flex.casadi_trace import sx_nodes
-from drake_flex.expression_graph import Graph, children
+from drake_flex.compiled.casadi_trace import sx_nodes
+from drake_flex.compiled.expression_graph import Graph, children
 
 
 def test_a_repeated_subtree_is_one_node():

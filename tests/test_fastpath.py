@@ -1,4 +1,4 @@
-"""The compiled loops (drake_flex.backends): every backend (generated C
+"""The compiled loops (drake_flex.compiled.backends): every backend (generated C
 integrating itself or integrated by Drake, CasADi with CVODES) gives the
 Python systems' trajectories, for every plant and law, with disturbance
 and saturation; it falls back where it cannot apply."""
@@ -6,7 +6,8 @@ and saturation; it falls back where it cannot apply."""
 import numpy as np
 import pytest
 
-from drake_flex import kinds, native
+from drake_flex import kinds
+from drake_flex.compiled import native
 from drake_flex.run import run, use_fast_path
 from drake_flex.scenario import Scenario
 

@@ -11,8 +11,8 @@ import numpy as np
 from pydrake.symbolic import Variable
 import pytest
 
-from drake_flex import codegen, native
-from drake_flex.outputs import write_text
+from drake_flex.app.outputs import write_text
+from drake_flex.compiled import codegen, native
 
 x, t = Variable("x"), Variable("t")
 
@@ -164,7 +164,7 @@ def _listening_addresses(port: int) -> set[str]:
 
 def test_meshcat_listens_on_localhost_only():
     try:
-        from drake_flex.visualization import start_meshcat
+        from drake_flex.systems.visualization import start_meshcat
 
         meshcat = start_meshcat()
     except RuntimeError as err:
@@ -401,7 +401,7 @@ def kill_job_3(job):
 
 
 def test_a_sweep_whose_worker_dies_completes_with_an_error_row():
-    from drake_flex import sweep
+    from drake_flex.app import sweep
 
     sys.path.insert(0, str(Path(__file__).parent))  # for the workers
     jobs = [sweep.Job(index=i, params={}, scenario_yaml=f"duration: {i}")
@@ -435,7 +435,7 @@ def test_sweep_workers_end_with_their_parent(tmp_path):
     script = tmp_path / "parent.py"
     script.write_text(
         "import time\n"
-        "from drake_flex import sweep\n"
+        "from drake_flex.app import sweep\n"
         "def slow(job):\n"
         "    time.sleep(60)\n"
         "jobs = [sweep.Job(index=i, params={}, scenario_yaml=str(i))"

@@ -15,21 +15,21 @@ from segment_chain import free_frequencies, segment_chain_flexflex
 from test_dynamic_design import assert_realises_reference_model
 
 from drake_flex.analysis import closed_loop_poles, reference_model_deviation
-from drake_flex.analysis.linear import modes
-from drake_flex.analysis.zero_dynamics import (
+from drake_flex.diagram import build_diagram
+from drake_flex.models.chains import deluca_siciliano
+from drake_flex.models.flexflex import TwoFlexibleLinkModel
+from drake_flex.models.params import TwoFlexibleParams
+from drake_flex.models.zero_dynamics import (
     alpha_star,
     is_minimum_phase,
     natural_frequencies,
 )
-from drake_flex.catalog import scenario_dir
-from drake_flex.controllers.design import gain_growth_warning
-from drake_flex.diagram import build_diagram
-from drake_flex.models.chains import deluca_siciliano
-from drake_flex.models.flexflex import TwoFlexibleLinkModel
-from drake_flex.params import TwoFlexibleParams
-from drake_flex.plants import TwoFlexibleLinkPlant
 from drake_flex.run import run
 from drake_flex.scenario import Scenario, load_scenario
+from drake_flex.scenario.catalog import scenario_dir
+from drake_flex.systems.controllers.design import gain_growth_warning
+from drake_flex.systems.linear import modes
+from drake_flex.systems.plants import TwoFlexibleLinkPlant
 
 
 def _free(model) -> np.ndarray:
@@ -124,8 +124,8 @@ def test_the_analysis_reports_alpha_star_the_zeros_way_and_per_link():
     alpha together, the damped linearisation) is the damped zero
     dynamics' alpha* with both moved together, and each link's own alpha*
     (the other at 0.4) is reported beside it."""
-    from drake_flex.analysis.linear import alpha_star_from_zeros
     from drake_flex.analysis.study import _plant, per_link_alpha_star
+    from drake_flex.systems.linear import alpha_star_from_zeros
 
     plant = _plant("flexflex")
     model = plant.model

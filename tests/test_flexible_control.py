@@ -9,7 +9,7 @@ import pytest
 
 from drake_flex import ComputedTorqueController
 from drake_flex.models.flex1 import FlexibleLinkModel
-from drake_flex.params import FlexibleLinkParams
+from drake_flex.models.params import FlexibleLinkParams
 from drake_flex.run import run
 from drake_flex.scenario import Scenario
 

@@ -25,17 +25,20 @@ from drake_flex.analysis import (
     natural_frequencies,
     zero_dynamics_eigenvalues,
 )
-from drake_flex.beam import frequency_roots, gauss_legendre, modal_link
+from drake_flex.models.beam import frequency_roots, gauss_legendre, modal_link
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
-from drake_flex.params import (
+from drake_flex.models.params import (
     BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,
 )
-from drake_flex.plants import FlexibleLinkPlant, RigidFlexibleTwoLinkPlant
 from drake_flex.simulate import simulate
+from drake_flex.systems.plants import (
+    FlexibleLinkPlant,
+    RigidFlexibleTwoLinkPlant,
+)
 
 RNG = np.random.default_rng(4)
 
@@ -325,7 +328,7 @@ def _joint_response(plant, tau, t_end=0.5):
 
 
 def test_stiff_flex2_tends_to_rigid2_with_the_same_masses():
-    from drake_flex.plants import RigidTwoLinkPlant
+    from drake_flex.systems.plants import RigidTwoLinkPlant
 
     tau = np.array([0.05, -0.02])
     rigid = _joint_response(RigidTwoLinkPlant(rigid_equivalent(

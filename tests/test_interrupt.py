@@ -39,7 +39,7 @@ def test_an_interrupted_run_writes_nothing(tmp_path):
         [sys.executable, "-c",
          "import pathlib, sys; import drake_flex.run; "
          f"pathlib.Path({str(started)!r}).touch(); "
-         "from drake_flex.cli import main; sys.exit(main(sys.argv[1:]))",
+         "from drake_flex.app.cli import main; sys.exit(main(sys.argv[1:]))",
          *SLOW, "--out", str(tmp_path / "out")],
         tmp_path, started.exists)
     assert code == 130, err
@@ -135,7 +135,7 @@ def test_sigterm_stops_a_run_with_143_and_leaves_nothing(tmp_path):
         [sys.executable, "-c",
          "import pathlib, sys; import drake_flex.run; "
          f"pathlib.Path({str(started)!r}).touch(); "
-         "from drake_flex.cli import main; sys.exit(main(sys.argv[1:]))",
+         "from drake_flex.app.cli import main; sys.exit(main(sys.argv[1:]))",
          *SLOW, "--out", str(tmp_path / "out")],
         tmp_path, started.exists)
     assert code == 143, err

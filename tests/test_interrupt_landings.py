@@ -3,7 +3,7 @@
 native library; Drake's Simulator on the Python systems) is sent SIGINT
 at seeded random times, from the diagram's build to the last step, and
 each signal that arrives before the run returns must surface as
-KeyboardInterrupt (drake_flex.interrupts), never as a diverged or
+KeyboardInterrupt (drake_flex.base.interrupts), never as a diverged or
 finished run."""
 
 import os
@@ -15,7 +15,7 @@ import traceback
 
 import pytest
 
-from drake_flex import interrupts
+from drake_flex.base import interrupts
 from drake_flex.run import run
 from drake_flex.scenario import load_scenario
 

@@ -4,7 +4,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 import pytest
 
-from drake_flex.linalg import solve_spd
+from drake_flex.base.linalg import solve_spd
 
 
 @pytest.mark.parametrize("n", [2, 3, 5])
@@ -37,7 +37,7 @@ def test_sharing_is_per_thread():
 
     from pydrake.symbolic import Expression, Variable
 
-    from drake_flex import linalg
+    from drake_flex.base import linalg
 
     values = np.array([Expression(Variable("a")) * 2.0], dtype=object)
     seen, inside, done = [], threading.Event(), threading.Event()

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from drake_flex import DynamicController, RigidTwoLinkModel
-from drake_flex.arms.rigid2 import INITIAL_CONDITIONS
+from drake_flex.kinds.arm_kinds.rigid2 import INITIAL_CONDITIONS
 from drake_flex.run import run
 from drake_flex.scenario import RIGID_TARGET, Scenario
 

@@ -11,10 +11,10 @@ import pytest
 
 from drake_flex.analysis.closed_loop import linearize_closed_loop
 from drake_flex.analysis.study import scenario_for
-from drake_flex.blocks import StepReference
 from drake_flex.diagram import make_law, make_plant
-from drake_flex.overrides import set_value
 from drake_flex.run import run
+from drake_flex.scenario.overrides import set_value
+from drake_flex.systems.blocks import StepReference
 
 
 @pytest.mark.parametrize("plant", ["rigid2", "flex1", "flex2", "flexflex"])
@@ -100,7 +100,7 @@ def test_lqg_reads_a_strain_gauge_on_each_flexible_link():
     of that link alone (w''(0) = 2 w(eps) / eps^2 of the clamped shape);
     the noise-free loop on its estimate settles both joints in 8 s, the
     links within 10% of their length."""
-    from drake_flex.controllers.lqg import sensor_matrix
+    from drake_flex.systems.controllers.lqg import sensor_matrix
 
     scenario = set_value(set_value(scenario_for("flexflex", "lqg"),
                                    "lqg.sensor_noise", False),

@@ -17,7 +17,7 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 def _meshcat_or_skip():
     try:
-        from drake_flex.visualization import start_meshcat
+        from drake_flex.systems.visualization import start_meshcat
 
         return start_meshcat()
     except Exception as err:  # DRAKE_ALLOW_NETWORK=none, no sockets
@@ -38,7 +38,7 @@ def _translation(meshcat, path: str) -> np.ndarray:
 def test_arm_visualizer_puts_segments_and_tip_where_the_model_says(plant):
     from drake_flex.diagram import make_plant
     from drake_flex.scenario import Scenario
-    from drake_flex.visualization import ArmVisualizer
+    from drake_flex.systems.visualization import ArmVisualizer
 
     meshcat = _meshcat_or_skip()
     model = make_plant(Scenario.for_plant(plant, "pd")).model

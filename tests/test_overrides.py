@@ -1,12 +1,12 @@
-"""The one override engine (drake_flex.overrides): the same rules for a
+"""The one override engine (drake_flex.scenario.overrides): the same rules for a
 scenario file, ``--set``, the command line's flags and a sweep."""
 
 import pytest
 
-from drake_flex.cli import build_parser, scenario_from_args
-from drake_flex.overrides import set_value
+from drake_flex.app.cli import build_parser, scenario_from_args
+from drake_flex.app.sweep_jobs import make_jobs
 from drake_flex.scenario import Scenario, load_scenario
-from drake_flex.sweep_jobs import make_jobs
+from drake_flex.scenario.overrides import set_value
 
 
 def test_fields_indices_broadcast_and_casts():

@@ -25,8 +25,8 @@ from drake_flex import (
     RigidTwoLinkModel,
     simulate,
 )
-from drake_flex.analysis.zero_dynamics import natural_frequencies
-from drake_flex.linalg import solve_small
+from drake_flex.base.linalg import solve_small
+from drake_flex.models.zero_dynamics import natural_frequencies
 
 
 def three_links(n_modes: int, gravity: float = 0.0,

@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 import pytest
 
-from drake_flex.cli import BadInput, build_parser, scenario_from_args
-from drake_flex.params import (
+from drake_flex.app.cli import BadInput, build_parser, scenario_from_args
+from drake_flex.models.params import (
     BeamParams,
     FlexibleLinkParams,
     RigidFlexibleParams,

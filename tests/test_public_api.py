@@ -68,7 +68,8 @@ def test_version_license_and_citation():
 def test_every_plant_params_controller_and_block_is_exported():
     import inspect
 
-    from drake_flex import blocks, controllers, filters, params, plants
+    from drake_flex.models import params
+    from drake_flex.systems import blocks, controllers, filters, plants
 
     for module in (blocks, controllers, filters, params, plants):
         for name, value in vars(module).items():

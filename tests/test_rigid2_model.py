@@ -12,7 +12,7 @@ from pydrake.systems.primitives import Linearize
 import pytest
 
 from drake_flex import RigidTwoLinkModel, RigidTwoLinkParams, RigidTwoLinkPlant
-from drake_flex.models.multibody import make_multibody_rigid2
+from drake_flex.systems.multibody import make_multibody_rigid2
 
 RNG = np.random.default_rng(20261214)
 

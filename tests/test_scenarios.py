@@ -6,11 +6,21 @@ import json
 import numpy as np
 import pytest
 
-from drake_flex import beam, kinds
-from drake_flex.catalog import listing, resolve, scenario_dir, scenario_names
+from drake_flex import kinds
 from drake_flex.diagram import make_plant
-from drake_flex.reproduce import base_scenario_name, chapter3_rows, scenario_for
+from drake_flex.models import beam
 from drake_flex.scenario import Scenario, load_scenario
+from drake_flex.scenario.catalog import (
+    listing,
+    resolve,
+    scenario_dir,
+    scenario_names,
+)
+from drake_flex.thesis.reproduce import (
+    base_scenario_name,
+    chapter3_rows,
+    scenario_for,
+)
 
 
 def test_every_shipped_scenario_loads_and_validates():

@@ -19,8 +19,8 @@ from segment_chain import (
 from drake_flex.analysis import natural_frequencies
 from drake_flex.models.flex1 import FlexibleLinkModel
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel
-from drake_flex.params import FlexibleLinkParams, RigidFlexibleParams
-from drake_flex.plants import FlexibleLinkPlant
+from drake_flex.models.params import FlexibleLinkParams, RigidFlexibleParams
+from drake_flex.systems.plants import FlexibleLinkPlant
 
 
 @pytest.mark.parametrize("payload", [0.0, 0.2])

@@ -12,9 +12,9 @@ import pytest
 
 from drake_flex.analysis.shaping_study import modal_probe, same_time_ratio
 from drake_flex.analysis.study import scenario_for
-from drake_flex.overrides import set_value
+from drake_flex.models.shaping import design, residual_vibration
 from drake_flex.run import run
-from drake_flex.shaping import design, residual_vibration
+from drake_flex.scenario.overrides import set_value
 
 
 @pytest.mark.parametrize("kind", ["zv", "zvd", "ei"])
@@ -71,8 +71,8 @@ def test_a_20_percent_frequency_error_follows_the_formula(probe):
 
 
 def test_the_shaped_scenarios_cut_the_residual_vibration():
-    from drake_flex.catalog import resolve
     from drake_flex.scenario import load_scenario
+    from drake_flex.scenario.catalog import resolve
 
     for name, factor in (("flex1_shaping_pd", 0.05),
                          ("flex1_shaping_ct", 0.5)):

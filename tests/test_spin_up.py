@@ -5,9 +5,9 @@ spin-up to 6 rad/s, above the link's first frequency (3.8 rad/s)."""
 import numpy as np
 from segment_chain import prescribed_spin_up
 
-from drake_flex.catalog import resolve
 from drake_flex.run import run
 from drake_flex.scenario import load_scenario
+from drake_flex.scenario.catalog import resolve
 
 
 def _scenario(duration: float):

@@ -12,9 +12,9 @@ import time
 from pydrake.common.schema import Gaussian, Uniform
 import pytest
 
+from drake_flex.app.sweep import run_sweep
+from drake_flex.app.sweep_jobs import make_jobs
 from drake_flex.scenario import Scenario
-from drake_flex.sweep import run_sweep
-from drake_flex.sweep_jobs import make_jobs
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -147,8 +147,8 @@ def test_sweep_cli_bad_input_is_one_line_exit_2(tmp_path):
 
 
 def test_every_shipped_sweep_file_loads():
-    from drake_flex.catalog import scenario_dir
-    from drake_flex.sweep_jobs import load_sweep
+    from drake_flex.app.sweep_jobs import load_sweep
+    from drake_flex.scenario.catalog import scenario_dir
 
     files = sorted((scenario_dir() / "sweeps").glob("*.yaml"))
     assert len(files) >= 3

@@ -15,7 +15,7 @@ from drake_flex.analysis.closed_loop import (
     reference_model_deviation,
     reference_model_response,
 )
-from drake_flex.analysis.zero_dynamics import (
+from drake_flex.models.zero_dynamics import (
     alpha_star,
     dynamic_channel_poles,
     is_minimum_phase,
@@ -23,7 +23,7 @@ from drake_flex.analysis.zero_dynamics import (
     zero_dynamics_eigenvalues,
     zero_dynamics_matrices,
 )
-from drake_flex.controllers.reference_model import reference_model_poles
+from drake_flex.systems.controllers.reference_model import reference_model_poles
 
 __all__ = [
     "ClosedLoopPoles",

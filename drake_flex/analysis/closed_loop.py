@@ -25,23 +25,18 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.forwarddiff import jacobian
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import (
     DiagramBuilder,
-    InputPortIndex,
-    InputPortSelection,
-    OutputPortIndex,
-    OutputPortSelection,
 )
 from pydrake.systems.primitives import (
-    FirstOrderTaylorApproximation,
     LinearSystem,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_flex.diagram import BuiltDiagram, build_diagram
+from drake_flex.linearize import check_about, linearize_built
 from drake_flex.scenario import Scenario
 
 FAST_FRACTION = 0.1
@@ -91,59 +86,6 @@ def target_poles(scenario: Scenario, n: int) -> np.ndarray:
     return np.asarray(kind.target_poles(scenario.law_config(), n), complex)
 
 
-def _static_equilibrium(built: BuiltDiagram, target: np.ndarray):
-    """(q, u) with y(q) = target and the beam at rest under gravity:
-    Newton on [y(q) - target; K delta + G_delta(q)] = 0."""
-    model = built.plant.model
-    n, nq = model.n_u, model.n_q
-
-    def residual(q):
-        y = model.controlled_output(np.concatenate([q, 0.0 * q]))[:n]
-        statics = (np.asarray(model.gravity(q))
-                   + (model.elastic_forces(q) if nq > n else 0.0 * q))
-        return np.concatenate([y - target, statics[n:]])
-
-    q = np.zeros(nq)
-    q[:n] = target
-    for _ in range(50):
-        r = np.asarray(residual(q), float)
-        if np.max(np.abs(r)) < 1e-13:
-            break
-        q = q - np.linalg.solve(jacobian(residual, q), r)
-    statics = np.asarray(model.gravity(q), float)
-    if nq > n:
-        statics = statics + model.elastic_forces(q)
-    return q, statics[:n]
-
-
-def _set_equilibrium(built: BuiltDiagram, scenario: Scenario,
-                     context) -> None:
-    plant, n = built.plant, built.plant.model.n_u
-    target = np.asarray(scenario.reference.target, float)[:n]
-    q, u = _static_equilibrium(built, target)
-    nq = plant.model.n_q
-    plant.GetMyMutableContextFromRoot(context).SetContinuousState(
-        np.concatenate([q, np.zeros(nq)]))
-    if built.filter is not None:
-        built.filter.set_initial_output(
-            built.filter.GetMyMutableContextFromRoot(context), target)
-    if built.prefilter is not None:
-        built.prefilter.set_initial_output(
-            built.prefilter.GetMyMutableContextFromRoot(context), target)
-    ctrl = built.controller
-    hold = getattr(ctrl, "hold_equilibrium", None)
-    if hold is not None:  # a law with an observer: its estimate at rest
-        hold(context, np.concatenate([q, np.zeros(nq)]))
-    ctrl_context = ctrl.GetMyMutableContextFromRoot(context)
-    if ctrl_context.num_continuous_states() == 2 * n and hasattr(ctrl, "K0"):
-        # u = K0 v + (the law's gravity term) holds the static torque
-        ctrl_context.SetContinuousState(np.zeros(2 * n))
-        u0 = ctrl.GetOutputPort("actuation").Eval(ctrl_context)
-        v = np.linalg.solve(ctrl.K0, u - u0)
-        ctrl_context.SetContinuousState(
-            ctrl.state_at(v, np.zeros(n), np.zeros(n)))
-
-
 def linearize_closed_loop(scenario: Scenario, about: str = "final",
                           loop_input: bool = False):
     """(LinearSystem, BuiltDiagram) of the scenario's whole diagram,
@@ -152,31 +94,9 @@ def linearize_closed_loop(scenario: Scenario, about: str = "final",
     the plant's input (``build_diagram``'s exported torque), as the
     system from that torque to the plant's input (the input
     sensitivity)."""
-    from drake_flex.run import initialize
-
-    if about not in ("final", "start"):
-        raise ValueError(f"about must be final or start, got {about!r}")
-    if about == "final" and scenario.reference.kind != "step":
-        raise ValueError("about=final needs a step reference (a sine has "
-                         "no final equilibrium); use about=start")
+    check_about(scenario, about)
     built = build_diagram(scenario, loop_input=loop_input)
-    context = built.diagram.CreateDefaultContext()
-    if loop_input:
-        built.diagram.get_input_port(0).FixValue(
-            context, np.zeros(built.plant.model.n_u))
-    initialize(built, scenario, context)
-    if about == "final":
-        _set_equilibrium(built, scenario, context)
-        xdot = built.diagram.EvalTimeDerivatives(context).CopyToVector()
-        if np.max(np.abs(xdot)) > 1e-6:
-            raise ValueError(
-                "the law does not hold the step's target at rest (state "
-                f"derivatives up to {np.max(np.abs(xdot)):.3g}): linearise "
-                "about the start instead")
-    ports = ((InputPortIndex(0), OutputPortIndex(0)) if loop_input else
-             (InputPortSelection.kNoInput, OutputPortSelection.kNoOutput))
-    linear = FirstOrderTaylorApproximation(built.diagram, context, *ports)
-    return linear, built
+    return linearize_built(built, scenario, about, loop_input), built
 
 
 def closed_loop_poles(scenario: Scenario,

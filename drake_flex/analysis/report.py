@@ -1,18 +1,18 @@
 """The text ``run_diagram.py --poles`` prints: a scenario's linearised
 closed loop (drake_flex.analysis.closed_loop) and, for the dynamic
-controller, the design it rests on (drake_flex.controllers.design)."""
+controller, the design it rests on (drake_flex.systems.controllers.design)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from drake_flex.analysis.closed_loop import closed_loop_poles
-from drake_flex.controllers.design_loop import (
+from drake_flex.scenario import Scenario
+from drake_flex.systems.controllers.design_loop import (
     is_flexible,
     refined,
     required_damping,
 )
-from drake_flex.scenario import Scenario
 
 
 def _poles(p: np.ndarray) -> str:

@@ -14,8 +14,8 @@ import numpy as np
 
 from drake_flex.analysis.closed_loop import linearize_closed_loop
 from drake_flex.analysis.shaper_mode import first_flexible_pole, unshaped
-from drake_flex.overrides import set_value
-from drake_flex.shaping import design, residual_vibration
+from drake_flex.models.shaping import design, residual_vibration
+from drake_flex.scenario.overrides import set_value
 
 
 @dataclasses.dataclass

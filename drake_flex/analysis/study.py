@@ -2,7 +2,7 @@
 draws: natural frequencies against the configuration and the payload,
 the mode shapes, the transmission zeros over alpha and the alpha* they
 give, the open-loop channels' frequency responses, and every shipped
-law's input sensitivity with its margins (drake_flex.analysis.linear,
+law's input sensitivity with its margins (drake_flex.systems.linear,
 drake_flex.analysis.sensitivity)."""
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from drake_flex import kinds
-from drake_flex.analysis.linear import (
+from drake_flex.models.zero_dynamics import alpha_star
+from drake_flex.systems.linear import (
     alpha_star_from_zeros,
     channel_response,
     linearize_plant,
@@ -21,7 +22,6 @@ from drake_flex.analysis.linear import (
     output_matrix,
     zero_locus,
 )
-from drake_flex.analysis.zero_dynamics import alpha_star
 
 ALPHAS = np.linspace(0.0, 1.0, 101)
 # rad/s: from well below the slow loops to above the fastest filter
@@ -32,8 +32,8 @@ def scenario_for(plant: str, law: str | None = None,
                  n_modes: int | None = None, payload: float | None = None):
     """The shipped defaults of ``plant`` under ``law`` (the arm's default
     law when None), with ``n_modes`` and the payload mass [kg] set."""
-    from drake_flex.overrides import set_value
     from drake_flex.scenario import DEFAULT_LAW, Scenario
+    from drake_flex.scenario.overrides import set_value
 
     scenario = Scenario.for_plant(plant, law or DEFAULT_LAW)
     if n_modes is not None:
@@ -88,7 +88,7 @@ def sensitivities(plant_name: str, n_modes=None) -> dict:
             continue
         scenario = scenario_for(plant_name, name, n_modes)
         if hasattr(scenario.law_config(), "sensor_noise"):
-            from drake_flex.overrides import set_value
+            from drake_flex.scenario.overrides import set_value
 
             # linearised without its noise source (the same filter)
             scenario = set_value(scenario, f"{name}.sensor_noise", False)

@@ -47,7 +47,7 @@ import dataclasses
 
 import numpy as np
 
-from drake_flex.beam import damping_matrix
+from drake_flex.models.beam import damping_matrix
 from drake_flex.models.chain_parts import (
     FlexibleLink,
     Hub,

@@ -9,7 +9,7 @@ import copy
 
 import numpy as np
 
-from drake_flex.linalg import shared, solve_spd
+from drake_flex.base.linalg import shared, solve_spd
 from drake_flex.models.chain import PlanarChain
 from drake_flex.models.chain_parts import FlexibleLink
 from drake_flex.models.chains import varied

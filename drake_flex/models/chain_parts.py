@@ -8,7 +8,7 @@ import functools
 
 import numpy as np
 
-from drake_flex.params import BeamParams
+from drake_flex.models.params import BeamParams
 
 
 @dataclasses.dataclass

@@ -7,7 +7,7 @@ import copy
 import dataclasses
 
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain, RigidLink
-from drake_flex.params import (
+from drake_flex.models.params import (
     FlexibleLinkParams,
     RigidFlexibleParams,
     RigidTwoLinkParams,

@@ -4,8 +4,14 @@ answer M, h, G, V_g, M^-1 b and the tip's position by the thesis's closed
 forms (design 3.3, 3.4).
 
 The closed forms are the chain's equations written out for these arms:
-tests/test_chain.py checks them against the chain's own methods to 1e-10,
-and they evaluate three to four times faster in Python. They leave out
+tests/test_chain.py checks them against the chain's own methods to 1e-10.
+They are kept because they pay where Python evaluates the model (the
+Python systems, Drake's Simulator, the design rule's linearisations):
+``python benchmarks/bench_derivatives.py`` measured float forward
+dynamics per call, closed forms against the chain, at 74 against 240 us
+on flex1 with two modes (3.2x), 110 against 365 us on flex2 with two
+(3.3x) and 139 against 339 us with five (2.4x). A compiled loop traces
+either once, so there they only shorten the trace. They leave out
 geometric stiffening, so with it on the chain's methods answer instead.
 Everything else (the modal link and its K and E2, the output per flexible
 link, the drawing's points, the energies) is the chain's.

@@ -13,7 +13,7 @@ import numpy as np
 
 from drake_flex.models.chains import flex1_chain
 from drake_flex.models.closed_form import ClosedFormArmModel, closed_form
-from drake_flex.params import FlexibleLinkParams
+from drake_flex.models.params import FlexibleLinkParams
 
 
 class FlexibleLinkModel(ClosedFormArmModel):

@@ -19,7 +19,7 @@ import numpy as np
 
 from drake_flex.models.chains import flex2_chain
 from drake_flex.models.closed_form import ClosedFormArmModel, closed_form
-from drake_flex.params import RigidFlexibleParams
+from drake_flex.models.params import RigidFlexibleParams
 
 
 class RigidFlexibleTwoLinkModel(ClosedFormArmModel):

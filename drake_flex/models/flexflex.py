@@ -9,7 +9,7 @@ import copy
 
 from drake_flex.models.chain import FlexibleLink, Hub, PlanarChain
 from drake_flex.models.chain_arm import ChainArmModel
-from drake_flex.params import TwoFlexibleParams
+from drake_flex.models.params import TwoFlexibleParams
 
 
 class TwoFlexibleLinkModel(ChainArmModel):

@@ -13,10 +13,10 @@ import copy
 
 import numpy as np
 
-from drake_flex.beam import ModalLink, ModeShapes, modal_link
-from drake_flex.checks import check_count
-from drake_flex.linalg import shared, solve_small
-from drake_flex.params import BeamParams
+from drake_flex.base.checks import check_count
+from drake_flex.base.linalg import shared, solve_small
+from drake_flex.models.beam import ModalLink, ModeShapes, modal_link
+from drake_flex.models.params import BeamParams
 
 
 def make_link(beam: BeamParams, n_modes: int,

@@ -14,10 +14,10 @@ from typing import Literal
 
 import numpy as np
 
-from drake_flex.linalg import shared, solve_spd
+from drake_flex.base.linalg import shared, solve_spd
 from drake_flex.models.chain_arm import ChainArmModel
 from drake_flex.models.chains import rigid2_chain
-from drake_flex.params import RigidTwoLinkParams
+from drake_flex.models.params import RigidTwoLinkParams
 
 
 class RigidTwoLinkModel(ChainArmModel):

@@ -11,7 +11,7 @@ from pydrake.systems.controllers import LinearQuadraticRegulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, Linearize, MatrixGain
 
-from drake_flex.checks import check_positive
+from drake_flex.base.checks import check_positive
 from drake_flex.kinds import LawKind, LawSystems, register_law
 
 

@@ -1,0 +1,157 @@
+"""The sections of a scenario every arm and law shares: reference, initial
+condition, disturbance, saturation, model error, payload change and the
+divergence limits. Per-joint vectors (``per_joint``) hold the two-joint
+defaults; an arm with n joints takes the first n."""
+
+import dataclasses
+import math
+import sys
+
+from drake_flex.base.checks import (
+    check_choice,
+    check_positive,
+    check_vector,
+    per_joint,
+)
+
+RIGID_TARGET = [-math.pi, math.pi / 2]  # thesis chapter 3's step target
+REFERENCES = ("step", "sine", "spin_up")  # reference.kind
+
+
+@dataclasses.dataclass
+class PrefilterConfig:
+    """The second-order trajectory calculus (3.14) between r and the law."""
+
+    enabled: bool = False
+    T: float = 0.5
+    d: float = 0.9
+
+
+@dataclasses.dataclass
+class ShaperConfig:
+    """An input shaper on the step (drake_flex.models.shaping): ``kind`` none,
+    zv, zvd or ei, designed for the mode of ``frequency`` [rad/s] and
+    ``damping`` (null: the closed loop's first flexible mode, linearised
+    by Drake about the target); ``tolerance`` is EI's residual at the
+    design frequency."""
+
+    kind: str = "none"
+    frequency: float | None = None
+    damping: float | None = None
+    tolerance: float = 0.05
+
+    def validate(self, reference_kind: str) -> None:
+        """ValueError naming the first invalid field."""
+        from drake_flex.models.shaping import KINDS
+
+        check_choice("reference.shaper.kind", self.kind, KINDS)
+        if self.kind == "none":
+            return
+        if reference_kind != "step":
+            raise ValueError("reference.shaper shapes a step; the "
+                             f"reference is {reference_kind!r}")
+        if self.frequency is not None:
+            check_positive("reference.shaper.frequency", self.frequency)
+        if self.damping is not None and not 0.0 <= self.damping < 1.0:
+            raise ValueError("reference.shaper.damping must be in [0, 1), "
+                             f"got {self.damping!r}")
+        if not 0.0 < self.tolerance < 1.0:
+            raise ValueError("reference.shaper.tolerance must be in (0, 1),"
+                             f" got {self.tolerance!r}")
+
+
+@dataclasses.dataclass
+class ReferenceConfig:
+    """``step`` to ``target``; ``sine``: r = amplitude sin(frequency t);
+    ``spin_up``: joint 1 spun up to ``spin_rate`` [rad/s] in ``spin_time``
+    [s] by Kane, Ryan and Banerjee's profile (drake_flex.systems.blocks.
+    SpinUpReference), the other joints held at 0."""
+
+    kind: str = "step"
+    target: list[float] = per_joint(*RIGID_TARGET)
+    amplitude: list[float] = per_joint(1.0, 1.0)
+    frequency: list[float] = per_joint(1.0, 1.0)
+    spin_rate: float = 6.0
+    spin_time: float = 15.0
+    prefilter: PrefilterConfig = dataclasses.field(
+        default_factory=PrefilterConfig
+    )
+    shaper: ShaperConfig = dataclasses.field(default_factory=ShaperConfig)
+
+    def validate(self, n: int) -> None:
+        """ValueError naming the first invalid field (n joints)."""
+        check_choice("reference.kind", self.kind, REFERENCES)
+        for name in ("target", "amplitude", "frequency"):
+            check_vector(f"reference.{name}", getattr(self, name), n)
+        for name in ("T", "d"):
+            check_positive(f"reference.prefilter.{name}",
+                           getattr(self.prefilter, name))
+        if self.prefilter.T ** 2 < sys.float_info.min:  # (3.14): 1/T^2
+            raise ValueError("reference.prefilter.T must be at least "
+                             "1e-154 s (the prefilter divides by T^2), "
+                             f"got {self.prefilter.T!r}")
+        check_positive("reference.spin_time", self.spin_time)
+        self.shaper.validate(self.kind)
+        if not math.isfinite(self.spin_rate):
+            raise ValueError("reference.spin_rate must be finite, got "
+                             f"{self.spin_rate!r}")
+
+
+@dataclasses.dataclass
+class InitialCondition:
+    """Initial joint positions q and velocities v (rad, rad/s)."""
+
+    q: list[float] = per_joint(-math.pi / 2, 0.0)  # the thesis's set I
+    v: list[float] = per_joint(0.0, 0.0)
+
+
+@dataclasses.dataclass
+class DisturbanceConfig:
+    """A constant joint torque (N m) switched on at ``start_time`` (s)."""
+
+    torque: list[float] = per_joint(0.0, 0.0)
+    start_time: float = 0.0
+
+
+@dataclasses.dataclass
+class SaturationConfig:
+    """Actuator limits |tau_i| <= limit_i (N m), off by default."""
+
+    enabled: bool = False
+    limit: list[float] = per_joint(50.0, 50.0)
+
+
+@dataclasses.dataclass
+class ModelErrorConfig:
+    """A deliberately wrong model in the model-based controllers (ct,
+    dynamic): the flexible link's payload mass and inertia as the
+    controller believes them, as factors of the plant's (1 = exact), and
+    ``n_modes``, the modes of the controller's model (null: the plant's),
+    to study a design on a truncated model (spillover)."""
+
+    payload_mass_scale: float = 1.0
+    payload_inertia_scale: float = 1.0
+    n_modes: int | None = None
+
+
+@dataclasses.dataclass
+class PayloadChangeConfig:
+    """The flexible link's payload becomes ``mass`` (kg) and ``inertia``
+    (kg m^2) at ``time`` (s); null time = no change. The mode basis stays
+    the nominal payload's, the state is continuous (no impact modelled) and
+    the controllers keep the nominal model."""
+
+    time: float | None = None
+    mass: float = 0.0
+    inertia: float = 0.0
+
+
+@dataclasses.dataclass
+class DivergenceConfig:
+    """A run stops as diverged when a plant state exceeds
+    ``max_abs_state`` or any other continuous state (controllers, filters;
+    their fast transients are legitimately large) exceeds
+    ``max_abs_internal_state``, or a state is not finite."""
+
+    max_abs_state: float = 1.0e4
+    max_abs_internal_state: float = 1.0e6
