@@ -60,6 +60,7 @@ def make_plant(scenario: Scenario):
     params = copy.deepcopy(scenario.plant_params())
     if law.adjust_plant is not None:
         params = law.adjust_plant(scenario.law_config(), params)
+    params = scenario.actuators.with_rotors(params, arm.num_joints)
     plant = arm.make_plant(params, scenario.n_modes)
     change = scenario.payload_change
     if change.time is not None:  # kept by scalar conversion's copies
@@ -71,17 +72,7 @@ def make_plant(scenario: Scenario):
 def controller_model(scenario: Scenario, plant):
     """The model a model-based law uses: the plant's own object, or a copy
     with the scenario's deliberate payload error or fewer modes."""
-    err = scenario.model_error
-    model = plant.model
-    if not model.flexible_links or (
-            err.payload_mass_scale == 1.0 and err.payload_inertia_scale == 1.0
-            and err.n_modes in (None, model.modes_per_link)):
-        return model
-    mass, inertia = model.payload
-    params = model.params_with(payload=(mass * err.payload_mass_scale,
-                                        inertia * err.payload_inertia_scale))
-    n_modes = model.modes_per_link if err.n_modes is None else err.n_modes
-    return type(model)(params, n_modes)
+    return scenario.model_error.model_for(plant.model)
 
 
 def make_law(scenario: Scenario, plant) -> LawSystems:
@@ -179,6 +170,20 @@ def _shaped_step(scenario: Scenario):
         design(shaper.kind, omega, zeta, shaper.tolerance), start)
 
 
+def _add_motors(builder: DiagramBuilder, scenario: Scenario, plant,
+                command: OutputPort, loggers: dict) -> OutputPort:
+    """The joints' DC motors between the law's ``command`` and the arm,
+    their voltages and the command logged; the joint torques."""
+    from drake_flex.systems.motor import add_motor_drive
+
+    motors = add_motor_drive(builder, plant, scenario.actuators.motor,
+                             scenario.actuators.drive, command)
+    for name, port in (("voltage", motors.GetOutputPort("voltage")),
+                       ("actuation_command", command)):
+        loggers[name] = LogVectorOutput(port, builder, scenario.log_period)
+    return motors.GetOutputPort("actuation")
+
+
 def _connect_actuation(builder: DiagramBuilder, torque: OutputPort, plant,
                        loop_input: bool) -> None:
     """torque -> the plant's actuation; with ``loop_input`` through an
@@ -245,6 +250,8 @@ def build_diagram(scenario: Scenario, meshcat=None,
         )
         builder.Connect(torque, saturation.get_input_port())
         torque = saturation.get_output_port()
+    if scenario.actuators.kind == "dc_motor":
+        torque = _add_motors(builder, scenario, plant, torque, loggers)
 
     if any(scenario.disturbance.torque):
         disturbance = builder.AddSystem(

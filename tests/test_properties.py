@@ -55,8 +55,10 @@ def test_rigid_params_accept_exactly_the_valid_sets(values):
     message = str(err.value)
     assert "\n" not in message
     # it names a field the rules reject (not necessarily the same first one)
-    rejected = {n for n in values if _rigid_ok({**RigidTwoLinkParams(
-    ).__dict__, n: values[n]}) == n} | {bad}
+    defaults = {k: v for k, v in RigidTwoLinkParams().__dict__.items()
+                if k in values}  # the numeric fields generated here
+    rejected = {n for n in values if _rigid_ok({**defaults, n: values[n]})
+                == n} | {bad}
     assert any(f".{n} " in message for n in rejected), message
 
 

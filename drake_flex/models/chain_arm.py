@@ -28,7 +28,10 @@ class ChainArmModel(FlexibleArmModel):
 
     params = None  # a shipped arm's parameters (its subclass sets them)
 
-    def __init__(self, chain: PlanarChain, alpha) -> None:
+    def __init__(self, chain: PlanarChain, alpha, armature=None) -> None:
+        """``armature``: each joint's reflected rotor inertia J_m G^2
+        [kg m^2] (drake_flex.models.motor), added to M's joint diagonal;
+        None: the parameters' ``armature`` (a shipped arm), else none."""
         self.chain = chain
         self.n_u = self.n_links = chain.n_u
         self.n_q = chain.n_q
@@ -46,6 +49,10 @@ class ChainArmModel(FlexibleArmModel):
             raise ValueError(f"alpha: one output weight or one per joint "
                              f"({n}), got {alpha.size}")
         self.alpha = np.broadcast_to(alpha.ravel(), (n,)).copy()
+        if armature is None:
+            armature = getattr(self.params, "armature", None) or 0.0
+        self.armature = np.broadcast_to(
+            np.asarray(armature, float).ravel(), (n,)).copy()
         self.stiffening = any(f is not None for f in chain.stiff)
         self._split = self._constant_block()
         self._Mdd_inv = np.linalg.inv(np.asarray(self.mass_matrix(
@@ -75,7 +82,7 @@ class ChainArmModel(FlexibleArmModel):
         if self.params is not None:
             return type(self)(copy.deepcopy(self.params), n_modes)
         return ChainArmModel(varied(self.chain, n_modes=n_modes),
-                             self.alpha)
+                             self.alpha, self.armature)
 
     def with_damping_ratio(self, zeta: float) -> ChainArmModel:
         """The same arm with every mode damped by the ratio ``zeta``; a
@@ -86,11 +93,21 @@ class ChainArmModel(FlexibleArmModel):
             return type(self)(self.params_with(damping_ratio=zeta),
                               self.modes_per_link)
         return ChainArmModel(varied(self.chain, damping_ratio=zeta),
-                             self.alpha)
+                             self.alpha, self.armature)
 
     def mass_matrix(self, q) -> np.ndarray:
-        """M(q) of the chain (drake_flex.models.chain)."""
-        return self.chain.mass_matrix(q)
+        """M(q) of the chain (drake_flex.models.chain), the armature on
+        its joint diagonal."""
+        return self.with_armature(self.chain.mass_matrix(q))
+
+    def with_armature(self, M):
+        """M with each joint's reflected rotor inertia on its diagonal."""
+        if not np.any(self.armature):
+            return M
+        M = np.array(M)
+        for j, a in enumerate(self.armature):
+            M[j, j] = M[j, j] + a
+        return M
 
     def bias(self, q, v) -> np.ndarray:
         """h(q, qd): Coriolis and centrifugal terms."""

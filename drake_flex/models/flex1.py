@@ -38,7 +38,7 @@ class FlexibleLinkModel(ClosedFormArmModel):
         m11 = self.params.hub_inertia + L.I0 + delta @ L.N @ delta
         top = np.concatenate([[m11], L.w])
         bottom = np.column_stack([L.w, L.M_dd])
-        return np.vstack([top, bottom])
+        return self.with_armature(np.vstack([top, bottom]))
 
     @closed_form
     def bias(self, q, v) -> np.ndarray:

@@ -54,7 +54,7 @@ class RigidFlexibleTwoLinkModel(ClosedFormArmModel):
         row1 = np.concatenate([[self.I1 + a + 2.0 * b, a + b], u])
         row2 = np.concatenate([[a + b, a], L.w])
         rest = np.column_stack([u, L.w, L.M_dd])
-        return np.vstack([row1, row2, rest])
+        return self.with_armature(np.vstack([row1, row2, rest]))
 
     @closed_form
     def bias(self, q, v) -> np.ndarray:

@@ -9,38 +9,11 @@ raises a ``ValueError`` whose message names the field and what is allowed.
 import dataclasses
 import math
 
-
-def _check_finite(obj: object, name: str) -> float:
-    value = getattr(obj, name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(
-            f"{type(obj).__name__}.{name} must be a number, got {value!r}"
-        )
-    if not math.isfinite(value):
-        raise ValueError(
-            f"{type(obj).__name__}.{name} must be finite, got {value!r}"
-        )
-    return float(value)
-
-
-def check_positive(obj: object, *names: str) -> None:
-    """Raise ValueError unless each named field is a finite number > 0."""
-    for name in names:
-        if _check_finite(obj, name) <= 0.0:
-            raise ValueError(
-                f"{type(obj).__name__}.{name} must be > 0, "
-                f"got {getattr(obj, name)!r}"
-            )
-
-
-def check_nonnegative(obj: object, *names: str) -> None:
-    """Raise ValueError unless each named field is a finite number >= 0."""
-    for name in names:
-        if _check_finite(obj, name) < 0.0:
-            raise ValueError(
-                f"{type(obj).__name__}.{name} must be >= 0, "
-                f"got {getattr(obj, name)!r}"
-            )
+from drake_flex.models.param_checks import (
+    check_armature,
+    check_nonnegative,
+    check_positive,
+)
 
 
 @dataclasses.dataclass
@@ -61,12 +34,16 @@ class RigidTwoLinkParams:
     I1: float = 1.0 / 12.0
     I2: float = 1.0 / 12.0
     gravity: float = 0.0
+    # reflected rotor inertia per joint (J_m G^2) [kg m^2]: added to the
+    # mass matrix's joint diagonal (drake_flex.models.motor); [] none
+    armature: list[float] = dataclasses.field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
+        check_armature(self, 2)
         check_positive(self, "m1", "m2", "l1", "l2")
         check_nonnegative(self, "lc1", "lc2", "I1", "I2", "gravity")
         for lc, l in (("lc1", "l1"), ("lc2", "l2")):
@@ -168,6 +145,9 @@ class FlexibleLinkParams:
     hub_inertia: float = 0.05
     hub_damping: float = 0.0
     gravity: float = 0.0
+    # reflected rotor inertia per joint (J_m G^2) [kg m^2]: added to the
+    # mass matrix's joint diagonal (drake_flex.models.motor); [] none
+    armature: list[float] = dataclasses.field(default_factory=list)
     alpha: float = 0.7
 
     def __post_init__(self) -> None:
@@ -175,6 +155,7 @@ class FlexibleLinkParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
+        check_armature(self, 1)
         self.beam.validate()
         check_nonnegative(self, "hub_inertia", "hub_damping", "gravity")
         _check_alpha(self)
@@ -207,6 +188,9 @@ class RigidFlexibleParams:
     hub_damping: list[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0])
     gravity: float = 0.0
+    # reflected rotor inertia per joint (J_m G^2) [kg m^2]: added to the
+    # mass matrix's joint diagonal (drake_flex.models.motor); [] none
+    armature: list[float] = dataclasses.field(default_factory=list)
     alpha: list[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.45])
 
@@ -215,6 +199,7 @@ class RigidFlexibleParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
+        check_armature(self, 2)
         check_positive(self, "l1", "m1")
         check_nonnegative(self, "elbow_mass", "elbow_inertia",
                           "hub_inertia", "gravity")
@@ -275,6 +260,9 @@ class TwoFlexibleParams:
     hub_damping: list[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0])
     gravity: float = 0.0
+    # reflected rotor inertia per joint (J_m G^2) [kg m^2]: added to the
+    # mass matrix's joint diagonal (drake_flex.models.motor); [] none
+    armature: list[float] = dataclasses.field(default_factory=list)
     alpha: list[float] = dataclasses.field(
         default_factory=lambda: [0.4, 0.4])
 
@@ -283,6 +271,7 @@ class TwoFlexibleParams:
 
     def validate(self) -> None:
         """Raise ValueError naming the first invalid field."""
+        check_armature(self, 2)
         self.beam1.validate()
         self.beam2.validate()
         if self.beam1.payload_mass or self.beam1.payload_inertia:

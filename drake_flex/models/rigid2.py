@@ -100,7 +100,7 @@ class RigidTwoLinkModel(ChainArmModel):
         )
         d12 = p.m2 * (p.lc2**2 + p.l1 * p.lc2 * c2) + p.I2
         d22 = p.m2 * p.lc2**2 + p.I2
-        return np.array([[d11, d12], [d12, d22]])
+        return self.with_armature(np.array([[d11, d12], [d12, d22]]))
 
     def coriolis_matrix(self, q, v) -> np.ndarray:
         """C(q, qd) of eq. (2.27), with h = -m2 l1 lc2 sin q2 (eq. 2.24).

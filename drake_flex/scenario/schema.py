@@ -24,6 +24,7 @@ from drake_flex.base.checks import check_choice, check_count, check_vector
 from drake_flex.compiled.backends import BACKENDS, INTEGRATORS
 from drake_flex.scenario.sections import (
     RIGID_TARGET,
+    ActuatorsConfig,
     DisturbanceConfig,
     DivergenceConfig,
     InitialCondition,
@@ -68,6 +69,7 @@ class ScenarioBase:
     initial_condition: InitialCondition = _field(InitialCondition)
     disturbance: DisturbanceConfig = _field(DisturbanceConfig)
     saturation: SaturationConfig = _field(SaturationConfig)
+    actuators: ActuatorsConfig = _field(ActuatorsConfig)
     model_error: ModelErrorConfig = _field(ModelErrorConfig)
     payload_change: PayloadChangeConfig = _field(PayloadChangeConfig)
     divergence: DivergenceConfig = _field(DivergenceConfig)
@@ -167,26 +169,10 @@ class ScenarioBase:
                              f"got {self.disturbance.start_time!r}")
         check_vector("saturation.limit", self.saturation.limit, n,
                      positive=True)
-        for name in ("payload_mass_scale", "payload_inertia_scale"):
-            value = getattr(self.model_error, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"model_error.{name} must be >= 0, got "
-                                 f"{value!r}")
-        check_count("model_error.n_modes", self.model_error.n_modes,
-                    allow_none=True)
-        change = self.payload_change
-        if change.time is not None:
-            if not arm.flexible:
-                flexible = [k for k, v in kinds.plants().items()
-                            if v.flexible]
-                raise ValueError("payload_change is for the flexible plants "
-                                 f"({', '.join(flexible)})")
-            for name, low in (("time", "0 s"), ("mass", "0"),
-                              ("inertia", "0")):
-                value = getattr(change, name)
-                if not (math.isfinite(value) and value >= 0.0):
-                    raise ValueError(f"payload_change.{name} must be >= "
-                                     f"{low}, got {value!r}")
+        self.model_error.validate()
+        self.payload_change.validate(arm.flexible, [
+            k for k, v in kinds.plants().items() if v.flexible])
+        self.actuators.validate()
         for name in ("max_abs_state", "max_abs_internal_state"):
             if not getattr(self.divergence, name) > 0.0:
                 raise ValueError(

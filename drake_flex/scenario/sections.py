@@ -1,18 +1,23 @@
 """The sections of a scenario every arm and law shares: reference, initial
-condition, disturbance, saturation, model error, payload change and the
-divergence limits. Per-joint vectors (``per_joint``) hold the two-joint
-defaults; an arm with n joints takes the first n."""
+condition, disturbance, saturation, actuators, model error, payload
+change and the divergence limits. Per-joint vectors (``per_joint``) hold
+the two-joint defaults; an arm with n joints takes the first n."""
 
 import dataclasses
 import math
 import sys
 
+import numpy as np
+
 from drake_flex.base.checks import (
     check_choice,
+    check_count,
     check_positive,
     check_vector,
     per_joint,
 )
+from drake_flex.models.motor import DcMotorParams
+from drake_flex.systems.motor import DRIVES
 
 RIGID_TARGET = [-math.pi, math.pi / 2]  # thesis chapter 3's step target
 REFERENCES = ("step", "sine", "spin_up")  # reference.kind
@@ -133,6 +138,31 @@ class ModelErrorConfig:
     payload_inertia_scale: float = 1.0
     n_modes: int | None = None
 
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        for name in ("payload_mass_scale", "payload_inertia_scale"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"model_error.{name} must be >= 0, got "
+                                 f"{value!r}")
+        check_count("model_error.n_modes", self.n_modes, allow_none=True)
+
+    def model_for(self, model):
+        """``model`` itself, or the copy with this payload error or these
+        modes (a rigid arm's model is itself)."""
+        if not model.flexible_links or (
+                self.payload_mass_scale == 1.0
+                and self.payload_inertia_scale == 1.0
+                and self.n_modes in (None, model.modes_per_link)):
+            return model
+        mass, inertia = model.payload
+        params = model.params_with(payload=(
+            mass * self.payload_mass_scale,
+            inertia * self.payload_inertia_scale))
+        n_modes = model.modes_per_link if self.n_modes is None \
+            else self.n_modes
+        return type(model)(params, n_modes)
+
 
 @dataclasses.dataclass
 class PayloadChangeConfig:
@@ -144,6 +174,53 @@ class PayloadChangeConfig:
     time: float | None = None
     mass: float = 0.0
     inertia: float = 0.0
+
+    def validate(self, flexible: bool, arms: list[str]) -> None:
+        """Raise ValueError naming the first invalid field (``flexible``:
+        the arm has a payload; ``arms``: those that do)."""
+        if self.time is None:
+            return
+        if not flexible:
+            raise ValueError("payload_change is for the flexible plants "
+                             f"({', '.join(arms)})")
+        for name, low in (("time", "0 s"), ("mass", "0"), ("inertia", "0")):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"payload_change.{name} must be >= {low}, "
+                                 f"got {value!r}")
+
+
+ACTUATORS = ("ideal", "dc_motor")  # actuators.kind
+
+
+@dataclasses.dataclass
+class ActuatorsConfig:
+    """What turns the law's output into joint torque: ``ideal`` (the
+    torque acts, as in the thesis) or ``dc_motor`` (every joint a DC
+    motor and gear, ``motor``, drake_flex.models.motor: its voltage limit,
+    back-EMF and friction act, and its rotor's inertia J_m G^2 joins the
+    arm's mass matrix, which the model-based laws then design on).
+    ``drive``: ``torque`` (a current-mode amplifier realises the law's
+    torque) or ``voltage`` (the law's output is the voltage)."""
+
+    kind: str = "ideal"
+    drive: str = "torque"
+    motor: DcMotorParams = dataclasses.field(default_factory=DcMotorParams)
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first invalid field."""
+        check_choice("actuators.kind", self.kind, ACTUATORS)
+        check_choice("actuators.drive", self.drive, DRIVES)
+        self.motor.validate()
+
+    def with_rotors(self, params, n: int):
+        """An arm's parameters with each motor's rotor inertia J_m G^2 on
+        its joint's ``armature`` (themselves with ideal actuators)."""
+        if self.kind != "dc_motor":
+            return params
+        armature = np.zeros(n) + np.asarray(params.armature or 0.0, float)
+        return dataclasses.replace(params, armature=(
+            armature + self.motor.reflected_inertia).tolist())
 
 
 @dataclasses.dataclass

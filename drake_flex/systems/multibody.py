@@ -22,9 +22,12 @@ from drake_flex.models.params import RigidTwoLinkParams
 
 
 def make_multibody_rigid2(
-    params: RigidTwoLinkParams | None = None, time_step: float = 0.0
+    params: RigidTwoLinkParams | None = None, time_step: float = 0.0,
+    rotor_inertia: float = 0.0, gear_ratio: float = 1.0,
 ) -> MultibodyPlant:
-    """A finalized MultibodyPlant of the rigid two-link planar arm."""
+    """A finalized MultibodyPlant of the rigid two-link planar arm; each
+    joint's actuator with Drake's ``rotor_inertia`` and ``gear_ratio``
+    (its reflected inertia J_m G^2 on the mass matrix's diagonal)."""
     p = params or RigidTwoLinkParams()
     plant = MultibodyPlant(time_step)
     links = []
@@ -46,7 +49,9 @@ def make_multibody_rigid2(
         joint = plant.AddJoint(
             RevoluteJoint(f"joint{i}", parent, link.body_frame(), [0, 0, 1])
         )
-        plant.AddJointActuator(f"motor{i}", joint)
+        actuator = plant.AddJointActuator(f"motor{i}", joint)
+        actuator.set_default_rotor_inertia(rotor_inertia)
+        actuator.set_default_gear_ratio(gear_ratio)
     plant.mutable_gravity_field().set_gravity_vector([0.0, -p.gravity, 0.0])
     plant.Finalize()
     return plant
