@@ -16,6 +16,7 @@ import sys
 import time
 
 from drake_flex.base import interrupts
+from drake_flex.base.errors import excerpt
 
 
 @interrupts.entry_point("compare_laws.py")
@@ -53,7 +54,7 @@ def main(argv=None) -> int:
     if args.workers is not None and args.workers < 1:
         problems.append(f"--workers must be >= 1, got {args.workers}")
     out = Path(args.out)
-    why = unwritable(out, f"--out {out}")
+    why = unwritable(out, f"--out {excerpt(out)}")
     if why is not None:
         problems.append(why)
     if problems:

@@ -16,6 +16,7 @@ import time
 
 from drake_flex.app.run_folder import unwritable
 from drake_flex.base import interrupts
+from drake_flex.base.errors import excerpt
 from drake_flex.thesis.reproduce import chapter3_rows, run_rows, write_report
 
 
@@ -51,7 +52,7 @@ def main(argv=None) -> int:
         print(f"reproduce_thesis.py: error: --out {out} is a file, not a "
               "folder", file=sys.stderr)
         return 2
-    why = unwritable(out, f"--out {out}")
+    why = unwritable(out, f"--out {excerpt(out)}")
     if why is not None:
         print(f"reproduce_thesis.py: error: {why}", file=sys.stderr)
         return 2

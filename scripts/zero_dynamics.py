@@ -20,6 +20,7 @@ from drake_flex.analysis import (  # noqa: E402
     zero_dynamics_eigenvalues,
 )
 from drake_flex.app.run_folder import unwritable  # noqa: E402
+from drake_flex.base.errors import excerpt  # noqa: E402
 from drake_flex.models.flex1 import FlexibleLinkModel  # noqa: E402
 from drake_flex.models.flex2 import RigidFlexibleTwoLinkModel  # noqa: E402
 from drake_flex.models.params import (  # noqa: E402
@@ -48,7 +49,7 @@ def main(argv=None) -> int:
                     "results/zero_dynamics)")
     args = ap.parse_args(argv)
     out = Path(args.out)
-    why = unwritable(out, f"--out {out}", create=True)
+    why = unwritable(out, f"--out {excerpt(out)}", create=True)
     if why is not None:
         print(f"zero_dynamics.py: error: {why}", file=sys.stderr)
         return 2

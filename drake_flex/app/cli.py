@@ -19,7 +19,7 @@ from drake_flex.app.flags import (
     scenario_from_args,
 )
 from drake_flex.base import interrupts
-from drake_flex.base.errors import first_line
+from drake_flex.base.errors import excerpt, first_line
 from drake_flex.scenario import Scenario
 
 __all__ = ["BadInput", "build_parser", "main", "scenario_from_args"]
@@ -36,6 +36,30 @@ def require_writable(folder: Path, what: str, create: bool = False) -> None:
     why = unwritable(folder, what, create)
     if why is not None:
         raise BadInput(why)
+
+
+def _check_html(name: str) -> None:
+    """BadInput unless ``--html`` names a file to write in an existing,
+    writable folder (nothing is created for it)."""
+    path = Path(name)
+    try:
+        is_dir, exists = path.is_dir(), path.exists()
+        folder = path.resolve().parent
+    except (OSError, RuntimeError) as err:
+        why = getattr(err, "strerror", None) or type(err).__name__
+        raise BadInput(f"--html {excerpt(name)}: {why}; name a file to "
+                       "write") from None
+    if is_dir:
+        raise BadInput(f"--html {excerpt(name)} is a folder; name the file "
+                       "to write")
+    if not folder.is_dir():
+        raise BadInput(f"--html {excerpt(name)}: the folder "
+                       f"{excerpt(folder)} does not exist; create it or "
+                       "name a file in one that does")
+    if exists and not path.is_file():
+        raise BadInput(f"--html {excerpt(name)} is not a regular file; "
+                       "name a file to write")
+    require_writable(folder, f"--html {excerpt(name)}: the folder")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -135,17 +159,13 @@ def main(argv: list[str] | None = None) -> int:
             return _print_poles(scenario, args.poles, prog)
         name = run_name(args, scenario)
         out = Path(args.out or f"results/{name}")
-        if args.html and Path(args.html).is_dir():
-            raise BadInput(f"--html {args.html} is a folder; name the file "
-                           "to write")
         if args.html:
-            require_writable(Path(args.html).resolve().parent,
-                             f"--html {args.html}: the folder")
+            _check_html(args.html)
         meshcat = _meshcat(args)
-        require_writable(out, f"--out {out}")
+        require_writable(out, f"--out {excerpt(out)}")
         _claim(out, name)
     except BadInput as err:
-        print(f"{prog}: error: {err}", file=sys.stderr)
+        print(f"{prog}: error: {first_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
     from drake_flex.app.outputs import write_outputs

@@ -11,6 +11,7 @@ import argparse
 import os
 
 from drake_flex import kinds
+from drake_flex.base.errors import excerpt, first_line
 from drake_flex.scenario import DEFAULT_LAW, DEFAULT_PLANT, Scenario
 from drake_flex.scenario.overrides import set_value
 from drake_flex.scenario.sections import REFERENCES
@@ -158,7 +159,8 @@ def scenario_from_args(args) -> Scenario:
         try:
             scenario = load_named(args.scenario)
         except ValueError as err:
-            raise BadInput(f"--scenario {args.scenario}: {err}") from None
+            raise BadInput(f"--scenario {excerpt(args.scenario)}: "
+                           f"{first_line(err)}") from None
     else:
         scenario = Scenario.for_plant(args.plant or DEFAULT_PLANT,
                                       args.ctrl or DEFAULT_LAW)

@@ -15,6 +15,7 @@ import shutil
 import tempfile
 
 from drake_flex.base import interrupts
+from drake_flex.base.errors import excerpt
 
 MARKER = ".drake_flex_run.json"  # in every run folder: name and files
 
@@ -162,7 +163,7 @@ def open_folder(out: str | os.PathLike, name: str) -> FolderWriter:
     """The FolderWriter of a script's ``--out``; a ValueError of one line
     (``--out OUT is not writable: ...``, or the OutputConflict) when the
     folder cannot take it."""
-    why = unwritable(out, f"--out {out}")
+    why = unwritable(out, f"--out {excerpt(out)}")
     if why is not None:
         raise ValueError(why)
     return FolderWriter(out, name)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -11,7 +12,7 @@ import sys
 from drake_flex.app.cli import require_writable
 from drake_flex.app.flags import BadInput, Parser
 from drake_flex.base import interrupts
-from drake_flex.base.errors import first_line
+from drake_flex.base.errors import excerpt, first_line
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,15 +42,23 @@ def _lock(out: Path) -> None:
     sweep holds it."""
     import fcntl
 
-    handle = open(out / ".sweep.lock", "a+")  # noqa: SIM115 (held open)
+    # created here or reused, never through a link planted in its place
+    try:
+        fd = os.open(out / ".sweep.lock", os.O_RDWR | os.O_CREAT
+                     | getattr(os, "O_NOFOLLOW", 0), 0o644)
+    except OSError as err:
+        raise BadInput(f"--out {excerpt(out)}: its .sweep.lock cannot be "
+                       f"opened as a plain file ({err.strerror}); remove it "
+                       "or use another folder") from None
+    handle = os.fdopen(fd, "a+")  # noqa: SIM115 (held open)
     try:
         fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
         handle.seek(0)
         holder = handle.read().strip() or "another process"
         handle.close()
-        raise BadInput(f"--out {out} is being written by another sweep "
-                       f"(pid {holder}); wait for it or use another "
+        raise BadInput(f"--out {excerpt(out)} is being written by another "
+                       f"sweep (pid {holder}); wait for it or use another "
                        "folder") from None
     handle.seek(0)
     handle.truncate()
@@ -60,28 +69,54 @@ def _lock(out: Path) -> None:
 
 def _claim(out: Path, jobs) -> None:
     """Record the sweep's run keys in ``out``; refuse a folder that holds
-    another sweep's runs, or that another sweep is writing."""
+    another sweep's runs or files of its own, or that another sweep is
+    writing. A refusal leaves the folder as it was: it is read before
+    anything is created, and again under the lock."""
     from drake_flex.app.outputs import write_text
 
-    require_writable(out, f"--out {out}", create=True)
-    _lock(out)
-    manifest = out / "sweep.json"
+    require_writable(out, f"--out {excerpt(out)}")
     keys = [job.key for job in jobs]
-    if manifest.exists():
+    if out.is_dir():
+        _check_contents(out, keys)
+    created = not out.exists()
+    lock = out / ".sweep.lock"
+    fresh_lock = not lock.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        _lock(out)
+        if _check_contents(out, keys):
+            return
+    except BaseException:
+        if fresh_lock:
+            with contextlib.suppress(OSError):
+                lock.unlink()
+        if created:
+            with contextlib.suppress(OSError):
+                out.rmdir()
+        raise
+    write_text(out / "sweep.json", json.dumps({"keys": keys}))
+
+
+def _check_contents(out: Path, keys: list) -> bool:
+    """True when ``out`` holds this sweep's manifest, False when it holds
+    nothing of anyone's; BadInput naming what it holds otherwise."""
+    manifest = out / "sweep.json"
+    if manifest.is_file() and not manifest.is_symlink():
         try:
             previous = json.loads(manifest.read_text())["keys"]
-        except (OSError, ValueError, KeyError):
+        except (OSError, ValueError, KeyError, TypeError):
             previous = None
         if previous != keys:
-            raise BadInput(f"--out {out} holds another sweep's runs; use a "
-                           "new folder")
-        return
+            raise BadInput(f"--out {excerpt(out)} holds another sweep's "
+                           "runs; use a new folder")
+        return True
     others = sorted(p.name for p in out.iterdir() if p.name != ".sweep.lock")
     if others:
-        shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
-        raise BadInput(f"--out {out} holds files that are not this sweep's "
-                       f"({shown}); use a new or empty folder")
-    write_text(manifest, json.dumps({"keys": keys}))
+        shown = ", ".join(excerpt(o, 30) for o in others[:3]) + (
+            ", ..." if len(others) > 3 else "")
+        raise BadInput(f"--out {excerpt(out)} holds files that are not this "
+                       f"sweep's ({shown}); use a new or empty folder")
+    return False
 
 
 @interrupts.entry_point("sweep.py")
@@ -96,11 +131,12 @@ def main(argv: list[str] | None = None) -> int:
             raise BadInput(f"--workers must be >= 1, got {args.workers}")
         path = Path(args.sweep)
         if not path.is_file():
-            raise BadInput(f"{args.sweep}: no such file")
+            raise BadInput(f"{excerpt(args.sweep)}: no such file")
         try:
             _, jobs = load_sweep(path)
         except ValueError as err:
-            raise BadInput(f"{args.sweep}: {err}") from None
+            raise BadInput(f"{excerpt(args.sweep)}: {first_line(err)}") \
+                from None
         executor = "serial" if args.serial else (
             "dask" if args.dask or args.scheduler else "processes")
         if executor == "dask":
@@ -112,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out)
         _claim(out, jobs)
     except BadInput as err:
-        print(f"sweep.py: error: {err}", file=sys.stderr)
+        print(f"sweep.py: error: {first_line(err)}", file=sys.stderr)
         return 2
     progress = Progress(len(jobs), "sweep")
     try:

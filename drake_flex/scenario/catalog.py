@@ -9,6 +9,8 @@ from importlib import resources
 from pathlib import Path
 import re
 
+from drake_flex.base.errors import excerpt
+
 
 def scenario_dir() -> Path:
     """The folder of the shipped scenario files (inside the package)."""
@@ -55,7 +57,7 @@ def resolve(name_or_path: str) -> Path:
         return shipped
     raise FileNotFoundError(
         f"no such file, and not a shipped scenario (see --list): "
-        f"{name_or_path}")
+        f"{excerpt(name_or_path)}")
 
 
 def load_named(name_or_path: str, relative_to: Path | None = None):

@@ -17,6 +17,7 @@ fields through ``set_value``, with the same rules:
 
 from __future__ import annotations
 
+import math
 import re
 import typing
 
@@ -98,7 +99,7 @@ def _coerce_one(current, value):
         return bool(value) if _is_number(value) and value in (0, 1) \
             else value
     if isinstance(current, int) and _is_number(value) \
-            and float(value) == int(value):
+            and math.isfinite(value) and float(value) == int(value):
         return int(value)
     return value
 

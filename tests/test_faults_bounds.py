@@ -1,0 +1,95 @@
+"""Faults of the second round, each a case that failed before: errors
+that echoed a 100,000-character value, a traceback for an integer key of
+1e400, a traceback for --html into a missing folder, and a refused sweep
+that left its lock in the user's folder. Every error is one line of at
+most about 200 characters that names what is wrong and what is allowed,
+exit 2, nothing written."""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+RUN = ROOT / "scripts" / "run_diagram.py"
+SWEEP = ROOT / "scripts" / "sweep.py"
+LONG = "x" * 100_000
+BOUND = 200 + len("run_diagram.py: error: ")
+
+
+def _cli(*args, cwd=None, script=RUN):
+    return subprocess.run([sys.executable, str(script), *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+def _one_bounded_line(res):
+    assert res.returncode == 2, res.stderr[-500:]
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in res.stderr, lines[:5]
+    assert len(lines[0]) <= BOUND, len(lines[0])
+    return lines[0]
+
+
+@pytest.mark.parametrize("flag", ["--scenario", "--out", "--html"])
+def test_a_huge_value_is_named_not_echoed(tmp_path, flag):
+    value = LONG if flag == "--scenario" else str(tmp_path / LONG)
+    args = [flag, value, "--duration", "0.1"]
+    if flag != "--out":
+        args += ["--out", str(tmp_path / "o")]
+    line = _one_bounded_line(_cli(*args, cwd=tmp_path))
+    assert flag in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_integer_key_out_of_range_is_refused_in_one_line(tmp_path):
+    line = _one_bounded_line(_cli("--plant", "flex1", "--set",
+                                  "n_modes=1e400", "--out",
+                                  str(tmp_path / "o")))
+    assert "n_modes" in line and "int" in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_html_into_a_missing_folder_is_refused_before_the_run(tmp_path):
+    line = _one_bounded_line(_cli("--duration", "0.1", "--html",
+                                  str(tmp_path / "no" / "such" / "r.html"),
+                                  "--out", str(tmp_path / "o")))
+    assert "does not exist" in line
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("planted", ["table.csv", "runs"])
+def test_a_refused_sweep_leaves_the_users_folder_as_it_was(tmp_path,
+                                                            planted):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: main\nset: {duration: 0.1}\ngrid:\n"
+                     "  dynamic.K1: [100, 200]\n")
+    out = tmp_path / "mine"
+    out.mkdir()
+    if planted == "runs":
+        (out / "runs").mkdir()
+        (out / "runs" / "00003.json").write_text("{}")
+    else:
+        (out / planted).write_text("my own table\n")
+    before = sorted(p.relative_to(out) for p in out.rglob("*"))
+    res = _cli(str(sweep), "--out", str(out), script=SWEEP)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert "not this sweep's" in res.stderr
+    assert sorted(p.relative_to(out) for p in out.rglob("*")) == before
+
+
+def test_a_sweep_never_follows_a_planted_lock_link(tmp_path):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: main\nset: {duration: 0.05}\ngrid:\n"
+                     "  dynamic.K1: [100]\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep me\n")
+    (out / ".sweep.lock").symlink_to(victim)
+    res = _cli(str(sweep), "--out", str(out), script=SWEEP)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert ".sweep.lock" in res.stderr
+    assert victim.read_text() == "keep me\n"
