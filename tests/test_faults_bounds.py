@@ -52,11 +52,21 @@ def test_an_integer_key_out_of_range_is_refused_in_one_line(tmp_path):
     assert not (tmp_path / "o").exists()
 
 
-def test_html_into_a_missing_folder_is_refused_before_the_run(tmp_path):
+def test_html_into_a_missing_folder_makes_it_as_out_does(tmp_path):
+    html = tmp_path / "no" / "such" / "r.html"
+    res = _cli("--duration", "0.1", "--no-plots", "--html", str(html),
+               "--out", str(tmp_path / "o"))
+    assert res.returncode == 0 and "Traceback" not in res.stderr, \
+        res.stderr[-500:]
+    assert html.is_file()
+
+
+def test_html_under_a_file_is_refused_before_the_run(tmp_path):
+    (tmp_path / "plain").write_text("a file, not a folder\n")
     line = _one_bounded_line(_cli("--duration", "0.1", "--html",
-                                  str(tmp_path / "no" / "such" / "r.html"),
+                                  str(tmp_path / "plain" / "r.html"),
                                   "--out", str(tmp_path / "o")))
-    assert "does not exist" in line
+    assert "--html" in line
     assert not (tmp_path / "o").exists()
 
 

@@ -39,8 +39,9 @@ def require_writable(folder: Path, what: str, create: bool = False) -> None:
 
 
 def _check_html(name: str) -> None:
-    """BadInput unless ``--html`` names a file to write in an existing,
-    writable folder (nothing is created for it)."""
+    """BadInput unless ``--html`` names a file that can be written: not a
+    folder or another kind of file, in a folder that is writable or can
+    be created (as ``--out``'s; made only when the recording is)."""
     path = Path(name)
     try:
         is_dir, exists = path.is_dir(), path.exists()
@@ -52,10 +53,6 @@ def _check_html(name: str) -> None:
     if is_dir:
         raise BadInput(f"--html {excerpt(name)} is a folder; name the file "
                        "to write")
-    if not folder.is_dir():
-        raise BadInput(f"--html {excerpt(name)}: the folder "
-                       f"{excerpt(folder)} does not exist; create it or "
-                       "name a file in one that does")
     if exists and not path.is_file():
         raise BadInput(f"--html {excerpt(name)} is not a regular file; "
                        "name a file to write")
@@ -189,7 +186,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.html:
         from drake_flex.app.outputs import write_text
 
-        write_text(Path(args.html), meshcat.StaticHtml())
+        try:
+            Path(args.html).parent.mkdir(parents=True, exist_ok=True)
+            write_text(Path(args.html), meshcat.StaticHtml())
+        except OSError as err:
+            print(f"{prog}: error: --html {excerpt(args.html)} could not be "
+                  f"written: {err.strerror or type(err).__name__}",
+                  file=sys.stderr)
+            return EXIT_BAD_INPUT
         print(f"Meshcat recording in {args.html}")
     if args.meshcat:
         print(f"Meshcat: {meshcat.web_url()} (replay with its Animation "

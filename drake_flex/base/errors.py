@@ -5,8 +5,9 @@ the unknown keys, a YAML error its text): ``first_line`` keeps only the
 first unknown key, cut to ``KEY_CHARS``, and cuts any message to
 ``MAX_CHARS``, so that a scenario path naming another file (a symlink to a
 system file, say) never echoes that file's content. A value a message
-names (a path, a flag's value) is quoted by ``excerpt``: at most 60
-characters, so that what is allowed still fits on the line.
+names (a path, a flag's value) is quoted by ``excerpt``: at most 100
+characters, its middle cut, so that what is allowed still fits on the
+line.
 """
 
 import ast
@@ -14,6 +15,7 @@ import re
 
 KEY_CHARS = 20
 MAX_CHARS = 200
+EXCERPT_CHARS = 100  # a quoted value: a whole path of ordinary length
 _UNKNOWN = re.compile(r"The fields \[(.*)\] were unknown to the schema")
 
 
@@ -21,11 +23,16 @@ def _short(text: str, limit: int) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def excerpt(value, limit: int = 60) -> str:
-    """A value as an error message quotes it: at most ``limit``
-    characters, its end cut (a 100,000-character path or value is named,
-    not echoed)."""
-    return _short(str(value), limit)
+def excerpt(value, limit: int = EXCERPT_CHARS) -> str:
+    """A value (a path, a flag's value) as an error message quotes it: at
+    most ``limit`` characters, its middle cut so that a path keeps its
+    start and its file's name (a 100,000-character value is named, not
+    echoed)."""
+    text = str(value)
+    if len(text) <= limit:
+        return text
+    head = (limit - 3) // 2
+    return text[:head] + "..." + text[len(text) - (limit - 3 - head):]
 
 
 def first_line(err: BaseException) -> str:
