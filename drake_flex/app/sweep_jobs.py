@@ -81,11 +81,9 @@ def make_jobs(base: Scenario, grid: dict | None = None,
     if count > MAX_RUNS:
         raise ValueError(f"the sweep has {count:.3g} runs, more than "
                          f"{MAX_RUNS:g}: split it")
+    check_axes(fixed, grid, random)
     for key, dist in random.items():
-        low, high = getattr(dist, "min", None), getattr(dist, "max", None)
-        if isinstance(dist, Uniform) and not low <= high:
-            raise ValueError(f"random {key!r}: !Uniform needs min <= max, "
-                             f"got min {low!r}, max {high!r}")
+        check_distribution(key, dist)
     generator = RandomGenerator(seed)
     keys = list(grid)
     jobs = []
@@ -102,6 +100,60 @@ def make_jobs(base: Scenario, grid: dict | None = None,
             jobs.append(Job(len(jobs), params,
                             yaml_dump_typed(scenario, schema=Scenario)))
     return jobs
+
+
+def _vector(key: str) -> tuple[str, str | None]:
+    """(the key without its index, the index: a number, "*" or None)."""
+    if key.endswith("]") and "[" in key:
+        name, index = key[:-1].split("[", 1)
+        return name, index
+    return key, None
+
+
+def check_axes(fixed: dict, grid: dict, random: dict) -> None:
+    """Each key on one axis only, and no two axes on the same entry: a
+    key in both ``grid`` and ``random`` (or in ``set`` and either), or a
+    vector given whole (``K1`` or ``K1[*]``) beside one of its entries
+    (``K1[0]``), would run other values than a row's labels say."""
+    where: dict[str, tuple[str, str]] = {}
+    for axis, keys in (("set", fixed), ("grid", grid), ("random", random)):
+        for key in keys:
+            name, index = _vector(key)
+            for other_key, (other_axis, other_index) in (
+                    (k, v) for k, v in where.items()
+                    if _vector(k)[0] == name):
+                whole = index in (None, "*") or other_index in (None, "*")
+                if other_key == key or whole:
+                    raise ValueError(
+                        f"sweep key {key!r} ({axis}) and {other_key!r} "
+                        f"({other_axis}) set the same value; give each "
+                        "entry on one axis only")
+            where[key] = (axis, index)
+
+
+def check_distribution(key: str, dist) -> None:
+    """A random axis's distribution has finite numbers, a standard
+    deviation >= 0 and min <= max."""
+    fields = {name: getattr(dist, name) for name in
+              ("value", "mean", "stddev", "min", "max")
+              if hasattr(dist, name)}
+    values = getattr(dist, "values", None)
+    if values is not None:
+        if not len(values):
+            raise ValueError(f"random {key!r}: !UniformDiscrete needs values")
+        fields.update({f"values[{i}]": v for i, v in enumerate(values)})
+    if isinstance(dist, (int, float)):
+        fields["value"] = dist
+    for name, value in fields.items():
+        if not math.isfinite(value):
+            raise ValueError(f"random {key!r}: {name} must be finite, got "
+                             f"{value!r}")
+    if isinstance(dist, Gaussian) and dist.stddev < 0.0:
+        raise ValueError(f"random {key!r}: !Gaussian needs stddev >= 0, got "
+                         f"{dist.stddev!r}")
+    if isinstance(dist, Uniform) and not dist.min <= dist.max:
+        raise ValueError(f"random {key!r}: !Uniform needs min <= max, "
+                         f"got min {dist.min!r}, max {dist.max!r}")
 
 
 def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
