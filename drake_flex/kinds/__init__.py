@@ -175,7 +175,34 @@ def load() -> None:
                            key=lambda i: i.name):
             importlib.import_module(f"{package}.{info.name}")
     for entry in metadata.entry_points(group=ENTRY_POINTS):
+        _load_plugin(entry)
+
+
+SKIPPED: list[str] = []  # the plugins left out, each with its reason
+
+
+def _load_plugin(entry) -> None:
+    """Import one installed package's kinds; a plugin that is missing,
+    fails at import or registers a clashing or badly named kind is left
+    out whole (the tables as before it) and named in one warning line on
+    stderr, and the shipped kinds keep working."""
+    import sys
+
+    from drake_flex.base.errors import excerpt, first_line
+
+    plants, laws = dict(_PLANTS), dict(_LAWS)
+    try:
         importlib.import_module(entry.value.split(":")[0])
+    except Exception as err:  # any failure of someone else's code
+        _PLANTS.clear()
+        _PLANTS.update(plants)
+        _LAWS.clear()
+        _LAWS.update(laws)
+        why = (f"the drake_flex.kinds plugin {excerpt(entry.name, 40)!r} "
+               f"({excerpt(entry.value, 60)}) was skipped: "
+               f"{type(err).__name__}: {first_line(err)}")
+        SKIPPED.append(why)
+        print(f"warning: {why}"[:240], file=sys.stderr)
 
 
 def plants() -> dict[str, PlantKind]:
