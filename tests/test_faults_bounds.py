@@ -103,3 +103,15 @@ def test_a_sweep_never_follows_a_planted_lock_link(tmp_path):
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert ".sweep.lock" in res.stderr
     assert victim.read_text() == "keep me\n"
+
+
+@pytest.mark.parametrize("args", [
+    ["--plant", "flex2", "--n-modes", "200"],
+    ["--plant", "flex2", "--ctrl", "dynamic", "--set",
+     "model_error.n_modes=1e6"],
+])
+def test_a_model_past_the_beams_range_is_refused_at_once(tmp_path, args):
+    # 200 modes took minutes to build, 1e6 was a traceback
+    line = _one_bounded_line(_cli(*args, "--out", str(tmp_path / "o")))
+    assert "must be at most 50" in line
+    assert not (tmp_path / "o").exists()

@@ -24,6 +24,16 @@ def check_count(name: str, value, allow_none: bool = False) -> None:
                          f"got {value!r}")
 
 
+def check_modes(name: str, value, limit: int, allow_none: bool = False):
+    """``value`` is an integer in 1..limit (or null with ``allow_none``)."""
+    check_count(name, value, allow_none)
+    if value is not None and value > limit:
+        raise ValueError(f"{name} must be at most {limit} (more assumed "
+                         "modes than that are outside what an "
+                         "Euler-Bernoulli link describes), got "
+                         f"{value!r:.20}")
+
+
 def check_choice(name: str, value, choices) -> None:
     """``value`` is one of ``choices``."""
     if value not in choices:

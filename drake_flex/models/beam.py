@@ -23,6 +23,12 @@ import math
 import numpy as np
 
 QUADRATURE_NODES = 400
+# assumed modes per link a model takes: past 50 the shortest wavelength,
+# about 2 L / n, nears a slender link's thickness (48 mm against the
+# thesis link's 8.4 mm), where shear and rotary inertia matter and an
+# Euler-Bernoulli beam no longer describes it; flex2 with 50 builds in
+# about 15 s, with 200 in minutes
+MAX_MODES = 50
 
 
 def frequency_equation(b: float, mu: float, kappa: float) -> float:

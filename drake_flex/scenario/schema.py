@@ -20,8 +20,9 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_flex import kinds
 from drake_flex.base import checks
-from drake_flex.base.checks import check_choice, check_count, check_vector
+from drake_flex.base.checks import check_choice, check_vector
 from drake_flex.compiled.backends import BACKENDS, INTEGRATORS
+from drake_flex.models.beam import MAX_MODES
 from drake_flex.scenario.sections import (
     RIGID_TARGET,
     ActuatorsConfig,
@@ -149,7 +150,7 @@ class ScenarioBase:
                               if backend in ("auto", b) for i in names]
         check_choice(f"fast_path_integrator (backend {backend})",
                      self.fast_path_integrator, allowed)
-        check_count("n_modes", self.n_modes)
+        checks.check_modes("n_modes", self.n_modes, MAX_MODES)
         self.plant_params().validate()
         if arm.flexible:
             checks.check_damping_counts(arm.name, self.plant_params(),

@@ -11,11 +11,12 @@ import numpy as np
 
 from drake_flex.base.checks import (
     check_choice,
-    check_count,
+    check_modes,
     check_positive,
     check_vector,
     per_joint,
 )
+from drake_flex.models.beam import MAX_MODES
 from drake_flex.models.motor import DcMotorParams
 from drake_flex.systems.motor import DRIVES
 
@@ -145,7 +146,8 @@ class ModelErrorConfig:
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"model_error.{name} must be >= 0, got "
                                  f"{value!r}")
-        check_count("model_error.n_modes", self.n_modes, allow_none=True)
+        check_modes("model_error.n_modes", self.n_modes, MAX_MODES,
+                    allow_none=True)
 
     def model_for(self, model):
         """``model`` itself, or the copy with this payload error or these
