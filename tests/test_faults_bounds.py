@@ -115,3 +115,18 @@ def test_a_model_past_the_beams_range_is_refused_at_once(tmp_path, args):
     line = _one_bounded_line(_cli(*args, "--out", str(tmp_path / "o")))
     assert "must be at most 50" in line
     assert not (tmp_path / "o").exists()
+
+
+def test_an_unstable_result_exits_0_with_its_verdict_first(tmp_path):
+    import json
+
+    res = _cli("--plant", "flex1", "--ctrl", "dynamic", "--n-modes", "4",
+               "--set", "flex1.beam.damping_ratios=[0.01]", "--no-plots",
+               "--out", str(tmp_path / "o"))
+    assert res.returncode == 0, res.stderr[-500:]
+    first = res.stdout.splitlines()[0]
+    assert first.startswith("flex1 + dynamic: UNSTABLE, t_final = 10.000")
+    metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert metrics["stable"] is False and "diverged_at" not in metrics
+    assert any("needs a modal damping ratio" in w
+               for w in metrics["warnings"])
