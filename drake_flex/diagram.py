@@ -176,8 +176,8 @@ def _add_motors(builder: DiagramBuilder, scenario: Scenario, plant,
     their voltages and the command logged; the joint torques."""
     from drake_flex.systems.motor import add_motor_drive
 
-    motors = add_motor_drive(builder, plant, scenario.actuators.motor,
-                             scenario.actuators.drive, command)
+    motors = add_motor_drive(builder, plant, scenario.actuators.per_joint(
+        plant.model.n_u), scenario.actuators.drive, command)
     for name, port in (("voltage", motors.GetOutputPort("voltage")),
                        ("actuation_command", command)):
         loggers[name] = LogVectorOutput(port, builder, scenario.log_period)

@@ -140,3 +140,21 @@ def test_bad_actuators_are_refused_in_one_line():
     with pytest.raises(ValueError, match=r"efficiency must be in"):
         load_scenario(data="actuators: {motor: {efficiency: 1.5}}\n")
     assert math.isfinite(DcMotorParams().reflected_inertia)
+
+
+def test_one_motor_per_joint_from_a_scenario_file():
+    from drake_flex.diagram import build_diagram
+
+    text = ("plant: flex2\ncontroller: pd\nactuators:\n  kind: dc_motor\n"
+            "  motors:\n    - {gear_ratio: 100.0, voltage_limit: 24.0}\n"
+            "    - {gear_ratio: 50.0}\n")
+    scenario = load_scenario(data=text)
+    built = build_diagram(scenario)
+    J_m = DcMotorParams().rotor_inertia
+    np.testing.assert_allclose(built.plant.model.armature,
+                               [J_m * 100.0**2, J_m * 50.0**2])
+    motors = built.diagram.GetSubsystemByName("motors").motors
+    assert [m.voltage_limit for m in motors] == [24.0, 10.0]
+    with pytest.raises(ValueError, match=r"^actuators\.motors must list "
+                       r"one motor per joint \(2\) or none, got 1$"):
+        load_scenario(data=text.replace("    - {gear_ratio: 50.0}\n", ""))

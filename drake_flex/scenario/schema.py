@@ -173,7 +173,7 @@ class ScenarioBase:
         self.model_error.validate()
         self.payload_change.validate(arm.flexible, [
             k for k, v in kinds.plants().items() if v.flexible])
-        self.actuators.validate()
+        self.actuators.validate(arm.num_joints)
         for name in ("max_abs_state", "max_abs_internal_state"):
             if not getattr(self.divergence, name) > 0.0:
                 raise ValueError(

@@ -203,17 +203,30 @@ class ActuatorsConfig:
     back-EMF and friction act, and its rotor's inertia J_m G^2 joins the
     arm's mass matrix, which the model-based laws then design on).
     ``drive``: ``torque`` (a current-mode amplifier realises the law's
-    torque) or ``voltage`` (the law's output is the voltage)."""
+    torque) or ``voltage`` (the law's output is the voltage). ``motors``:
+    one motor per joint, in the joints' order (a scenario file's list),
+    instead of ``motor`` on every joint."""
 
     kind: str = "ideal"
     drive: str = "torque"
     motor: DcMotorParams = dataclasses.field(default_factory=DcMotorParams)
+    motors: list[DcMotorParams] = dataclasses.field(default_factory=list)
 
-    def validate(self) -> None:
-        """Raise ValueError naming the first invalid field."""
+    def validate(self, n: int) -> None:
+        """Raise ValueError naming the first invalid field (``n``: the
+        arm's joints)."""
         check_choice("actuators.kind", self.kind, ACTUATORS)
         check_choice("actuators.drive", self.drive, DRIVES)
         self.motor.validate()
+        if self.motors and len(self.motors) != n:
+            raise ValueError(f"actuators.motors must list one motor per "
+                             f"joint ({n}) or none, got {len(self.motors)}")
+        for motor in self.motors:
+            motor.validate()
+
+    def per_joint(self, n: int) -> list[DcMotorParams]:
+        """The motor of each of the n joints."""
+        return list(self.motors) if self.motors else [self.motor] * n
 
     def with_rotors(self, params, n: int):
         """An arm's parameters with each motor's rotor inertia J_m G^2 on
@@ -221,8 +234,9 @@ class ActuatorsConfig:
         if self.kind != "dc_motor":
             return params
         armature = np.zeros(n) + np.asarray(params.armature or 0.0, float)
+        reflected = [m.reflected_inertia for m in self.per_joint(n)]
         return dataclasses.replace(params, armature=(
-            armature + self.motor.reflected_inertia).tolist())
+            armature + np.asarray(reflected)).tolist())
 
 
 @dataclasses.dataclass

@@ -98,16 +98,17 @@ def DcMotorDrive_(T):
 DcMotorDrive = DcMotorDrive_[None]
 
 
-def add_motor_drive(builder, plant, motor: DcMotorParams, drive: str,
-                    command):
-    """Add one ``motor`` per joint of ``plant`` to ``builder`` (named
-    "motors"), its command from the port ``command`` and its speeds the
-    plant's joint velocities (Drake's MatrixGain on the plant's
-    ``state``); connect its ``actuation`` yourself. Returns the system."""
+def add_motor_drive(builder, plant, motors: Sequence[DcMotorParams],
+                    drive: str, command):
+    """Add the joints' ``motors`` (one per joint of ``plant``) to
+    ``builder`` as one system named "motors", its command from the port
+    ``command`` and its speeds the plant's joint velocities (Drake's
+    MatrixGain on the plant's ``state``); connect its ``actuation``
+    yourself. Returns the system."""
     from pydrake.systems.primitives import MatrixGain
 
     n, nq = plant.model.n_u, plant.model.n_q
-    motors = builder.AddNamedSystem("motors", DcMotorDrive([motor] * n,
+    motors = builder.AddNamedSystem("motors", DcMotorDrive(list(motors),
                                                            drive))
     P = np.zeros((n, 2 * nq))
     P[:, nq:nq + n] = np.eye(n)
