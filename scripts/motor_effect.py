@@ -44,9 +44,7 @@ def main(argv=None) -> int:
     try:
         values = [float(v) for v in args.reflected.split(",") if v]
     except ValueError:
-        print("motor_effect.py: error: --reflected must be numbers >= 0 "
-              "[kg m^2], comma separated", file=sys.stderr)
-        return 2
+        values = []
     if not values or any(not (math.isfinite(v) and v >= 0) for v in values):
         print("motor_effect.py: error: --reflected must be numbers >= 0 "
               "[kg m^2], comma separated", file=sys.stderr)

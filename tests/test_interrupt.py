@@ -14,7 +14,9 @@ SLOW = ["--plant", "flex2", "--ctrl", "dynamic", "--set", "fast_path=false",
         "--no-plots"]
 
 
-def _interrupt(cmd, cwd, wait_for):
+def _interrupt(cmd, cwd, wait_for, sig=signal.SIGINT, settle=1.0):
+    """(exit code, stdout, stderr, seconds from the signal to the end) of
+    ``cmd`` sent ``sig`` ``settle`` s after ``wait_for()`` holds."""
     # Ctrl-C as a terminal delivers it: a shell that started this test run
     # in the background (no job control) passes SIGINT on as ignored, and
     # Python then rightly installs no KeyboardInterrupt handler
@@ -26,9 +28,9 @@ def _interrupt(cmd, cwd, wait_for):
     deadline = time.monotonic() + 120
     while not wait_for() and time.monotonic() < deadline:
         time.sleep(0.1)
-    time.sleep(1.0)
+    time.sleep(settle)
     sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     out, err = proc.communicate(timeout=60)
     return proc.returncode, out, err, time.monotonic() - sent
 
@@ -81,35 +83,6 @@ def test_an_interrupted_reproduction_keeps_its_finished_runs(tmp_path):
     assert "Traceback" not in err and not (out / "report.md").exists()
 
 
-def _interrupt_with(sig, cmd, cwd, wait_for, settle=1.0):
-    """As _interrupt, with any signal; also returns the process's pid."""
-    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            env=dict(os.environ, MPLBACKEND="Agg"),
-                            preexec_fn=lambda: signal.signal(
-                                signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 120
-    while not wait_for() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(settle)
-    sent = time.monotonic()
-    proc.send_signal(sig)
-    out, err = proc.communicate(timeout=60)
-    return proc.returncode, err, time.monotonic() - sent
-
-
-def _children_of(pid: int) -> list[int]:
-    children = []
-    for status in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = status.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            children.append(int(status.parent.name))
-    return children
-
-
 def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
     # two workers on slow Python-systems runs: the pool's shutdown would
     # wait minutes for them; Ctrl-C ends them within 2 s
@@ -117,8 +90,7 @@ def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
     sweep.write_text("base: main\nset: {duration: 10.0, fast_path: 0}"
                      "\ngrid:\n  dynamic.K1: [100, 200, 300, 400]\n")
     out = tmp_path / "out"
-    code, err, took = _interrupt_with(
-        signal.SIGINT,
+    code, _, err, took = _interrupt(
         [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
          "--out", str(out), "--workers", "2"],
         tmp_path, lambda: (out / "runs").exists(), settle=6.0)
@@ -130,14 +102,13 @@ def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
 
 def test_sigterm_stops_a_run_with_143_and_leaves_nothing(tmp_path):
     started = tmp_path / "started"
-    code, err, took = _interrupt_with(
-        signal.SIGTERM,
+    code, _, err, took = _interrupt(
         [sys.executable, "-c",
          "import pathlib, sys; import drake_flex.run; "
          f"pathlib.Path({str(started)!r}).touch(); "
          "from drake_flex.app.cli import main; sys.exit(main(sys.argv[1:]))",
          *SLOW, "--out", str(tmp_path / "out")],
-        tmp_path, started.exists)
+        tmp_path, started.exists, sig=signal.SIGTERM)
     assert code == 143, err
     assert "interrupted; nothing written" in err and "Traceback" not in err
     assert took < 2.0

@@ -96,16 +96,19 @@ def cycles(graph: grimp.ImportGraph) -> list[list[str]]:
     return found
 
 
-@pytest.fixture(scope="module")
-def graph() -> grimp.ImportGraph:
+def package_graph() -> grimp.ImportGraph:
+    """The package's imports, the root's left out: the front door imports
+    its public names' modules lazily, and the root is no layer."""
     graph = grimp.build_graph("drake_flex", exclude_type_checking_imports=True,
                               cache_dir=None)
-    # the package's front door imports its public names' modules lazily
-    # and the layers' own __init__ say what each layer is; the root is
-    # no layer
     for imported in graph.find_modules_directly_imported_by("drake_flex"):
         graph.remove_import(importer="drake_flex", imported=imported)
     return graph
+
+
+@pytest.fixture(scope="module")
+def graph() -> grimp.ImportGraph:
+    return package_graph()
 
 
 def test_each_layer_imports_only_the_layers_below_it(graph):
@@ -210,11 +213,7 @@ def test_the_architecture_page_draws_the_layers_as_they_are(graph):
 
 
 if __name__ == "__main__":  # write the drawing into docs/architecture.md
-    current = grimp.build_graph("drake_flex",
-                                exclude_type_checking_imports=True,
-                                cache_dir=None)
-    for imported in current.find_modules_directly_imported_by("drake_flex"):
-        current.remove_import(importer="drake_flex", imported=imported)
+    current = package_graph()
     text = ARCHITECTURE.read_text()
     head, rest = text.split(BEGIN)
     _, tail = rest.split(END)

@@ -178,9 +178,6 @@ def load() -> None:
         _load_plugin(entry)
 
 
-SKIPPED: list[str] = []  # the plugins left out, each with its reason
-
-
 def _load_plugin(entry) -> None:
     """Import one installed package's kinds; a plugin that is missing,
     fails at import or registers a clashing or badly named kind is left
@@ -201,7 +198,6 @@ def _load_plugin(entry) -> None:
         why = (f"the drake_flex.kinds plugin {excerpt(entry.name, 40)!r} "
                f"({excerpt(entry.value, 60)}) was skipped: "
                f"{type(err).__name__}: {first_line(err)}")
-        SKIPPED.append(why)
         print(f"warning: {why}"[:240], file=sys.stderr)
 
 

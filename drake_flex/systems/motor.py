@@ -72,23 +72,23 @@ def DcMotorDrive_(T):
             Impl._construct(self, other.motors, other.drive,
                             converter=converter)
 
-        def _inputs(self, context):
-            return (self.get_input_port(0).Eval(context),
-                    self.get_input_port(1).Eval(context))
+        def _asked(self, context):
+            """(the voltages the drive asks for, before the limit; the
+            joints' speeds)."""
+            command = self.get_input_port(0).Eval(context)
+            qdot = self.get_input_port(1).Eval(context)
+            if self.drive == "voltage":
+                return command, qdot
+            return [voltage_for(m, command[j], qdot[j])
+                    for j, m in enumerate(self.motors)], qdot
 
         def _voltages(self, context):
-            command, qdot = self._inputs(context)
-            if self.drive == "voltage":
-                raw = command
-            else:
-                raw = [voltage_for(m, command[j], qdot[j])
-                       for j, m in enumerate(self.motors)]
-            return np.array([clip(raw[j], m.voltage_limit)
+            V, _ = self._asked(context)
+            return np.array([clip(V[j], m.voltage_limit)
                              for j, m in enumerate(self.motors)])
 
         def _torques(self, context):
-            _, qdot = self._inputs(context)
-            V = self._voltages(context)
+            V, qdot = self._asked(context)  # joint_torque holds the limit
             return np.array([joint_torque(m, V[j], qdot[j])
                              for j, m in enumerate(self.motors)])
 
