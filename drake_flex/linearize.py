@@ -55,11 +55,20 @@ def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
     if built.filter is not None:
         built.filter.set_initial_output(
             built.filter.GetMyMutableContextFromRoot(context), output[:n])
-    state_at = getattr(built.controller, "state_at", None)
+    ctrl = built.controller
+    state_at = getattr(ctrl, "state_at", None)
     if state_at is not None:  # v = v' = 0 in the law's own realization
-        built.controller.GetMyMutableContextFromRoot(context) \
-            .SetContinuousState(state_at(np.zeros(n), np.zeros(n),
-                                         output[n:]))
+        ctrl.set_law_state(ctrl.GetMyMutableContextFromRoot(context),
+                           state_at(np.zeros(n), np.zeros(n), output[n:]))
+    hold_outputs(built, context)
+
+
+def hold_outputs(built: BuiltDiagram, context) -> None:
+    """A sampled law's held torque at its output for the state of
+    ``context`` (drake_flex.systems.sampling.Sampling.hold_output)."""
+    hold = getattr(built.controller, "hold_output", None)
+    if hold is not None:
+        hold(built.controller.GetMyMutableContextFromRoot(context))
 
 
 def static_equilibrium(built: BuiltDiagram, target: np.ndarray):
@@ -109,13 +118,13 @@ def set_equilibrium(built: BuiltDiagram, scenario: Scenario,
     if hold is not None:  # a law with an observer: its estimate at rest
         hold(context, np.concatenate([q, np.zeros(nq)]))
     ctrl_context = ctrl.GetMyMutableContextFromRoot(context)
-    if ctrl_context.num_continuous_states() == 2 * n and hasattr(ctrl, "K0"):
+    if hasattr(ctrl, "K0") and hasattr(ctrl, "state_at"):
         # u = K0 v + (the law's gravity term) holds the static torque
-        ctrl_context.SetContinuousState(np.zeros(2 * n))
-        u0 = ctrl.GetOutputPort("actuation").Eval(ctrl_context)
+        u0 = ctrl.actuation_value(ctrl_context, np.zeros(2 * n))
         v = np.linalg.solve(ctrl.K0, u - u0)
-        ctrl_context.SetContinuousState(
-            ctrl.state_at(v, np.zeros(n), np.zeros(n)))
+        ctrl.set_law_state(ctrl_context,
+                           ctrl.state_at(v, np.zeros(n), np.zeros(n)))
+    hold_outputs(built, context)
 
 
 def check_about(scenario: Scenario, about: str) -> None:

@@ -26,6 +26,7 @@ from drake_flex.models.beam import MAX_MODES
 from drake_flex.scenario.sections import (
     RIGID_TARGET,
     ActuatorsConfig,
+    ControlConfig,
     DisturbanceConfig,
     DivergenceConfig,
     InitialCondition,
@@ -71,6 +72,7 @@ class ScenarioBase:
     disturbance: DisturbanceConfig = _field(DisturbanceConfig)
     saturation: SaturationConfig = _field(SaturationConfig)
     actuators: ActuatorsConfig = _field(ActuatorsConfig)
+    control: ControlConfig = _field(ControlConfig)
     model_error: ModelErrorConfig = _field(ModelErrorConfig)
     payload_change: PayloadChangeConfig = _field(PayloadChangeConfig)
     divergence: DivergenceConfig = _field(DivergenceConfig)
@@ -174,6 +176,7 @@ class ScenarioBase:
         self.payload_change.validate(arm.flexible, [
             k for k, v in kinds.plants().items() if v.flexible])
         self.actuators.validate(arm.num_joints)
+        self.control.validate()
         for name in ("max_abs_state", "max_abs_internal_state"):
             if not getattr(self.divergence, name) > 0.0:
                 raise ValueError(

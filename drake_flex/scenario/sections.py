@@ -1,6 +1,6 @@
 """The sections of a scenario every arm and law shares: reference, initial
-condition, disturbance, saturation, actuators, model error, payload
-change and the divergence limits. Per-joint vectors (``per_joint``) hold
+condition, disturbance, saturation, actuators, digital control, model
+error, payload change and the divergence limits. Per-joint vectors (``per_joint``) hold
 the two-joint defaults; an arm with n joints takes the first n."""
 
 import dataclasses
@@ -117,6 +117,31 @@ class DisturbanceConfig:
 
     torque: list[float] = per_joint(0.0, 0.0)
     start_time: float = 0.0
+
+
+@dataclasses.dataclass
+class ControlConfig:
+    """The law as a digital controller: null ``sample_period`` is the
+    continuous law; a period h [s] samples its inputs and holds its
+    torque every h s from t = 0 (its state carried by the exact
+    zero-order-hold discretisation, drake_flex.systems.sampling), the
+    torque applied ``delay_periods`` samples late (0, or 1 for a
+    computation delay of one period). The law's filter runs at the same
+    period."""
+
+    sample_period: float | None = None
+    delay_periods: int = 0
+
+    def validate(self) -> None:
+        """ValueError naming the first invalid field."""
+        from drake_flex.systems.sampling import check_sampling
+
+        check_sampling("control", self.sample_period, self.delay_periods)
+
+    def law_arguments(self) -> dict:
+        """The sampling arguments of a law's constructor."""
+        return {"sample_period": self.sample_period,
+                "delay_periods": self.delay_periods}
 
 
 @dataclasses.dataclass

@@ -10,9 +10,10 @@ y. Per channel, yhat = y / (mu^2 s^2 + 2 mu d s + 1).
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 
 from drake_flex.systems.documented import template_system
+from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
 
 
 @template_system("DifferentiatingFilter_", __name__)
@@ -28,14 +29,21 @@ def DifferentiatingFilter_(T):
         n: the size of ``y``.
         mu: the filter's time scale [s] (3.23).
         d: its damping (3.24).
+        sample_period: the digital filter's period h [s] (None:
+            continuous): its state is then discrete (the exact zero-order-
+            hold discretisation) and its outputs are read from that state
+            and the input at the sample (drake_flex.systems.sampling).
     """
 
-    class Impl(LeafSystem_[T]):
+    class Impl(Sampling, LeafSystem_[T]):
         def _construct(
             self, n: int = 2, mu: float = 0.2, d: float = 3.0,
+            sample_period: float | None = None,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
+            sample_period, _ = check_sampling(
+                "DifferentiatingFilter", sample_period, 0)
             for name, value in (("mu", mu), ("d", d)):
                 if not (math.isfinite(value) and value > 0.0):
                     raise ValueError(
@@ -48,60 +56,49 @@ def DifferentiatingFilter_(T):
             self.n, self.mu, self.d = int(n), float(mu), float(d)
             n = self.n
             self.DeclareVectorInputPort("y", n)
-            self.DeclareContinuousState(n, n, 0)
-            state_only = {self.xc_ticket()}
-            self.DeclareVectorOutputPort(
-                "y_hat", BasicVector_[T](n),
-                lambda c, o: o.SetFromVector(self._state(c)[:n]),
-                prerequisites_of_calc=state_only,
-            )
-            self.DeclareVectorOutputPort(
-                "ydot_hat", BasicVector_[T](n),
-                lambda c, o: o.SetFromVector(self._state(c)[n:]),
-                prerequisites_of_calc=state_only,
-            )
-            self.DeclareVectorOutputPort(
-                "yddot_hat", BasicVector_[T](n),
-                lambda c, o: o.SetFromVector(self._yddot(c)),
-            )
-            self.DeclareVectorOutputPort(
-                "estimate", BasicVector_[T](3 * n),
-                lambda c, o: o.SetFromVector(
-                    np.concatenate([self._state(c), self._yddot(c)])),
-            )
+            self.declare_law(T, 2 * n, [
+                LawOutput("y_hat", n, lambda c, x: x[:n], True, False),
+                LawOutput("ydot_hat", n, lambda c, x: x[n:], True, False),
+                LawOutput("yddot_hat", n, self._yddot, held=False),
+                LawOutput("estimate", 3 * n, lambda c, x: np.concatenate(
+                    [x, self._yddot(c, x)]), held=False),
+            ], self.state_matrix(), sample_period)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.n, other.mu, other.d,
-                            converter=converter)
+                            other.sample_period, converter=converter)
 
-        def _state(self, context):
-            return context.get_continuous_state_vector().CopyToVector()
+        def state_matrix(self) -> np.ndarray:
+            """A of x' = A x + [0; y / mu^2] on x = [yhat, yhat']."""
+            n, mu, d = self.n, self.mu, self.d
+            eye = np.eye(n)
+            return np.block([[0.0 * eye, eye],
+                             [-eye / mu**2, -2.0 * d * eye / mu]])
 
-        def _yddot(self, context):
+        def _yddot(self, context, x):
             """Eq. (3.24)."""
-            x = self._state(context)
             y = self.get_input_port(0).Eval(context)
             n = self.n
             return (y - 2.0 * self.mu * self.d * x[n:] - x[:n]) / self.mu**2
 
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            x = self._state(context)
-            derivatives.get_mutable_vector().SetFromVector(
-                np.concatenate([x[self.n:], self._yddot(context)])
-            )
+        def rates(self, context, x):
+            """x' = [yhat', yhat''] (3.23)."""
+            return np.concatenate([x[self.n:], self._yddot(context, x)])
 
         def tracking_states(self) -> list[tuple[int, int, int]]:
             """(state entry, input port, input entry): y_hat[i] tracks
             y[i]. A compiled loop integrates y[i] - y_hat[i] instead of
             y_hat[i] (drake_flex.compiled.error_coordinates): (3.24) divides
-            that small difference by mu^2."""
+            that small difference by mu^2. None when sampled: the discrete
+            state is the filter's own."""
+            if self.sampled:
+                return []
             return [(i, 0, i) for i in range(self.n)]
 
         def set_initial_output(self, context, y0) -> None:
             """Start at rest at y0 (``context`` is this system's)."""
-            context.SetContinuousState(
-                np.concatenate([np.asarray(y0, float), np.zeros(self.n)])
-            )
+            self.set_law_state(context, np.concatenate(
+                [np.asarray(y0, float), np.zeros(self.n)]))
 
     return Impl
 

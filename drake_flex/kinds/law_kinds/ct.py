@@ -42,7 +42,8 @@ def make(cfg: ComputedTorqueConfig, plant, model, scenario) -> LawSystems:
         ComputedTorqueController,
     )
 
-    return LawSystems(ComputedTorqueController(model, kp=cfg.kp, kd=cfg.kd))
+    return LawSystems(ComputedTorqueController(
+        model, kp=cfg.kp, kd=cfg.kd, **scenario.control.law_arguments()))
 
 
 def target_poles(cfg: ComputedTorqueConfig, n: int) -> np.ndarray:

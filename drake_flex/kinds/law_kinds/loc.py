@@ -50,11 +50,13 @@ def make(cfg: LocalizationConfig, plant, model, scenario) -> LawSystems:
     )
     from drake_flex.systems.filters import DifferentiatingFilter
 
-    n = plant.model.n_u
+    n, control = plant.model.n_u, scenario.control
     return LawSystems(
         LocalizationController(plant.model, K=cfg.K, Td=cfg.Td, xi=cfg.xi,
-                               accordance=cfg.accordance),
-        DifferentiatingFilter(n, cfg.filter_mu, cfg.filter_d))
+                               accordance=cfg.accordance,
+                               **control.law_arguments()),
+        DifferentiatingFilter(n, cfg.filter_mu, cfg.filter_d,
+                              control.sample_period))
 
 
 KIND = register_law(LawKind(

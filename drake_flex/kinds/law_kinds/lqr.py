@@ -79,8 +79,9 @@ def make_lqr(cfg: LqrConfig, plant, model, scenario) -> LawSystems:
     """Drake's LQR on the law's model, linearised about the target."""
     from drake_flex.systems.controllers.lqr import state_feedback
 
-    return LawSystems(state_feedback(_regulator(cfg, plant, model,
-                                                scenario)))
+    return LawSystems(state_feedback(
+        _regulator(cfg, plant, model, scenario),
+        **scenario.control.law_arguments()))
 
 
 def make_lqg(cfg: LqgConfig, plant, model, scenario) -> LawSystems:
@@ -98,7 +99,8 @@ def make_lqg(cfg: LqgConfig, plant, model, scenario) -> LawSystems:
     q0 = list(scenario.initial_condition.q)[:model.n_u]
     x0[:len(q0)] = q0
     return LawSystems(lqg_controller(design, x0, cfg.seed,
-                                     cfg.sensor_noise))
+                                     cfg.sensor_noise,
+                                     **scenario.control.law_arguments()))
 
 
 # flex2's 0.9 mm link: lighter joint weights, a heavier deflection weight

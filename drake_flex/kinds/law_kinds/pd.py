@@ -38,7 +38,7 @@ def make(cfg: PdConfig, plant, model, scenario) -> LawSystems:
     gravity_model = plant.model if cfg.gravity_compensation else None
     return LawSystems(PdController(
         kp=cfg.kp, kd=cfg.kd, gravity_model=gravity_model,
-        num_joints=plant.model.n_u))
+        num_joints=plant.model.n_u, **scenario.control.law_arguments()))
 
 
 KIND = register_law(LawKind(

@@ -17,11 +17,12 @@ from collections.abc import Sequence
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 
 from drake_flex.base.linalg import solve_small
 from drake_flex.systems.controllers.gains import as_gain_vector
 from drake_flex.systems.documented import template_system
+from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
 
 
 def check_minimum_phase(model) -> None:
@@ -62,18 +63,26 @@ def ComputedTorqueController_(T):
             model's alpha must lie below alpha* (ValueError otherwise).
         kp: error-dynamics stiffness [1/s^2], a scalar or one per joint.
         kd: error-dynamics damping [1/s], likewise.
+        sample_period: the digital law's period h [s] (None:
+            continuous): the torque is computed at the samples and held
+            (drake_flex.systems.sampling).
+        delay_periods: the samples by which it is applied late.
     """
 
-    class Impl(LeafSystem_[T]):
+    class Impl(Sampling, LeafSystem_[T]):
         def _construct(
             self,
             model,
             kp: float | Sequence[float] = 400.0,
             kd: float | Sequence[float] = 28.0,
+            sample_period: float | None = None,
+            delay_periods: int = 0,
             converter=None,
             _checked: bool = False,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
+            sample_period, delay_periods = check_sampling(
+                "ComputedTorqueController", sample_period, delay_periods)
             if not _checked:  # a scalar-converted copy was checked already
                 check_minimum_phase(model)
             n = model.n_u
@@ -83,29 +92,30 @@ def ComputedTorqueController_(T):
             self.kd = as_gain_vector(kd, n, "kd")
             self.DeclareVectorInputPort("estimated_state", 2 * model.n_q)
             self.DeclareVectorInputPort("reference", 3 * n)
-            self.DeclareVectorOutputPort(
-                "actuation", BasicVector_[T](n), self._calc_actuation
-            )
+            self.declare_law(T, 0, [LawOutput(
+                "actuation", n, self.actuation_value)], None,
+                sample_period, delay_periods)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
-                self, other.model, other.kp, other.kd, converter=converter,
-                _checked=True,
+                self, other.model, other.kp, other.kd, other.sample_period,
+                other.delay_periods, converter=converter, _checked=True,
             )
 
-        def _calc_actuation(self, context, output):
+        def actuation_value(self, context, x):
+            """The law's torque from its inputs (x: no state)."""
             n = self.num_joints
-            x = self.get_input_port(0).Eval(context)
+            state = self.get_input_port(0).Eval(context)
             ref = self.get_input_port(1).Eval(context)
-            yo = self.model.controlled_output(x)
+            yo = self.model.controlled_output(state)
             y, ydot = yo[:n], yo[n:]
             v = (
                 ref[2 * n:]
                 + self.kd * (ref[n:2 * n] - ydot)
                 + self.kp * (ref[:n] - y)
             )
-            a, B = self.model.output_dynamics(x)
-            output.SetFromVector(np.asarray(solve_small(B, v - a)))
+            a, B = self.model.output_dynamics(state)
+            return np.asarray(solve_small(B, v - a))
 
     return Impl
 

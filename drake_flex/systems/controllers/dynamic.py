@@ -35,11 +35,12 @@ positive real part).
 from collections.abc import Sequence
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 
 from drake_flex.base.checks import check_positive
 from drake_flex.systems.controllers.design import design_dynamic, law_gains
 from drake_flex.systems.documented import template_system
+from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
 
 # how the law gets ydd: a differentiating filter on y, the plant's
 # controlled_acceleration port, or not at all (the law integrated once)
@@ -101,9 +102,15 @@ def DynamicController_(T):
             default keeps the thesis's ports and state [v, v']; the
             scenarios' default (drake_flex.kinds.law_kinds.dynamic) is ``none``.
         gravity_model: a model whose static gravity torque is added.
+        sample_period: the digital law's period h [s] (None: continuous):
+            the state is then discrete, carried by the exact zero-order-
+            hold discretisation of the law, and u is held between samples
+            (drake_flex.systems.sampling).
+        delay_periods: the samples by which u is applied late (0 or 1: a
+            computation delay of one period).
     """
 
-    class Impl(LeafSystem_[T]):
+    class Impl(Sampling, LeafSystem_[T]):
         def _construct(
             self,
             K1: float | Sequence[float] = 40.0,
@@ -123,9 +130,13 @@ def DynamicController_(T):
             filter_d: float = 1.0,
             acceleration: str = "filter",
             gravity_model=None,
+            sample_period: float | None = None,
+            delay_periods: int = 0,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
+            sample_period, delay_periods = check_sampling(
+                "DynamicController", sample_period, delay_periods)
             if acceleration not in ACCELERATIONS:
                 raise ValueError("DynamicController.acceleration must be "
                                  f"one of {', '.join(ACCELERATIONS)}, got "
@@ -176,18 +187,14 @@ def DynamicController_(T):
                 # K^-1 and psi of gravity_torque, once (not per evaluation)
                 self._sag_constants = (np.linalg.inv(gravity_model.K),
                                        gravity_model.psi())
-            output = self.DeclareVectorInputPort("controlled_output", 2 * n)
+            self.DeclareVectorInputPort("controlled_output", 2 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
             if acceleration != "none":
                 self.DeclareVectorInputPort("yddot", n)
-            self.DeclareContinuousState(n, n, 0)
-            depends = {self.xc_ticket()}
-            if gravity_model is not None:
-                depends.add(self.input_port_ticket(output.get_index()))
-            self.DeclareVectorOutputPort(
-                "actuation", BasicVector_[T](n), self._calc_actuation,
-                prerequisites_of_calc=depends,
-            )
+            self.declare_law(T, 2 * n, [LawOutput(
+                "actuation", n, self.actuation_value,
+                state_only=gravity_model is None)], self.state_matrix(),
+                sample_period, delay_periods)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -197,6 +204,7 @@ def DynamicController_(T):
                 (other.design.filter_mu if other.design is not None
                  else other.filter_mu),
                 other.filter_d, other.acceleration, other.gravity_model,
+                other.sample_period, other.delay_periods,
                 converter=converter,
             )
 
@@ -237,13 +245,24 @@ def DynamicController_(T):
                     q = np.concatenate([y - psi @ delta, delta])
             return np.asarray(m.gravity(q))[:n]
 
-        def _calc_actuation(self, context, output):
-            v = context.get_continuous_state_vector().CopyToVector()
-            u = self.K0 @ v[:self.n]  # (3.34)
+        def actuation_value(self, context, x):
+            """u = K0 v (3.34), plus the gravity torque at y."""
+            u = self.K0 @ x[:self.n]
             if self.gravity_model is not None:
                 y = self.get_input_port(0).Eval(context)[:self.n]
                 u = u + self.gravity_torque(y)
-            output.SetFromVector(u)
+            return u
+
+        def state_matrix(self) -> np.ndarray:
+            """A of the law's own dynamics x' = A x + b(y, ydot, r,
+            yddot): on [v, v'] (3.33), or on [v, z] (integrated once)."""
+            n, mu = self.n, self.mu
+            I, Z = np.eye(n), np.zeros((n, n))
+            if self.acceleration == "none":
+                return np.block([[-np.diag(self.D1) / mu, -I / mu**2],
+                                 [np.diag(self.D0), Z]])
+            return np.block([[Z, I], [-np.diag(self.D0) / mu**2,
+                                      -np.diag(self.D1) / mu]])
 
         def state_at(self, v, vdot, ydot) -> np.ndarray:
             """The state of this realization for v, v' and the output's
@@ -255,26 +274,22 @@ def DynamicController_(T):
                  - self.mu**2 * vdot)
             return np.concatenate([v, z])
 
-        def DoCalcTimeDerivatives(self, context, derivatives):
+        def rates(self, context, x):
+            """x' of (3.33), or of (3.33) integrated once."""
             n, mu = self.n, self.mu
-            x = context.get_continuous_state_vector().CopyToVector()
             yo = self.get_input_port(0).Eval(context)
             ref = self.get_input_port(1).Eval(context)
             F = self.reference_model(yo[:n], yo[n:], ref[:n], ref[n:2 * n])
             if self.acceleration == "none":  # (3.33) integrated once
                 v, z = x[:n], x[n:]
                 vdot = (-self.K1 * yo[n:] - z - mu * self.D1 * v) / mu**2
-                derivatives.get_mutable_vector().SetFromVector(
-                    np.concatenate([vdot, self.D0 * v - self.K1 * F]))
-                return
+                return np.concatenate([vdot, self.D0 * v - self.K1 * F])
             v, vdot = x[:n], x[n:]
             yddot = self.get_input_port(2).Eval(context)
             e_F = F - yddot  # (3.31)
             vddot = (self.K1 * e_F - mu * self.D1 * vdot
                      - self.D0 * v) / mu**2  # (3.33)
-            derivatives.get_mutable_vector().SetFromVector(
-                np.concatenate([vdot, vddot])
-            )
+            return np.concatenate([vdot, vddot])
 
     return Impl
 

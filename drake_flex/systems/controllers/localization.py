@@ -19,10 +19,11 @@ from collections.abc import Sequence
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.framework import LeafSystem_
 
 from drake_flex.systems.controllers.gains import as_gain_vector
 from drake_flex.systems.documented import template_system
+from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
 
 ACCORDANCE = ("mass_matrix", "identity")
 
@@ -42,9 +43,13 @@ def LocalizationController_(T):
         K: per-joint gains (a scalar or one per joint).
         Td, xi: the reference model (3.17) [s, -].
         accordance: ``mass_matrix`` or ``identity``.
+        sample_period: the digital law's period h [s] (None:
+            continuous): the torque is computed at the samples and held
+            (drake_flex.systems.sampling).
+        delay_periods: the samples by which it is applied late.
     """
 
-    class Impl(LeafSystem_[T]):
+    class Impl(Sampling, LeafSystem_[T]):
         def _construct(
             self,
             model,
@@ -52,9 +57,13 @@ def LocalizationController_(T):
             Td: float = 1.0,
             xi: float = 1.0,
             accordance: str = "mass_matrix",
+            sample_period: float | None = None,
+            delay_periods: int = 0,
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
+            sample_period, delay_periods = check_sampling(
+                "LocalizationController", sample_period, delay_periods)
             n = model.n_u
             if model.n_q != n:
                 raise ValueError(
@@ -78,19 +87,21 @@ def LocalizationController_(T):
                 accordance
             self.DeclareVectorInputPort("estimate", 3 * n)
             self.DeclareVectorInputPort("reference", 3 * n)
-            self.DeclareVectorOutputPort(
-                "actuation", BasicVector_[T](n), self._calc_actuation
-            )
+            self.declare_law(T, 0, [LawOutput(
+                "actuation", n, self.actuation_value)], None,
+                sample_period, delay_periods)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.model, other.K, other.Td, other.xi,
-                            other.accordance, converter=converter)
+                            other.accordance, other.sample_period,
+                            other.delay_periods, converter=converter)
 
         def reference_model(self, y, ydot, r):
             """F of eq. (3.19)."""
             return (r - 2.0 * self.xi * self.Td * ydot - y) / self.Td**2
 
-        def _calc_actuation(self, context, output):
+        def actuation_value(self, context, x):
+            """The law's torque from its inputs (x: no state)."""
             n = self.num_joints
             est = self.get_input_port(0).Eval(context)
             ref = self.get_input_port(1).Eval(context)
@@ -99,7 +110,7 @@ def LocalizationController_(T):
             w = self.K * e_F
             if self.accordance == "mass_matrix":
                 w = self.model.mass_matrix(y) @ w
-            output.SetFromVector(np.asarray(w))
+            return np.asarray(w)
 
     return Impl
 

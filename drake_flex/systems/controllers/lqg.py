@@ -14,7 +14,13 @@ gives L; the observer, linear about the target (x_eq, u0), is
 
     xhat' = A (xhat - x_eq) + B (u - u0) + L (y - C_m xhat),
 
-starting from the arm's initial state at rest.
+starting from the arm's initial state at rest. Sampled every h s
+(``sample_period``), the observer is its exact zero-order-hold
+discretisation (a discrete ``AffineSystem``: e^(A_o h), Gamma B_o,
+Gamma f_o, drake_flex.systems.sampling), reading the sensors and the
+torque the law computes at each sample, and the torque is held (the
+continuous design emulated; with ``delay_periods`` the applied torque
+lags the one the observer reads).
 """
 
 from __future__ import annotations
@@ -32,7 +38,8 @@ from pydrake.systems.primitives import (
     Multiplexer,
 )
 
-from drake_flex.systems.controllers.lqr import LqrDesign, state_feedback
+from drake_flex.systems.controllers.lqr import LqrDesign, hold, state_feedback
+from drake_flex.systems.sampling import check_sampling, zoh_gamma
 
 
 class SampledNoise(LeafSystem):
@@ -105,7 +112,8 @@ def design_lqg(lqr: LqrDesign, model, encoder_std: float,
 
 
 def lqg_controller(design: LqgDesign, x0, seed: int = 0,
-                   noise: bool = True):
+                   noise: bool = True, sample_period: float | None = None,
+                   delay_periods: int = 0):
     """The law with its sensors as one Diagram: inputs ``estimated_state``
     (the true state, which only the sensors read) and ``reference``;
     outputs ``actuation``, ``state_estimate`` and ``measurement``. Without
@@ -128,9 +136,15 @@ def lqg_controller(design: LqgDesign, x0, seed: int = 0,
                         measured.get_input_port(1))
     inputs = builder.AddNamedSystem("observer_inputs",
                                     Multiplexer([n_u, C.shape[0]]))
+    h, delay_periods = check_sampling("lqg", sample_period, delay_periods)
+    A_o, B_o = A - L @ C, np.hstack([B, L])
+    f_o = -A @ x_eq - B @ lin.u0
+    if h is not None:  # exact zero-order-hold discretisation (module doc)
+        gamma = zoh_gamma(A_o, h)
+        A_o, B_o, f_o = np.eye(n_x) + gamma @ A_o, gamma @ B_o, gamma @ f_o
     observer = builder.AddNamedSystem("kalman_filter", AffineSystem(
-        A - L @ C, np.hstack([B, L]), -A @ x_eq - B @ lin.u0,
-        np.eye(n_x), np.zeros((n_x, n_u + C.shape[0])), np.zeros(n_x)))
+        A_o, B_o, f_o, np.eye(n_x), np.zeros((n_x, n_u + C.shape[0])),
+        np.zeros(n_x), 0.0 if h is None else h))
     observer.configure_default_state(np.asarray(x0, float))
     law = builder.AddNamedSystem("lqr", state_feedback(design.lqr))
     builder.Connect(measured.get_output_port(), inputs.get_input_port(1))
@@ -141,7 +155,8 @@ def lqg_controller(design: LqgDesign, x0, seed: int = 0,
                     inputs.get_input_port(0))
     builder.ExportInput(sense.get_input_port(), "estimated_state")
     builder.ExportInput(law.GetInputPort("reference"), "reference")
-    builder.ExportOutput(law.GetOutputPort("actuation"), "actuation")
+    builder.ExportOutput(hold(builder, law.GetOutputPort("actuation"), h,
+                              delay_periods), "actuation")
     builder.ExportOutput(observer.get_output_port(), "state_estimate")
     builder.ExportOutput(measured.get_output_port(), "measurement")
     diagram = builder.Build()
@@ -149,8 +164,11 @@ def lqg_controller(design: LqgDesign, x0, seed: int = 0,
     diagram.regulator = design
 
     def hold_equilibrium(context, x) -> None:
-        observer.GetMyMutableContextFromRoot(context).SetContinuousState(
-            np.asarray(x, float))
+        observer_context = observer.GetMyMutableContextFromRoot(context)
+        if h is None:
+            observer_context.SetContinuousState(np.asarray(x, float))
+        else:
+            observer_context.SetDiscreteState(np.asarray(x, float))
 
     diagram.hold_equilibrium = hold_equilibrium
     return diagram

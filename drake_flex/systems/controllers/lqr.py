@@ -21,7 +21,12 @@ import dataclasses
 import numpy as np
 from pydrake.systems.controllers import LinearQuadraticRegulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import AffineSystem, Multiplexer
+from pydrake.systems.primitives import (
+    AffineSystem,
+    DiscreteTimeDelay,
+    Multiplexer,
+    ZeroOrderHold,
+)
 
 from drake_flex.systems.linear import PlantLinearization, linearize_plant
 
@@ -79,10 +84,35 @@ def reference_selection(n_u: int, n_q: int) -> np.ndarray:
     return sel
 
 
-def state_feedback(design: LqrDesign, name: str = "lqr"):
+def hold(builder: DiagramBuilder, port, sample_period: float | None,
+         delay_periods: int = 0):
+    """``port`` sampled and held every ``sample_period`` s (Drake's
+    ``ZeroOrderHold``) and ``delay_periods`` samples late (its
+    ``DiscreteTimeDelay``); ``port`` itself when continuous."""
+    from drake_flex.systems.sampling import check_sampling
+
+    h, d = check_sampling("lqr", sample_period, delay_periods)
+    if h is None:
+        return port
+    size = port.size()
+    held = builder.AddNamedSystem("hold", ZeroOrderHold(h, size))
+    builder.Connect(port, held.get_input_port())
+    if not d:
+        return held.get_output_port()
+    late = builder.AddNamedSystem("delay", DiscreteTimeDelay(h, d, size))
+    builder.Connect(held.get_output_port(), late.get_input_port())
+    return late.get_output_port()
+
+
+def state_feedback(design: LqrDesign, name: str = "lqr",
+                   sample_period: float | None = None,
+                   delay_periods: int = 0):
     """The law as a Diagram of Drake primitives: inputs
     ``estimated_state`` (the state, or its estimate) and ``reference``,
-    output ``actuation`` = u0 - K (x - x_ref)."""
+    output ``actuation`` = u0 - K (x - x_ref). With a ``sample_period``
+    h the torque is sampled and held by Drake's ``ZeroOrderHold`` (the
+    continuous design's gain, emulated), ``delay_periods`` samples late
+    by its ``DiscreteTimeDelay``."""
     lin, K = design.linear, design.K
     n_u, n_x = K.shape
     n_q = n_x // 2
@@ -97,7 +127,8 @@ def state_feedback(design: LqrDesign, name: str = "lqr"):
     builder.Connect(stack.get_output_port(), law.get_input_port())
     builder.ExportInput(stack.get_input_port(0), "estimated_state")
     builder.ExportInput(stack.get_input_port(1), "reference")
-    builder.ExportOutput(law.get_output_port(), "actuation")
+    builder.ExportOutput(hold(builder, law.get_output_port(), sample_period,
+                              delay_periods), "actuation")
     diagram = builder.Build()
     diagram.set_name(name)
     diagram.regulator = design
