@@ -1,7 +1,8 @@
 """The sections of a scenario every arm and law shares: reference, initial
 condition, disturbance, saturation, actuators, digital control, model
-error, payload change and the divergence limits. Per-joint vectors (``per_joint``) hold
-the two-joint defaults; an arm with n joints takes the first n."""
+error, payload change and the divergence limits. Per-joint vectors
+(``per_joint``) hold the two-joint defaults; an arm with n joints takes
+the first n."""
 
 import dataclasses
 import math

@@ -28,9 +28,9 @@ one controller's code.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import dataclasses
 import math
-from collections.abc import Callable
 
 import numpy as np
 from pydrake.systems.framework import BasicVector_
