@@ -139,7 +139,11 @@ def run(scenario: Scenario, meshcat=None,
     metrics["backend"] = loop.backend
     warnings = list(loop.notes)
     design = getattr(built.controller, "design", None)
-    if design is not None:
+    sampled = getattr(design, "sampled", None)
+    if sampled is not None:  # the rule at the law's period
+        metrics["sampled_design"] = sampled.summary()
+        warnings += [sampled.report] if sampled.report else []
+    elif design is not None:
         acceleration = built.controller.acceleration
         warnings += [w for w in (
             damping_warning(design, plant.model, acceleration),

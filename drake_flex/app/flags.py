@@ -8,6 +8,7 @@ law kind may add its own flags (``LawKind.flags``, e.g. computed torque's
 """
 
 import argparse
+import math
 import os
 
 from drake_flex import kinds
@@ -115,6 +116,9 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ic", choices=presets, help="a named initial "
                    "condition of the arm (rigid2: the thesis's sets; "
                    "default I)")
+    p.add_argument("--sample-rate", type=float, metavar="HZ", help="run "
+                   "the law as a digital controller sampled at HZ (sets "
+                   "control.sample_period = 1 / HZ; default: continuous)")
     p.add_argument("--saturation", type=float, nargs="?", const=50.0,
                    metavar="LIMIT", help="saturate torques at +-LIMIT "
                    "[N m] (default 50 when given)")
@@ -224,6 +228,12 @@ def _presets(scenario, args):
         scenario = _set(scenario, "initial_condition.q",
                         list(arm.initial_conditions[args.ic]), "--ic")
         scenario = _set(scenario, "initial_condition.v", 0.0, "--ic")
+    if args.sample_rate is not None:
+        if not (math.isfinite(args.sample_rate) and args.sample_rate > 0):
+            raise BadInput(f"--sample-rate must be > 0 Hz and finite, "
+                           f"got {args.sample_rate}")
+        scenario = _set(scenario, "control.sample_period",
+                        1.0 / args.sample_rate, "--sample-rate")
     if args.saturation is not None:
         if not args.saturation > 0:
             raise BadInput(f"--saturation must be > 0 N m, "

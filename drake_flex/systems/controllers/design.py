@@ -83,6 +83,7 @@ class DynamicDesign:
     lam: np.ndarray | None = None  # eig(B K0), design model
     lam_refined: np.ndarray | None = None  # eig(B K0), refined model
     filter_on_refined: bool = True  # False: chosen on the design model
+    sampled: object = None  # design_sampled.SampledDesign at a period
 
     @property
     def tau_f(self) -> np.ndarray:
@@ -130,13 +131,20 @@ def design_dynamic(model, K1: float | Sequence[float],
                    D0: float | Sequence[float] = 0.0, K0=None,
                    nominal_q=None, Td: float = 1.0, xi: float = 1.0,
                    filter_mu: float | None = None, filter_d: float = 1.0,
-                   acceleration: str = "filter") -> DynamicDesign:
-    """The rule of the module docstring; every argument given is kept."""
+                   acceleration: str = "filter",
+                   sample_period: float | None = None,
+                   delay_periods: int = 0,
+                   damping_floor: float | None = None) -> DynamicDesign:
+    """The rule of the module docstring; every argument given is kept.
+    With a ``sample_period`` (and ``acceleration`` none) mu null is the
+    smallest that gives the sampled loop its margins on the refined beam
+    at ``damping_floor`` (design_sampled.design_mu)."""
     n = model.n_u
     K1v, D1v, D0v = law_gains(K1, D1, D0, n)
     q_nom = (np.zeros(model.n_q) if nominal_q is None
              else np.asarray(nominal_q, float))
     flexible = is_flexible(model)
+    mu_free = mu is None
     if mu is None:
         mu = MU_THESIS
         if flexible:
@@ -153,6 +161,15 @@ def design_dynamic(model, K1: float | Sequence[float],
     fine = refined(model)
     q_fine = at_rest(fine, q_nom)
     design.lam_refined = gain_eigenvalues(fine, K0m, q_fine)
+    if sample_period is not None and acceleration == "none":
+        from drake_flex.systems.controllers import design_sampled
+
+        floor = (design_sampled.DAMPING_FLOOR if damping_floor is None
+                 else damping_floor)
+        chosen, design.sampled = design_sampled.design_mu(
+            design, fine, sample_period, delay_periods, floor, mu_free)
+        if mu_free:
+            design.mu = chosen
     if filter_mu is not None:
         design.filter_mu = float(filter_mu)
     elif not flexible:

@@ -156,7 +156,9 @@ def DynamicController_(T):
                 self.design = design_dynamic(
                     model, K1, mu=mu, D1=D1, D0=D0, K0=K0,
                     nominal_q=nominal_q, Td=Td, xi=xi, filter_mu=filter_mu,
-                    filter_d=filter_d, acceleration=acceleration)
+                    filter_d=filter_d, acceleration=acceleration,
+                    sample_period=sample_period,
+                    delay_periods=delay_periods)
                 mu, K0 = self.design.mu, self.design.K0
                 q_nom = (np.zeros(model.n_q) if nominal_q is None
                          else np.asarray(nominal_q, float))

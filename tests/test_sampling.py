@@ -1,0 +1,208 @@
+"""The laws as digital controllers: the sampled loop's one-period map
+simulated by Drake's Simulator (plant continuous, law discrete) against
+the exact zero-order-hold discretisation of the linearised continuous
+design (independent: scipy's matrix exponential on the linear plant); the
+continuous limit by extrapolation in the period; and the design rule at a
+period (its margins, and its runs on a lightly damped beam)."""
+
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+import pytest
+
+from drake_flex.analysis.closed_loop import (
+    reference_model_deviation,
+    reference_model_response,
+)
+from drake_flex.run import run
+from drake_flex.scenario import load_scenario
+from drake_flex.systems.controllers import (
+    ComputedTorqueController,
+    DynamicController,
+)
+from drake_flex.systems.controllers import design_sampled as ds
+from drake_flex.systems.plants import (
+    RigidFlexibleTwoLinkPlant,
+    RigidTwoLinkPlant,
+)
+from drake_flex.systems.sampling import check_sampling
+
+
+def loop(plant, law, reference):
+    builder = DiagramBuilder()
+    builder.AddSystem(plant)
+    builder.AddSystem(law)
+    source = builder.AddSystem(ConstantVectorSource(reference))
+    name = ("controlled_output" if law.HasInputPort("controlled_output")
+            else "estimated_state")
+    builder.Connect(plant.GetOutputPort(name if name == "controlled_output"
+                                        else "state"),
+                    law.GetInputPort(name))
+    builder.Connect(source.get_output_port(), law.GetInputPort("reference"))
+    builder.Connect(law.GetOutputPort("actuation"), plant.get_input_port(0))
+    return builder.Build()
+
+
+def one_period_map(diagram, plant, law, z, h, accuracy=1e-13):
+    """z = [plant state, law state, (the torque queued for the next
+    period)] just before a sample -> the same one period later."""
+    sim = Simulator(diagram)
+    sim.get_mutable_integrator().set_target_accuracy(accuracy)
+    context = sim.get_mutable_context()
+    nx = plant.num_continuous_states()
+    plant.GetMyMutableContextFromRoot(context).SetContinuousState(z[:nx])
+    law_context = law.GetMyMutableContextFromRoot(context)
+    nc = law_context.get_discrete_state(0).size()
+    law_context.SetDiscreteState(0, z[nx:nx + nc])
+    if law.delay_periods:
+        n = law.GetOutputPort("actuation").size()
+        law_context.SetDiscreteState(1, np.concatenate(
+            [np.zeros(n), z[nx + nc:]]))
+    sim.Initialize()
+    sim.AdvanceTo(h)  # the sample at 0, not yet the one at h
+    out = [plant.GetMyContextFromRoot(context).get_continuous_state_vector()
+           .CopyToVector(), law_context.get_discrete_state(0).CopyToVector()]
+    if law.delay_periods:
+        out.append(law_context.get_discrete_state(1).CopyToVector()[n:])
+    return np.concatenate(out)
+
+
+def jacobian(f, z0, eps=1e-5):
+    cols = [(f(z0 + eps * e) - f(z0 - eps * e)) / (2 * eps)
+            for e in np.eye(z0.size)]
+    return np.array(cols).T
+
+
+def sorted_poles(M):
+    p = np.linalg.eigvals(M)
+    return p[np.lexsort((p.imag, p.real))]
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_sampled_rigid2_poles_are_the_discretised_design(delay):
+    h = 2e-3
+    plant = RigidTwoLinkPlant()
+    law = DynamicController(K1=40.0, model=plant.model, acceleration="none",
+                            mu=0.05, sample_period=h, delay_periods=delay)
+    diagram = loop(plant, law, np.zeros(6))
+    z0 = np.zeros(4 + 4 + (2 if delay else 0))
+    simulated = jacobian(
+        lambda z: one_period_map(diagram, plant, law, z, h), z0)
+    ours = ds.sampled_loop(law.design, plant.model, h, delay)
+    np.testing.assert_allclose(sorted_poles(simulated),
+                               sorted_poles(ours.M), atol=1e-6)
+    assert ours.spectral_radius() < 1.0
+
+
+def test_the_rules_report_on_flex2_agrees_with_drakes_sampled_loop():
+    """The ideal-torque flex2 at 1 kHz: no mu gives the margins on the
+    refined beam at the damping floor, and the rule says so in one line.
+    Drake's simulated sampled loop agrees with the rule's: at the
+    continuous rule's mu it is unstable, and at the mu the rule keeps its
+    poles are the rule's to 1e-6."""
+    h = 1e-3
+    plant = RigidFlexibleTwoLinkPlant(n_modes=1)
+    law = DynamicController(K1=[100.0, 100.0], model=plant.model,
+                            acceleration="none", sample_period=h)
+    report = law.design.sampled
+    assert not report.realised
+    assert "\n" not in report.report and "0.001 s" in report.report
+    assert min(report.margins.phase_deg) < ds.PHASE_MARGIN_DEG
+    fast = DynamicController(K1=[100.0, 100.0], model=plant.model,
+                             acceleration="none", sample_period=h,
+                             mu=DynamicController(
+                                 K1=[100.0, 100.0], model=plant.model,
+                                 acceleration="none").mu)
+    other = RigidFlexibleTwoLinkPlant(n_modes=1)
+    fast_loop = loop(other, fast, np.zeros(6))
+    z0 = np.zeros(other.num_continuous_states() + 4)
+    unstable = jacobian(lambda z: one_period_map(
+        fast_loop, other, fast, z, h), z0)
+    assert np.max(np.abs(np.linalg.eigvals(unstable))) > 1.0
+    assert ds.sampled_loop(fast.design, plant.model, h).spectral_radius() \
+        > 1.0
+    diagram = loop(RigidFlexibleTwoLinkPlant(n_modes=1), law, np.zeros(6))
+    kept = diagram.GetSystems()[0]
+    simulated = jacobian(
+        lambda z: one_period_map(diagram, kept, law, z, h), z0)
+    ours = ds.sampled_loop(law.design, plant.model, h, 0)
+    np.testing.assert_allclose(sorted_poles(simulated),
+                               sorted_poles(ours.M), atol=1e-6)
+
+
+def sampled_ct_output(h):
+    plant = RigidTwoLinkPlant()
+    law = ComputedTorqueController(plant.model, kp=100.0, kd=20.0,
+                                   sample_period=h)
+    diagram = loop(plant, law, np.array([0.5, -0.3, 0, 0, 0, 0]))
+    sim = Simulator(diagram)
+    sim.get_mutable_integrator().set_target_accuracy(1e-12)
+    sim.AdvanceTo(0.2)
+    return plant.GetMyContextFromRoot(sim.get_context()) \
+        .get_continuous_state_vector().CopyToVector()
+
+
+def test_the_continuous_limit_is_todays_run():
+    """The zero-order hold's error is first order in h: Richardson's
+    extrapolation of h and h / 2 to h = 0 is the continuous law's run."""
+    continuous = sampled_ct_output(None)
+    h = 2e-4
+    limit = 2.0 * sampled_ct_output(h / 2) - sampled_ct_output(h)
+    assert np.max(np.abs(sampled_ct_output(h) - continuous)) > 1e-5
+    np.testing.assert_allclose(limit, continuous, atol=1e-6)
+
+
+def test_sampling_arguments_are_checked():
+    for period, delay in ((0.0, 0), (float("nan"), 0), (1e-3, -1),
+                          (1e-3, 0.5), (None, 1)):
+        with pytest.raises(ValueError, match="sample_period|delay_periods"):
+            check_sampling("law", period, delay)
+    scenario = load_scenario(None)
+    scenario.control.sample_period = -1.0
+    with pytest.raises(ValueError, match="control.sample_period"):
+        scenario.validate()
+
+
+@pytest.fixture(scope="module", params=[1000.0, 500.0])
+def lab_rate_run(request):
+    """flex1 + dynamic designed by the rule at the period (a computation
+    delay of one period), run on the beam refined to 12 modes at 0.5%
+    damping, with the reference model's response and settling time."""
+    rate = request.param
+    scenario = load_scenario(data=f"""
+plant: flex1
+controller: dynamic
+n_modes: 12
+flex1: {{beam: {{damping_ratios: [0.005]}}}}
+model_error: {{n_modes: 2}}
+control: {{sample_period: {1.0 / rate}, delay_periods: 1}}
+duration: 8.0
+""")
+    result = run(scenario)
+    t = result.signals["controlled_output"][0]
+    r = np.ones_like(t)
+    target = reference_model_response(t, r, 0 * r, 0.0, 0.0)
+    t_s = t[np.flatnonzero(np.abs(target - 1.0) > 0.02)[-1] + 1]
+    return result, t_s
+
+
+def test_flex1_dynamic_at_lab_rates_keeps_its_margins_and_settling(
+        lab_rate_run):
+    result, t_s_target = lab_rate_run
+    design = result.metrics["sampled_design"]
+    assert design["realised"] and result.metrics["stable"]
+    assert min(design["gain_margin_db"]) >= ds.GAIN_MARGIN_DB
+    assert min(design["phase_margin_deg"]) >= ds.PHASE_MARGIN_DEG
+    assert result.metrics["settling_time"][0] <= 1.1 * t_s_target
+
+
+@pytest.mark.xfail(strict=True, reason="the rule's slower fast loop lags "
+                   "the reference model by about tau_f = 2 mu / sqrt(K1) "
+                   "= 0.1 s: 1.6e-3 rad at 1 kHz, 2.6e-3 at 500 Hz")
+def test_flex1_dynamic_at_lab_rates_follows_the_reference_model(
+        lab_rate_run):
+    result, t_s_target = lab_rate_run
+    deviation = reference_model_deviation(result, after=t_s_target)
+    assert max(deviation) < 1e-3
