@@ -112,12 +112,13 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
     entries that track an input in error coordinates (``errors`` False:
     every entry as the diagram has it). Raises RuntimeError when a
     system of the diagram has no symbolic form."""
+    plain = diagram.CreateDefaultContext()  # refused before converting
+    if plain.num_discrete_state_groups() or plain.num_abstract_states():
+        raise RuntimeError("the fast path needs a diagram with continuous "
+                           "state only")
     sym = diagram.ToSymbolic()
     context = sym.CreateDefaultContext()
     n = context.num_continuous_states()
-    if context.num_discrete_state_groups() or context.num_abstract_states():
-        raise RuntimeError("the fast path needs a diagram with continuous "
-                           "state only")
     x = list(MakeVectorVariable(n, "x"))
     t = Variable("t")
     context.SetTime(Expression(t))

@@ -57,8 +57,8 @@ def DifferentiatingFilter_(T):
             n = self.n
             self.DeclareVectorInputPort("y", n)
             self.declare_law(T, 2 * n, [
-                LawOutput("y_hat", n, lambda c, x: x[:n], True, False),
-                LawOutput("ydot_hat", n, lambda c, x: x[n:], True, False),
+                LawOutput("y_hat", n, lambda c, x: x[:n], (), False),
+                LawOutput("ydot_hat", n, lambda c, x: x[n:], (), False),
                 LawOutput("yddot_hat", n, self._yddot, held=False),
                 LawOutput("estimate", 3 * n, lambda c, x: np.concatenate(
                     [x, self._yddot(c, x)]), held=False),

@@ -67,14 +67,15 @@ def zoh_gamma(A: np.ndarray, h: float) -> np.ndarray:
 @dataclasses.dataclass
 class LawOutput:
     """One output port of a law: ``value(context, x)`` from the law's
-    state x and its inputs; ``state_only`` when it reads x alone (no
-    direct feedthrough in the continuous form); ``held`` when the sampled
-    form holds it between samples."""
+    state x and its inputs; ``inputs`` the indices of the input ports it
+    reads besides x (its direct feedthrough in the continuous form; ()
+    for x alone, None for every input); ``held`` when the sampled form
+    holds it between samples."""
 
     name: str
     size: int
     value: Callable
-    state_only: bool = False
+    inputs: tuple[int, ...] | None = None
     held: bool = True
 
 
@@ -93,8 +94,11 @@ class Sampling:
             if n_state:
                 self.DeclareContinuousState(n_state)
             for out in outputs:
-                depends = ({self.xc_ticket()} if out.state_only
-                           else {self.all_sources_ticket()})
+                depends = ({self.all_sources_ticket()} if out.inputs is None
+                           else {self.xc_ticket()} | {
+                               self.input_port_ticket(self.get_input_port(i)
+                                                      .get_index())
+                               for i in out.inputs})
                 self.DeclareVectorOutputPort(
                     out.name, BasicVector_[T](out.size),
                     self._live(out), prerequisites_of_calc=depends)

@@ -22,21 +22,19 @@ import dataclasses
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 from drake_flex.systems.controllers.design_loop import (
     linear_plant,
     with_damping,
 )
+from drake_flex.systems.sampling import zoh_gamma
 
 
 def zoh(A: np.ndarray, B: np.ndarray, h: float):
-    """(Phi, Gamma B) of x' = A x + B u with u held over h."""
-    n, m = B.shape
-    block = np.zeros((n + m, n + m))
-    block[:n, :n], block[:n, n:] = A * h, B * h
-    E = expm(block)
-    return E[:n, :n], E[:n, n:]
+    """(Phi, Gamma B) of x' = A x + B u with u held over h: Phi = e^(A h)
+    = I + Gamma A (drake_flex.systems.sampling.zoh_gamma)."""
+    gamma = zoh_gamma(A, h)
+    return np.eye(A.shape[0]) + gamma @ A, gamma @ B
 
 
 def law_matrices(design, S: np.ndarray, nq: int):
@@ -93,13 +91,12 @@ def sampled_loop(design, model, period: float, delay_periods: int = 0,
     M, G, H = np.zeros((N, N)), np.zeros((N, n)), np.zeros((n, N))
     p, c = slice(0, nx), slice(nx, nx + nc)
     M[p, p], M[c, p], M[c, c] = Phi, Gc, Phic
+    G[p] = Gp
     if delay_periods:
         w = slice(nx + nc, N)
         M[w, c] = Cc  # the torque computed now, applied next period
-        G[p] = Gp
         H[:, w] = np.eye(n)
     else:
-        G[p] = Gp
         H[:, c] = Cc
     return SampledLoop(M, G, H, period)
 
@@ -226,9 +223,10 @@ def design_mu(design, fine, period: float, delay_periods: int,
     MU_MAX on a logarithmic grid, whose sampled loop on ``fine`` (the arm
     refined, every mode damped at ``damping_floor``) is stable with
     GAIN_MARGIN_DB and PHASE_MARGIN_DEG at every actuator input. When none
-    does: the stable mu with the largest worst phase margin, and a one-line
-    report (or the continuous mu when none is stable). ``search`` False:
-    the margins of ``design.mu`` itself."""
+    does: the stable mu whose worst margin, in units of the one required
+    (dB / GAIN_MARGIN_DB or deg / PHASE_MARGIN_DEG), is the largest, and a
+    one-line report (or the continuous mu when none is stable).
+    ``search`` False: the margins of ``design.mu`` itself."""
     flexible = fine.n_q > fine.n_u
     plant_model = with_damping(fine, damping_floor) if flexible else fine
     plant = linear_plant(plant_model, None)
@@ -245,8 +243,8 @@ def design_mu(design, fine, period: float, delay_periods: int,
         if found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
             return float(mu), SampledDesign(period, delay_periods,
                                             damping_floor, found, True)
-        worst = min(float(np.min(found.phase_deg)),
-                    float(np.min(found.gain_db)) * 5.0)
+        worst = min(float(np.min(found.phase_deg)) / PHASE_MARGIN_DEG,
+                    float(np.min(found.gain_db)) / GAIN_MARGIN_DB)
         if best is None or worst > best[0]:
             best = (worst, float(mu), found)
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "

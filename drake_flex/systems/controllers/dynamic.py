@@ -195,7 +195,8 @@ def DynamicController_(T):
                 self.DeclareVectorInputPort("yddot", n)
             self.declare_law(T, 2 * n, [LawOutput(
                 "actuation", n, self.actuation_value,
-                state_only=gravity_model is None)], self.state_matrix(),
+                inputs=() if gravity_model is None else (0,))],
+                self.state_matrix(),
                 sample_period, delay_periods)
 
         def _construct_copy(self, other, converter=None):
