@@ -1,0 +1,121 @@
+#!/usr/bin/env python3
+"""The dynamic law designed at a sample period: per arm, rate and motor,
+the mu the rule chooses, whether the sampled loop on the beam refined to
+12 modes at the damping floor keeps 6 dB and 30 degrees at every actuator
+input, and its worst margins; with ``--run``, each design run on that
+refined, lightly damped beam (the law on its default modes) and compared
+with its reference model.
+
+    python scripts/sampled_design.py [--plants flex1,flex2]
+        [--rates 1000,500] [--delay 1] [--reflected 0,2.1e-3]
+        [--n-modes N] [--run]
+
+``--reflected``: a DC motor on every joint whose rotor's inertia J_m G^2
+takes each value [kg m^2] (0: ideal torque; as scripts/motor_effect.py).
+``--run`` prints the settling time t_s against the reference model's and
+the largest |y - y_m| after the reference model has settled.
+"""
+
+import argparse
+import math
+import sys
+
+import numpy as np
+
+from drake_flex.analysis.closed_loop import (
+    reference_model_deviation,
+    reference_model_response,
+)
+from drake_flex.base import interrupts
+from drake_flex.diagram import build_diagram
+from drake_flex.run import run
+from drake_flex.scenario import load_scenario
+
+NAME = "sampled_design.py"
+
+
+def scenario_text(plant: str, rate: float, delay: int, reflected: float,
+                  n_modes: int | None, refined: bool) -> str:
+    text = (f"plant: {plant}\ncontroller: dynamic\n"
+            f"control: {{sample_period: {1.0 / rate!r}, "
+            f"delay_periods: {delay}}}\n")
+    if n_modes is not None and not refined:
+        text += f"n_modes: {n_modes}\n"
+    if reflected > 0.0:
+        text += ("actuators:\n  kind: dc_motor\n  motor:\n"
+                 f"    rotor_inertia: {reflected / 70.0**2!r}\n")
+    if refined:  # the plant refined and lightly damped, the law as before
+        law_modes = n_modes or load_scenario(data=f"plant: {plant}").n_modes
+        text += (f"n_modes: 12\nmodel_error: {{n_modes: {law_modes}}}\n"
+                 f"{plant}: {{beam: {{damping_ratios: [0.005]}}}}\n"
+                 "duration: 8.0\n")
+    return text
+
+
+def numbers(text: str, name: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v]
+    except ValueError:
+        values = []
+    if not values or any(not (math.isfinite(v) and v >= 0) for v in values):
+        raise ValueError(f"--{name} must be numbers >= 0, comma separated")
+    return values
+
+
+def run_row(text: str) -> str:
+    result = run(load_scenario(data=text))
+    t = result.signals["controlled_output"][0]
+    r = np.ones_like(t)
+    target = reference_model_response(t, r, 0 * r, 0.0, 0.0)
+    t_m = t[np.flatnonzero(np.abs(target - 1.0) > 0.02)[-1] + 1]
+    t_s = result.metrics["settling_time"][0]
+    deviation = max(reference_model_deviation(result, after=t_m))
+    return f" t_s {t_s:.3f} s (model {t_m:.3f} s), |y - y_m| {deviation:.2e}"
+
+
+@interrupts.entry_point(NAME)
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--plants", default="flex1,flex2")
+    p.add_argument("--rates", default="1000,500")
+    p.add_argument("--delay", type=int, default=1, choices=(0, 1))
+    p.add_argument("--reflected", default="0,2.1e-3")
+    p.add_argument("--n-modes", type=int, default=None)
+    p.add_argument("--run", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        rates = numbers(args.rates, "rates")
+        reflected = numbers(args.reflected, "reflected")
+        if any(rate <= 0 for rate in rates):
+            raise ValueError("--rates must be > 0 Hz")
+    except ValueError as err:
+        print(f"{NAME}: error: {err}", file=sys.stderr)
+        return 2
+    for plant in [x for x in args.plants.split(",") if x]:
+        for rate in rates:
+            for J in reflected:
+                text = scenario_text(plant, rate, args.delay, J,
+                                     args.n_modes, False)
+                try:
+                    law = build_diagram(load_scenario(data=text)).controller
+                except ValueError as err:
+                    print(f"{NAME}: error: {str(err).splitlines()[0]}",
+                          file=sys.stderr)
+                    return 2
+                found = law.design.sampled
+                m = found.margins
+                line = (f"{plant:6} {rate:6g} Hz J_m G^2 {J:7.3g}: "
+                        f"mu {law.mu:.3g} s, "
+                        f"{'realised' if found.realised else 'NOT realised'}")
+                if m is not None:
+                    line += (f", {np.min(m.gain_db):.1f} dB, "
+                             f"{np.min(m.phase_deg):.1f} deg")
+                if args.run and found.realised:
+                    line += run_row(scenario_text(
+                        plant, rate, args.delay, J, args.n_modes, True))
+                print(line, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
