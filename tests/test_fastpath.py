@@ -98,24 +98,27 @@ def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
     assert fast.derivative_evaluations < 0.5 * slow.derivative_evaluations
 
 
-@pytest.mark.parametrize(("backend", "integrator"), COMPILED)
-def test_fast_path_stops_a_diverging_run_and_keeps_its_logs(backend,
-                                                            integrator):
+def test_fast_path_stops_a_diverging_run_and_keeps_its_logs():
+    """Every backend stops where the Python systems stop (their run, 45 s
+    of tiny steps into the divergence, made once)."""
     s = Scenario.for_plant("flex1", "rigid-dynamic")
     s.duration = 0.1
-    s.fast_path_backend, s.fast_path_integrator = backend, integrator
-    result = run(s)
-    assert result.fast_path and result.diverged
-    assert result.metrics["backend"] == backend
-    assert 0.005 < result.metrics["diverged_at"] < 0.05
-    assert "exceeds its divergence limit" in result.metrics["reason"]
-    t, x = result.signals["state"]
-    assert t[-1] == pytest.approx(result.metrics["diverged_at"])
-    assert np.all(np.isfinite(x))
-    s.fast_path = False  # the Python systems stop at the same time
+    s.fast_path = False
     slow = run(s)
-    assert slow.metrics["diverged_at"] == pytest.approx(
-        result.metrics["diverged_at"], rel=1e-2)
+    assert slow.diverged and slow.metrics["backend"] == "python"
+    s.fast_path = True
+    for backend, integrator in COMPILED:
+        s.fast_path_backend, s.fast_path_integrator = backend, integrator
+        result = run(s)
+        assert result.fast_path and result.diverged
+        assert result.metrics["backend"] == backend
+        assert 0.005 < result.metrics["diverged_at"] < 0.05
+        assert "exceeds its divergence limit" in result.metrics["reason"]
+        t, x = result.signals["state"]
+        assert t[-1] == pytest.approx(result.metrics["diverged_at"])
+        assert np.all(np.isfinite(x))
+        assert slow.metrics["diverged_at"] == pytest.approx(
+            result.metrics["diverged_at"], rel=1e-2), backend
 
 
 def test_meshcat_uses_the_python_systems():

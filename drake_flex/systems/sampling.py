@@ -171,7 +171,7 @@ class Sampling:
 
     def _reader(self, offset: int, size: int):
         def calc(context, output):
-            held = context.get_discrete_state(self._held_group).value()
+            held = context.get_discrete_state(self._held_group).CopyToVector()
             output.SetFromVector(held[offset:offset + size])
         return calc
 
@@ -186,7 +186,8 @@ class Sampling:
         if self._held_size:
             now = self._held_now(context, x)
             if self.delay_periods:
-                held = context.get_discrete_state(self._held_group).value()
+                held = context.get_discrete_state(
+                    self._held_group).CopyToVector()
                 now = np.concatenate([held[self._held_size:], now])
             discrete_state.set_value(self._held_group, now)
         if self._n_state:

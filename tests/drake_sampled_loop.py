@@ -1,0 +1,109 @@
+"""Drake's own linearisation of a digital law's loop, for checking the
+design rule's sampled loop (drake_flex.systems.controllers.design_sampled
+and ct_sampled) on the refined, lightly damped beam without our
+discretisation: the plant (a PlanarChainPlant of the refined model)
+linearised at rest by Drake's ``Linearize``, discretised with its input
+held by Drake's ``DiscreteTimeApproximation``, the law (and its
+differentiating filter) as the package's discrete systems, and the
+whole loop, open at the actuator inputs, linearised by ``Linearize``."""
+
+import numpy as np
+from pydrake.autodiffutils import (
+    ExtractGradient,
+    ExtractValue,
+    InitializeAutoDiff,
+)
+from pydrake.systems.analysis import DiscreteTimeApproximation
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    Linearize,
+    MatrixGain,
+)
+
+from drake_flex.systems.controllers.ct_sampled import projection
+from drake_flex.systems.controllers.design_sampled import SampledLoop
+from drake_flex.systems.plants import PlanarChainPlant
+
+
+def discrete_plant(fine, port: str, h: float):
+    """The refined arm linearised at rest, its input held over ``h``,
+    with the output ``port`` (state or controlled_output)."""
+    plant = PlanarChainPlant(fine)
+    context = plant.CreateDefaultContext()
+    plant.get_input_port(0).FixValue(context, np.zeros(fine.n_u))
+    linear = Linearize(
+        plant, context, input_port_index=plant.get_input_port(0).get_index(),
+        output_port_index=plant.GetOutputPort(port).get_index())
+    return DiscreteTimeApproximation(linear, h)
+
+
+def drake_loop(law, diff_filter, fine, h: float) -> SampledLoop:
+    """The loop of ``law`` (its ``diff_filter`` or None) on ``fine``,
+    open at every actuator input: d -> arm -> law -> u, as Drake
+    linearises it (x[k+1] = A x + B d, u = C x)."""
+    n = fine.n_u
+    reads_state = law.HasInputPort("estimated_state")
+    builder = DiagramBuilder()
+    arm = builder.AddSystem(discrete_plant(
+        fine, "state" if reads_state else "controlled_output", h))
+    builder.AddSystem(law)
+    source = builder.AddSystem(ConstantVectorSource(np.zeros(3 * n)))
+    builder.Connect(source.get_output_port(), law.GetInputPort("reference"))
+    if reads_state:
+        read = builder.AddSystem(MatrixGain(projection(law.model, fine)))
+        builder.Connect(arm.get_output_port(), read.get_input_port())
+        builder.Connect(read.get_output_port(),
+                        law.GetInputPort("estimated_state"))
+    else:
+        builder.Connect(arm.get_output_port(),
+                        law.GetInputPort("controlled_output"))
+    if diff_filter is not None:
+        builder.AddSystem(diff_filter)
+        split = builder.AddSystem(Demultiplexer([n, n]))
+        builder.Connect(arm.get_output_port(), split.get_input_port())
+        builder.Connect(split.get_output_port(0),
+                        diff_filter.GetInputPort("y"))
+        builder.Connect(diff_filter.GetOutputPort("yddot_hat"),
+                        law.GetInputPort("yddot"))
+    builder.ExportInput(arm.get_input_port(), "d")
+    builder.ExportOutput(law.GetOutputPort("actuation"), "u")
+    return linearised_update(builder.Build(), h)
+
+
+def linearised_update(diagram, h: float) -> SampledLoop:
+    """(A, B, C) of a discrete diagram's unique periodic update at rest,
+    x[k+1] = A x[k] + B d, u = C x[k], by Drake's automatic
+    differentiation (Linearize takes one discrete group only; a digital
+    law keeps its state and its held torque in two)."""
+    ad = diagram.ToAutoDiffXd()
+    context = ad.CreateDefaultContext()
+    groups = [context.get_discrete_state(i).size()
+              for i in range(context.num_discrete_state_groups())]
+    nx, nd = sum(groups), ad.get_input_port(0).size()
+    seeded = InitializeAutoDiff(np.zeros(nx + nd))
+    offset = 0
+    for i, size in enumerate(groups):
+        context.SetDiscreteState(i, seeded[offset:offset + size, 0])
+        offset += size
+    ad.get_input_port(0).FixValue(context, seeded[nx:, 0])
+    update = ad.EvalUniquePeriodicDiscreteUpdate(context)
+    nxt = np.concatenate([update.get_vector(i).CopyToVector()
+                          for i in range(len(groups))])
+    AB = ExtractGradient(nxt)
+    CD = ExtractGradient(ad.get_output_port(0).Eval(context))
+    assert np.allclose(ExtractValue(nxt), 0.0)
+    assert np.allclose(CD[:, nx:], 0.0)  # the torque is held: no feedthrough
+    A, B, C = AB[:, :nx], AB[:, nx:], CD[:, :nx]
+    keep = [i for i in range(nx) if not placeholder(A, B, C, i)]
+    return SampledLoop(A[np.ix_(keep, keep)], B[keep], C[:, keep], h)
+
+
+def placeholder(A, B, C, i: int) -> bool:
+    """State i is a placeholder (the one-entry group a sampled system
+    without state, or without held outputs, keeps): kept as it is, read
+    by nothing, moved by nothing."""
+    e = np.eye(A.shape[0])[i]
+    return bool(np.array_equal(A[i], e) and np.array_equal(A[:, i], e)
+                and not B[i].any() and not C[:, i].any())
