@@ -148,6 +148,8 @@ def _observer(builder: DiagramBuilder, scenario: Scenario, plant,
         builder, model, observer.GetOutputPort("estimated_state"), scenario)
     loggers["estimated_output"] = LogVectorOutput(estimate, builder,
                                                   scenario.log_period)
+    loggers["estimated_disturbance"] = LogVectorOutput(
+        observer.GetOutputPort("disturbance"), builder, scenario.log_period)
     return observer
 
 

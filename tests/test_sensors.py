@@ -3,15 +3,15 @@
 gauges their strain with seeded noise; on exact sensors and the exact
 model the observer reproduces the arm's output (an independent check of
 its prediction: the arm itself, integrated by Drake's Simulator); and the
-digital main arm through quantised encoders and a noisy gauge keeps its
-reference model."""
+main diagram on a lab arm (geared motors, 1 kHz) through quantised
+encoders and a noisy gauge keeps its reference model."""
 
 import math
 
 import numpy as np
 import pytest
 
-from drake_flex.analysis.closed_loop import reference_model_deviation
+from drake_flex.analysis.closed_loop import reference_model_response
 from drake_flex.models.sensing import sensor_matrix
 from drake_flex.run import run
 from drake_flex.scenario import load_scenario
@@ -21,7 +21,6 @@ from drake_flex.systems.plants import FlexibleLinkPlant
 from drake_flex.systems.sensors import Sensors
 
 MEASURED = {"sensors.kind": "measured"}
-T_S_REFERENCE = 5.834  # the reference model's 2% settling time (Td = 1 s)
 
 
 def test_encoders_read_the_nearest_count_and_gauges_their_noise():
@@ -59,20 +58,51 @@ def test_the_observer_on_exact_sensors_is_the_arm():
     assert max(error["ydot_max"]) < 5e-4
 
 
-def test_the_digital_arm_through_its_sensors_keeps_the_reference_model():
-    """flex2 on geared motors at 1 kHz (one period of delay), 4096-count
-    encoders and a gauge with 1e-6 of noise: within 2e-3 rad of the
-    reference model after it settles, settled within 10% of its time, the
-    estimate's errors reported."""
-    result = run(apply(load_named("flex2_geared_1khz"),
-                       {**MEASURED, "duration": 8.0}))
+def test_the_main_diagram_on_a_lab_arm_keeps_the_reference_model():
+    """diagrams/main_lab.yaml up to its disturbance: the main diagram
+    (the law with its filter, the prefilter, the torque limit) on geared
+    motors at 1 kHz through 4096-count encoders and a gauge with 1e-6 of
+    noise. The rule realises it; once the reference model has settled
+    (2% of its final value, on the run's prefiltered reference) y stays
+    within 2e-3 rad of it until the disturbance; the estimate's errors
+    are reported."""
+    result = run(apply(load_named("main_lab"), {"duration": 10.0}))
     m = result.metrics
-    assert m["stable"] and max(m["settling_time"]) <= 1.1 * T_S_REFERENCE
-    assert max(reference_model_deviation(result, after=T_S_REFERENCE)) \
-        < 2e-3
+    assert m["stable"] and m["sampled_design"]["realised"]
+    cfg = result.scenario.dynamic
+    t, y = result.signals["controlled_output"]
+    _, ref = result.signals["reference"]
+    for i in range(2):
+        y_m = reference_model_response(t, ref[i], ref[2 + i], y[i, 0],
+                                       y[2 + i, 0], cfg.Td, cfg.xi,
+                                       cfg.b1, cfg.b0)
+        settled = t[np.flatnonzero(np.abs(y_m - 1.0) > 0.02)[-1] + 1]
+        assert 5.0 < settled < 9.0
+        assert np.max(np.abs(y[i] - y_m)[t >= settled]) < 2e-3
     error = m["estimation_error"]
     assert set(error) == {"y_max", "ydot_rms", "ydot_max"}
     assert 0.0 < max(error["ydot_rms"]) < 0.02  # quantisation's, reported
+
+
+def test_the_observer_estimates_a_torque_the_law_does_not_know():
+    """The geared flex2 at rest at 1 kHz, through its sensors, pushed by
+    0.1 N m at the shoulder from 0.5 s: the observer's disturbance state
+    finds that torque (its mean over the last 0.5 s within 2%, the
+    elbow's within 2e-3 N m; before the push the encoders' quantisation
+    moves it by 2.1e-3 N m at most, asserted below 5%), so the
+    estimated rate carries no bias and the law brings y back (without
+    that state y stays about 0.08 rad off: A1 / A0 times the rate's
+    bias)."""
+    result = run(apply(load_named("flex2_geared_1khz"), {
+        **MEASURED, "reference.target": [0.0, 0.0],
+        "disturbance.torque": [0.1, 0.0], "disturbance.start_time": 0.5,
+        "duration": 4.0}))
+    t, d = result.signals["estimated_disturbance"]
+    assert np.max(np.abs(d[:, t < 0.5])) < 5e-3
+    late = d[:, t >= t[-1] - 0.5].mean(axis=1)
+    assert abs(late[0] - 0.1) < 2e-3 and abs(late[1]) < 2e-3
+    _, y = result.signals["controlled_output"]
+    assert np.max(np.abs(y[:2, -1])) < 0.3 * np.max(np.abs(y[:2]))
 
 
 @pytest.mark.parametrize("text, what", [
@@ -82,6 +112,7 @@ def test_the_digital_arm_through_its_sensors_keeps_the_reference_model():
      "sensors: {kind: measured}\n", "lqr reads the whole state"),
     ("sensors: {encoder_counts: -1}\n", "sensors.encoder_counts"),
     ("sensors: {strain_std: .nan}\n", "sensors.strain_std"),
+    ("sensors: {disturbance_noise: -1}\n", "sensors.disturbance_noise"),
     ("sensors: {kind: camera}\n", "sensors.kind"),
 ])
 def test_bad_sensors_are_refused_in_one_line(text, what):

@@ -8,6 +8,7 @@ from drake_flex.base.checks import check_choice, check_positive
 SENSOR_KINDS = ("exact", "measured")
 # laws that read neither y nor the joints through the observer
 OWN_SENSING = ("lqr", "lqg")
+DISTURBANCE_NOISE = 1.0e-4  # (N m)^2 / s
 
 
 @dataclasses.dataclass
@@ -22,13 +23,17 @@ class SensorsConfig:
     sample uses that sample's measurement), the noise drawn from
     ``seed``. ``process_noise`` [(N m)^2 s per joint] is
     the torque noise the observer's Kalman gain assumes: larger follows
-    unmodelled torques (friction, a disturbance) faster, smaller filters
-    the sensors' noise more."""
+    unmodelled torques faster, smaller filters the sensors' noise more.
+    ``disturbance_noise`` [(N m)^2 / s per joint] is the random walk of
+    the torque the observer estimates beside the state (a disturbance,
+    friction its model lacks), so that a constant one leaves no bias in
+    the estimate (0: none estimated)."""
 
     kind: str = "exact"
     encoder_counts: int = 4096
     strain_std: float = 1.0e-6
     process_noise: float = 1.0e-6
+    disturbance_noise: float = DISTURBANCE_NOISE
     seed: int = 0
 
     def validate(self, law: str, sample_period: float | None) -> None:
@@ -49,6 +54,11 @@ class SensorsConfig:
         if not 1e-12 <= self.process_noise <= 1e12:
             raise ValueError("sensors.process_noise must be in [1e-12, "
                              f"1e12] (N m)^2 s, got {self.process_noise!r}")
+        noise = self.disturbance_noise
+        if isinstance(noise, bool) or not isinstance(noise, (int, float)) \
+                or not (noise == 0 or 1e-12 <= noise <= 1e12):
+            raise ValueError("sensors.disturbance_noise must be 0 or in "
+                             f"[1e-12, 1e12] (N m)^2 / s, got {noise!r:.40}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) \
                 or not 0 <= self.seed < 2**32:
             raise ValueError(f"sensors.seed must be in [0, 2^32), got "

@@ -202,17 +202,19 @@ FILTER_SAMPLES = 0.5
 def _candidates(design, search: bool, acceleration: str, period: float):
     """(mu, filter_mu) pairs, slowest fast loop last; the filter from
     FILTER_RATIOS times the fast loop's sqrt(max K1) / mu unless given,
-    no faster than FILTER_SAMPLES / period."""
+    no faster than FILTER_SAMPLES / period, and that fastest filter
+    (where a ratio asks for a faster one, it instead)."""
     mus = (np.geomspace(design.mu, max(MU_MAX, design.mu), MU_STEPS)
            if search else [design.mu])
+    fastest = period / FILTER_SAMPLES
     for mu in mus:
         if acceleration != "filter" or np.isfinite(design.filter_mu):
             yield float(mu), design.filter_mu
             continue
-        for c in FILTER_RATIOS:
-            filter_mu = float(mu / (c * np.sqrt(design.K1.max())))
-            if filter_mu >= period / FILTER_SAMPLES:
-                yield float(mu), filter_mu
+        filters = {max(float(mu / (c * np.sqrt(design.K1.max()))), fastest)
+                   for c in FILTER_RATIOS} | {fastest}
+        for filter_mu in sorted(filters, reverse=True):
+            yield float(mu), filter_mu
 
 
 def design_mu(design, fine, period: float, delay_periods: int,
