@@ -9,6 +9,7 @@ with its reference model.
     python scripts/sampled_design.py [--plants flex1,flex2]
         [--rates 1000,500] [--delay 1] [--reflected 0,2.1e-3] [--geared]
         [--acceleration none] [--floors 0.005] [--n-modes N] [--run]
+        [--step 1.0]
 
 ``--reflected``: a DC motor on every joint whose rotor's inertia J_m G^2
 takes each value [kg m^2] (0: ideal torque; as scripts/motor_effect.py).
@@ -20,7 +21,8 @@ margins checked at the period, drake_flex.systems.controllers.ct_sampled).
 ``--floors``: the modal damping floors (design.damping_floor) the designs
 must survive, and the refined beam's damping in the runs.
 ``--run`` prints the settling time t_s against the reference model's and
-the largest |y - y_m| after the reference model has settled.
+the largest |y - y_m| after the reference model has settled, per radian
+of the step ``--step`` (1 rad; a small one shows the linear loop's).
 """
 
 import argparse
@@ -56,7 +58,8 @@ def geared_motor() -> str:
 
 def scenario_text(plant: str, rate: float, delay: int, reflected,
                   n_modes: int | None, refined: bool,
-                  acceleration: str = "none", floor: float = 0.005) -> str:
+                  acceleration: str = "none", floor: float = 0.005,
+                  step: float = 1.0) -> str:
     law = ("controller: ct\n" if acceleration == "ct" else
            f"controller: dynamic\ndynamic: {{acceleration: {acceleration}}}\n")
     text = (f"plant: {plant}\n{law}"
@@ -75,6 +78,8 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
         text += (f"n_modes: 12\nmodel_error: {{n_modes: {law_modes}}}\n"
                  f"{plant}: {{beam: {{damping_ratios: [{floor!r}]}}}}\n"
                  "duration: 8.0\n")
+        joints = len(load_scenario(data=f"plant: {plant}").reference.target)
+        text += f"reference: {{target: {[float(step)] * joints}}}\n"
     return text
 
 
@@ -88,15 +93,17 @@ def numbers(text: str, name: str) -> list[float]:
     return values
 
 
-def run_row(text: str) -> str:
+def run_row(text: str, step: float = 1.0) -> str:
+    """t_s and the largest |y - y_m| per rad of step after y_m settles."""
     result = run(load_scenario(data=text))
     t = result.signals["controlled_output"][0]
     r = np.ones_like(t)
     target = reference_model_response(t, r, 0 * r, 0.0, 0.0)
     t_m = t[np.flatnonzero(np.abs(target - 1.0) > 0.02)[-1] + 1]
     t_s = result.metrics["settling_time"][0]
-    deviation = max(reference_model_deviation(result, after=t_m))
-    return f" t_s {t_s:.3f} s (model {t_m:.3f} s), |y - y_m| {deviation:.2e}"
+    deviation = max(reference_model_deviation(result, after=t_m)) / step
+    return (f" t_s {t_s:.3f} s (model {t_m:.3f} s), |y - y_m| "
+            f"{deviation:.2e} per rad")
 
 
 @interrupts.entry_point(NAME)
@@ -112,6 +119,7 @@ def main(argv=None) -> int:
     p.add_argument("--floors", default="0.005")
     p.add_argument("--n-modes", type=int, default=None)
     p.add_argument("--run", action="store_true")
+    p.add_argument("--step", type=float, default=1.0)
     args = p.parse_args(argv)
     try:
         rates = numbers(args.rates, "rates")
@@ -122,6 +130,8 @@ def main(argv=None) -> int:
             raise ValueError("--rates must be > 0 Hz")
         if any(f >= 1.0 for f in floors):
             raise ValueError("--floors must be damping ratios in [0, 1)")
+        if not (math.isfinite(args.step) and 0.0 < args.step <= 3.0):
+            raise ValueError("--step must be a step in (0, 3] rad")
     except ValueError as err:
         print(f"{NAME}: error: {err}", file=sys.stderr)
         return 2
@@ -153,7 +163,7 @@ def main(argv=None) -> int:
         if args.run and found.realised:
             line += run_row(scenario_text(
                 plant, rate, args.delay, J, args.n_modes, True,
-                args.acceleration, floor))
+                args.acceleration, floor, args.step), args.step)
         print(line, flush=True)
     return 0
 

@@ -215,8 +215,9 @@ def test_flex1_integrated_at_lab_rates_keeps_its_margins_and_its_lag(
     the refined beam and settled within 10% of the reference model's
     time. It does not follow the reference model within 1e-3 rad: its
     slower fast loop lags (1.6e-3 rad at 1 kHz, 2.6e-3 at 500 Hz), as the
-    rule's lag estimate tau_f |y_m'(t_s)| says, an upper bound within 20%
-    of the run, and its report names the Td it would follow (next test).
+    rule's deviation (its sampled loop's linear step response,
+    fast_lag.loop_deviation) says, within 20% of the run, and its report
+    names the Td it would follow (next test).
     One test per run: a module fixture is built once per worker."""
     result, t_s_target = lab_rate_run
     design = assert_designed_and_settled(result, t_s_target)
@@ -409,8 +410,8 @@ def test_flex1_with_its_filter_at_lab_rates_follows_the_reference_model(
         lab_rate_filter_run):
     """The law with its filter, designed at the period: margins met on
     the refined beam, settled within 10% of the reference model's time,
-    within 1e-3 rad of it after, and its lag estimate (tau_f - 2 d mu_f)
-    an upper bound within 20% of what the run shows."""
+    within 1e-3 rad of it after, and the rule's deviation (its sampled
+    loop's linear step response) within 20% of what the run shows."""
     result, t_s_target = lab_rate_filter_run
     design = assert_designed_and_settled(result, t_s_target)
     measured = max(reference_model_deviation(result, after=t_s_target))

@@ -171,23 +171,31 @@ class SampledDesign:
                                      else m.phase_deg.tolist())}
 
 
-def with_lag(design, found: SampledDesign,
-             acceleration: str = "none") -> SampledDesign:
+def with_lag(design, found: SampledDesign, loop: SampledLoop,
+             S: np.ndarray, acceleration: str = "none") -> SampledDesign:
     """``found`` with the lag of ``design``'s fast loop, the deviation it
-    leaves after settling and the fastest Td it follows within 1e-3 rad
-    (drake_flex.systems.controllers.fast_lag), its report when too slow.
-    The lag is tau_f; with ``acceleration`` filter, tau_f - 2 d mu_f: the
-    law acts on yddot_hat ~ yddot (1 - 2 d mu_f s), so the fast loop's
-    ydd + tau_f yddd = F becomes ydd + (tau_f - 2 d mu_f) yddd = F."""
+    leaves after settling (``fast_lag.loop_deviation`` of ``loop``, the
+    sampled loop whose plant output is y = S q) and the fastest Td it
+    follows within 1e-3 rad (deviation and Td in proportion), its report
+    when too slow. The lag is tau_f; with ``acceleration`` filter,
+    tau_f - 2 d mu_f: the law acts on yddot_hat ~ yddot (1 - 2 d mu_f s),
+    so the fast loop's ydd + tau_f yddd = F becomes ydd + (tau_f - 2 d
+    mu_f) yddd = F."""
     lag = float(np.max(design.tau_f))
     if acceleration == "filter":
         lag = abs(lag - 2.0 * design.filter_d * design.filter_mu)
+    n, nq = S.shape
+    y_rows = np.zeros((n, loop.M.shape[0]))
+    y_rows[:, :nq] = S
+    filter_rows = (2 * nq + 2 * n + np.arange(n) if acceleration == "filter"
+                   else None)
     found.lag = lag
-    found.settled_deviation = fast_lag.settled_deviation(
-        lag, design.Td, design.xi)
-    found.fastest_Td = fast_lag.fastest_Td(lag, design.Td, design.xi)
+    found.settled_deviation = fast_lag.loop_deviation(
+        loop.M, loop.period, y_rows, filter_rows, design.Td, design.xi)
+    tol = fast_lag.TRACKING_TOLERANCE
+    found.fastest_Td = design.Td * found.settled_deviation / tol
     found.report = found.report or fast_lag.lag_report(
-        lag, design.Td, design.xi)
+        lag, design.Td, found.settled_deviation)
     return found
 
 
@@ -244,12 +252,12 @@ def design_mu(design, fine, period: float, delay_periods: int,
         found = margins(loop)
         if found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
             return trial, with_lag(trial, SampledDesign(
-                period, delay_periods, damping_floor, found, True),
-                acceleration)
+                period, delay_periods, damping_floor, found, True), loop,
+                plant[2], acceleration)
         worst = min(float(np.min(found.phase_deg)) / PHASE_MARGIN_DEG,
                     float(np.min(found.gain_db)) / GAIN_MARGIN_DB)
         if best is None or worst > best[0]:
-            best = (worst, trial, found)
+            best = (worst, trial, found, loop)
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
              f"{100 * damping_floor:g}% damping")
@@ -265,13 +273,14 @@ def design_mu(design, fine, period: float, delay_periods: int,
             period, delay_periods, damping_floor, None, False,
             f"{tried} keeps the dynamic loop stable {where}" if search
             else f"{tried} leaves the dynamic loop unstable {where}")
-    _, trial, found = best
+    _, trial, found, loop = best
     return trial, with_lag(trial, SampledDesign(
         period, delay_periods, damping_floor, found, False,
         f"{tried} {'gives' if search else 'falls short of'} "
         f"{GAIN_MARGIN_DB:g} dB and {PHASE_MARGIN_DEG:g} deg "
         f"{where}; mu = {trial.mu:.3g} s has {np.min(found.gain_db):.1f} dB"
-        f" and {np.min(found.phase_deg):.1f} deg"), acceleration)
+        f" and {np.min(found.phase_deg):.1f} deg"), loop, plant[2],
+        acceleration)
 
 
 __all__ = ["DAMPING_FLOOR", "GAIN_MARGIN_DB", "PHASE_MARGIN_DEG", "Margins",
