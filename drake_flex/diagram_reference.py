@@ -1,6 +1,7 @@
-"""The scenario's reference source in a diagram: a step, a sine or a
-spin-up, through the second-order prefilter and the input shaper where
-the scenario asks for them (drake_flex.diagram wires it to the law)."""
+"""The scenario's reference source in a diagram: a step, a sine, a
+spin-up or a recorded table (input.kind reference), through the
+second-order prefilter and the input shaper where the scenario asks for
+them (drake_flex.diagram wires it to the law)."""
 
 from __future__ import annotations
 
@@ -27,6 +28,15 @@ def add_reference(
     build_diagram, for an input shaper whose mode is the loop's own."""
     ref = scenario.reference
     n = scenario.num_joints()
+    recorded = scenario.input
+    if recorded.file is not None and recorded.kind == "reference":
+        from drake_flex.systems.recorded import recorded_source
+
+        table = recorded.table()
+        source = builder.AddSystem(recorded_source(
+            table.time, table.signals(recorded.column), recorded.hold,
+            "reference", derivatives=2))
+        return source.get_output_port(), None
     if ref.kind == "sine":
         source = builder.AddSystem(SineReference(ref.amplitude, ref.frequency))
         return source.get_output_port(), None

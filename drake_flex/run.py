@@ -212,6 +212,8 @@ def python_systems_reason(scenario: Scenario, meshcat=None) -> str | None:
         return why
     if meshcat is not None:
         return "Meshcat draws the arm as it runs (--meshcat, --html)"
+    if scenario.input.file is not None:
+        return "a recorded input (input.file) is played by the Python systems"
     return None
 
 

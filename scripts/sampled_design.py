@@ -56,6 +56,15 @@ def geared_motor() -> str:
     return f"actuators: {{kind: dc_motor, motor: {{{fields}}}}}\n"
 
 
+def beams(plant: str, floor: float) -> str:
+    """Every flexible link's beam at the damping ``floor``, as YAML."""
+    names = [f.name for f in dataclasses.fields(
+        load_scenario(data=f"plant: {plant}").plant_params())
+        if f.name.startswith("beam")]
+    return ", ".join(f"{name}: {{damping_ratios: [{floor!r}]}}"
+                     for name in names)
+
+
 def scenario_text(plant: str, rate: float, delay: int, reflected,
                   n_modes: int | None, refined: bool,
                   acceleration: str = "none", floor: float = 0.005,
@@ -76,7 +85,7 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
     if refined:  # the plant refined and lightly damped, the law as before
         law_modes = n_modes or load_scenario(data=f"plant: {plant}").n_modes
         text += (f"n_modes: 12\nmodel_error: {{n_modes: {law_modes}}}\n"
-                 f"{plant}: {{beam: {{damping_ratios: [{floor!r}]}}}}\n"
+                 f"{plant}: {{{beams(plant, floor)}}}\n"
                  "duration: 8.0\n")
         joints = len(load_scenario(data=f"plant: {plant}").reference.target)
         text += f"reference: {{target: {[float(step)] * joints}}}\n"

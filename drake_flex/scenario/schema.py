@@ -23,6 +23,7 @@ from drake_flex.base import checks
 from drake_flex.base.checks import check_choice, check_vector
 from drake_flex.compiled.backends import BACKENDS, INTEGRATORS
 from drake_flex.models.beam import MAX_MODES
+from drake_flex.scenario.input_section import InputConfig
 from drake_flex.scenario.sections import (
     RIGID_TARGET,
     ActuatorsConfig,
@@ -77,6 +78,7 @@ class ScenarioBase:
     control: ControlConfig = _field(ControlConfig)
     design: DesignConfig = _field(DesignConfig)
     sensors: SensorsConfig = _field(SensorsConfig)
+    input: InputConfig = _field(InputConfig)
     model_error: ModelErrorConfig = _field(ModelErrorConfig)
     payload_change: PayloadChangeConfig = _field(PayloadChangeConfig)
     divergence: DivergenceConfig = _field(DivergenceConfig)
@@ -184,6 +186,7 @@ class ScenarioBase:
         self.design.validate()
         self.sensors.validate(self.law_kind().name,
                               self.control.sample_period)
+        self.input.validate(n, self.law_kind().name, self.duration)
         for name in ("max_abs_state", "max_abs_internal_state"):
             if not getattr(self.divergence, name) > 0.0:
                 raise ValueError(
