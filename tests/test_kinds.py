@@ -40,7 +40,8 @@ def _cli(args, env, cwd):
 
 
 def test_the_shipped_kinds_are_registered_once():
-    assert set(kinds.plants()) == {"rigid2", "flex1", "flex2", "flexflex"}
+    assert set(kinds.plants()) == {"rigid2", "flex1", "flex2", "flexflex",
+                                   "rotflex"}
     assert set(kinds.laws()) >= {"pd", "ct", "loc", "dynamic"}
     assert "rigid-dynamic" in kinds.law_names()
     fields = Scenario.__dataclass_fields__

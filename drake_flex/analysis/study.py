@@ -84,7 +84,7 @@ def sensitivities(plant_name: str, n_modes=None) -> dict:
 
     out = {}
     for name, kind in kinds.laws().items():
-        if kind.plants is not None and plant_name not in kind.plants:
+        if not kind.supports(plant_name) or not kind.feedback:
             continue
         scenario = scenario_for(plant_name, name, n_modes)
         if hasattr(scenario.law_config(), "sensor_noise"):

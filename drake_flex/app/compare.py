@@ -25,9 +25,10 @@ ARM_SETTINGS = {"flex1": {"flex1.beam.payload_mass": 0.2,
 
 
 def laws_for(arm: str) -> list[str]:
-    """The registered laws that run on ``arm`` (aliases left out)."""
+    """The registered feedback laws that run on ``arm`` (aliases left
+    out)."""
     return [name for name, kind in kinds.laws().items()
-            if kind.supports(arm)]
+            if kind.supports(arm) and kind.feedback]
 
 
 def scenario(arm: str, law: str, condition: str, duration: float = 10.0):

@@ -107,6 +107,8 @@ class LawKind:
         symbolic: ``symbolic(config)`` -> None when the law's systems
             convert to Expression (its runs compile), else why not (its
             runs use the Python systems and say so); None: always.
+        feedback: False for a law that reads nothing (a recorded command
+            played open loop): no loop to linearise or compare.
     """
 
     name: str
@@ -124,6 +126,7 @@ class LawKind:
     flags: dict = dataclasses.field(default_factory=dict)
     adjust_plant: Callable[[Any, Any], Any] | None = None
     symbolic: Callable[[Any], str | None] | None = None
+    feedback: bool = True
 
     def supports(self, plant: str) -> bool:
         """Whether the law runs on the plant kind ``plant``."""

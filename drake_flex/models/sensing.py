@@ -15,6 +15,13 @@ standard deviation ``strain_std`` drawn at every sample.
 ``sensor_matrix`` is C_m of m = C_m x on x = [q, v] (before
 quantisation and noise); ``measurement_std`` the standard deviation per
 row that an estimator takes as its noise.
+
+A lab's root gauge is read as a deflection angle: its strain times the
+factor that makes it the tip's angle from the hub's line, w(l) / l, in
+the first mode, c = Phi_1(1) / (l (h / 2) Phi_1''(0) / l^2)
+(``gauge_angle_matrix``). It reads w(l) / l exactly while the link bends
+in its first mode only; a higher mode, whose curvature at the root is
+larger for the same tip angle, reads larger.
 """
 
 from __future__ import annotations
@@ -50,6 +57,30 @@ def sensor_matrix(model) -> np.ndarray:
             zip(links, model.link_beams(), strict=True), start=n):
         C[row, n + cols.start:n + cols.stop] = 0.5 * beam.thickness \
             * link.shapes.ddphi(np.zeros(1))[:, 0] / link.length**2
+    return C
+
+
+def gauge_angle_matrix(model) -> np.ndarray:
+    """Rows of each flexible link's root gauge read as its deflection
+    angle (module doc), on the state [q, v] of ``model``."""
+    n = model.n_u
+    C = sensor_matrix(model)[n:]
+    for row, (_, link, cols) in enumerate(model.flexible_links):
+        first = n + cols.start
+        tip = link.shapes.phi(np.ones(1))[0, 0] / link.length
+        C[row] *= tip / C[row, first]
+    return C
+
+
+def tip_angle_matrix(model) -> np.ndarray:
+    """Rows of w(l) / l of each flexible link on [q, v] (the mode shapes
+    at the tip)."""
+    n, nq = model.n_u, model.n_q
+    links = model.flexible_links
+    C = np.zeros((len(links), 2 * nq))
+    for row, (_, link, cols) in enumerate(links):
+        C[row, n + cols.start:n + cols.stop] = link.shapes.phi(
+            np.ones(1))[:, 0] / link.length
     return C
 
 

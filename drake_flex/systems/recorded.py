@@ -2,12 +2,20 @@
 ``PiecewisePolynomial`` through the samples, held between them (zero-order
 hold: the value of the last sample; first-order hold: the line between
 the two around t), its output port named for what it feeds.
+
+Evenly sampled records held zero-order are played by ``SampledTable``
+instead: a discrete state that takes the next sample at each sample
+time, an event the Simulator steps to, so the integrator never meets the
+jump inside a step (a discontinuous source makes it shrink its steps at
+every sample: three times the work on the rotary link's record). Drake's
+``ZeroOrderHold`` does the same from a source but starts at zero, where
+the table's first sample must hold from t = 0.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -27,21 +35,64 @@ def hold_trajectory(time: np.ndarray, values: np.ndarray,
     return PiecewisePolynomial.FirstOrderHold(time, values)
 
 
+class SampledTable(LeafSystem):
+    """Evenly spaced samples held zero-order as a discrete state (module
+    doc): sample k from t_k on (the first from t = 0, the last to the
+    end), then ``derivatives`` blocks of zeros (a held signal's rates)."""
+
+    def __init__(self, time: np.ndarray, values: np.ndarray,
+                 derivatives: int = 0) -> None:
+        super().__init__()
+        self.values = np.atleast_2d(np.asarray(values, float))
+        self.t0 = float(time[0])
+        self.h = float(time[1] - time[0])
+        n = self.values.shape[0]
+        self._held = self.DeclareDiscreteState(self.values[:, 0])
+        self.DeclarePeriodicDiscreteUpdateEvent(self.h, self.t0,
+                                                self._sample)
+        zeros = np.zeros(n * derivatives)
+        self.DeclareVectorOutputPort(
+            "y0", n * (1 + derivatives), lambda c, out: out.SetFromVector(
+                np.concatenate([c.get_discrete_state(self._held)
+                                .CopyToVector(), zeros])),
+            prerequisites_of_calc={self.xd_ticket()})
+
+    def _sample(self, context, discrete_state) -> None:
+        k = int(round((context.get_time() - self.t0) / self.h))
+        k = min(max(k, 0), self.values.shape[1] - 1)
+        discrete_state.set_value(self._held, self.values[:, k])
+
+
+def evenly_spaced(time: np.ndarray) -> bool:
+    """Whether the samples are at one period (to 1e-9 of it)."""
+    steps = np.diff(time)
+    return bool(np.allclose(steps, steps.mean(), rtol=0.0,
+                            atol=1e-9 * steps.mean()))
+
+
 def recorded_source(time: np.ndarray, values: np.ndarray, hold: str,
                     port: str, derivatives: int = 0):
     """A diagram playing the samples, output ``port``: the signals and
     then their first ``derivatives`` time derivatives (each signal's
     derivative of the hold; zero outside the record), e.g. [r, r', r'']
     for a law's reference with ``derivatives`` 2."""
+    time = np.asarray(time, float)
+    values = np.atleast_2d(np.asarray(values, float))
     builder = DiagramBuilder()
-    source = builder.AddNamedSystem("recording", TrajectorySource(
-        hold_trajectory(time, values, hold),
-        output_derivative_order=derivatives,
-        zero_derivatives_beyond_limits=True))
+    if hold == "zoh" and evenly_spaced(time):
+        builder.AddNamedSystem("recording", SampledTable(
+            time, values, derivatives))
+    else:
+        builder.AddNamedSystem("recording", TrajectorySource(
+            hold_trajectory(time, values, hold),
+            output_derivative_order=derivatives,
+            zero_derivatives_beyond_limits=True))
+    source = builder.GetSubsystemByName("recording")
     builder.ExportOutput(source.get_output_port(), port)
     diagram = builder.Build()
     diagram.set_name(f"recorded_{port}")
     return diagram
 
 
-__all__ = ["HOLDS", "hold_trajectory", "recorded_source"]
+__all__ = ["HOLDS", "SampledTable", "evenly_spaced", "hold_trajectory",
+           "recorded_source"]

@@ -32,4 +32,5 @@ KIND = register_law(LawKind(
                 "command)",
     symbolic=lambda cfg: "a recorded input (input.file) is played by the "
                          "Python systems",
+    feedback=False,
 ))

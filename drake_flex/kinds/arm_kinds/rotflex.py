@@ -1,0 +1,29 @@
+"""The lab rotary flexible link (drake_flex.models.rotflex): flex1's
+model on the servo's figures, driven through its DC motor by voltage."""
+
+from drake_flex.kinds import PlantKind, register_plant
+from drake_flex.models.rotflex import RotflexParams
+from drake_flex.systems import plants
+
+# the vendor's labs: a step of the servo angle, +-10 V, the servo's
+# voltage drive (the motor section's defaults are the SRV02's)
+DEFAULTS = {
+    "reference.target": 0.5, "reference.amplitude": 0.5,
+    "reference.frequency": 1.0, "initial_condition.q": 0.0,
+    "initial_condition.v": 0.0, "disturbance.torque": 0.0,
+    "saturation.limit": 10.0, "actuators.kind": "dc_motor",
+    "n_modes": 2,
+}
+
+
+def make_plant(params, n_modes: int):
+    """flex1's plant on the rotary link's parameters."""
+    return plants.FlexibleLinkPlant(params, n_modes)
+
+
+KIND = register_plant(PlantKind(
+    name="rotflex", params=RotflexParams, num_joints=1,
+    make_plant=make_plant, flexible=True,
+    description="lab rotary flexible link: geared servo, one steel link",
+    defaults=DEFAULTS,
+))
