@@ -128,3 +128,20 @@ def test_bad_input_settings_are_refused_in_one_line(text, what):
     with pytest.raises(ValueError, match=what) as err:
         load_scenario(data="plant: flex1\n" + text)
     assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz", ".mat"])
+def test_each_format_gives_the_same_table(tmp_path, suffix):
+    t, u = np.linspace(0.0, 1.0, 11), np.sin(np.arange(11.0))
+    path = tmp_path / f"log{suffix}"
+    if suffix == ".csv":
+        write_csv(path, ["t", "u"], zip(t, u, strict=True))
+    elif suffix == ".npz":
+        np.savez(path, t=t, u=u)
+    else:
+        from scipy.io import savemat
+
+        savemat(path, {"t": t[:, None], "u": u[None, :]})
+    table = load_table(path, ["u"], "t")
+    np.testing.assert_array_equal(table.time, t)
+    np.testing.assert_array_equal(table.columns["u"], u)
