@@ -20,6 +20,10 @@ thesis's differentiating filter instead of integrated once;
 margins checked at the period, drake_flex.systems.controllers.ct_sampled).
 ``--floors``: the modal damping floors (design.damping_floor) the designs
 must survive, and the refined beam's damping in the runs.
+Rate 0 is the continuous design (the continuous rule's mu and filter,
+no search), its loop on the refined beam read at a period of 1e-5 s
+with no delay (CONTINUOUS_H: the zero-order hold's lag there is below
+0.1 degree up to 300 rad/s).
 ``--run`` prints the settling time t_s against the reference model's and
 the largest |y - y_m| after the reference model has settled, per radian
 of the step ``--step`` (1 rad; a small one shows the linear loop's).
@@ -45,6 +49,7 @@ from drake_flex.scenario.catalog import load_named
 NAME = "sampled_design.py"
 
 
+CONTINUOUS_H = 1.0e-5  # the continuous design's loop read at this period
 GEARED = "flex2_geared_1khz"  # the shipped scenario whose motor --geared takes
 
 
@@ -71,10 +76,10 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
                   step: float = 1.0) -> str:
     law = ("controller: ct\n" if acceleration == "ct" else
            f"controller: dynamic\ndynamic: {{acceleration: {acceleration}}}\n")
-    text = (f"plant: {plant}\n{law}"
-            f"control: {{sample_period: {1.0 / rate!r}, "
-            f"delay_periods: {delay}}}\n"
-            f"design: {{damping_floor: {floor!r}}}\n")
+    text = f"plant: {plant}\n{law}design: {{damping_floor: {floor!r}}}\n"
+    if rate > 0.0:
+        text += (f"control: {{sample_period: {1.0 / rate!r}, "
+                 f"delay_periods: {delay}}}\n")
     if n_modes is not None and not refined:
         text += f"n_modes: {n_modes}\n"
     if reflected == "geared":
@@ -100,6 +105,20 @@ def numbers(text: str, name: str) -> list[float]:
     if not values or any(not (math.isfinite(v) and v >= 0) for v in values):
         raise ValueError(f"--{name} must be numbers >= 0, comma separated")
     return values
+
+
+def continuous_check(law, floor: float):
+    """The continuous design's margins and deviation on the refined beam
+    at ``floor`` (module doc: its loop read at CONTINUOUS_H)."""
+    from drake_flex.systems.controllers import design_sampled as ds
+    from drake_flex.systems.controllers.ct_sampled import check_ct
+    from drake_flex.systems.controllers.design_loop import refined
+
+    if not hasattr(law, "design") or not hasattr(law.design, "mu"):
+        return check_ct(law, CONTINUOUS_H, 0, floor)
+    return ds.design_mu(law.design, refined(law.model), CONTINUOUS_H, 0,
+                        floor, search=False,
+                        acceleration=law.acceleration)[1]
 
 
 def run_row(text: str, step: float = 1.0) -> str:
@@ -135,8 +154,8 @@ def main(argv=None) -> int:
         reflected = (["geared"] if args.geared
                      else numbers(args.reflected, "reflected"))
         floors = numbers(args.floors, "floors")
-        if any(rate <= 0 for rate in rates):
-            raise ValueError("--rates must be > 0 Hz")
+        if any(rate < 0 for rate in rates):
+            raise ValueError("--rates must be >= 0 Hz (0: continuous)")
         if any(f >= 1.0 for f in floors):
             raise ValueError("--floors must be damping ratios in [0, 1)")
         if not (math.isfinite(args.step) and 0.0 < args.step <= 3.0):
@@ -156,12 +175,14 @@ def main(argv=None) -> int:
             print(f"{NAME}: error: {str(err).splitlines()[0]}",
                   file=sys.stderr)
             return 2
-        found = law.design.sampled
+        found = (law.design.sampled if rate > 0.0
+                 else continuous_check(law, floor))
         m = found.margins
         motor = f"J_m G^2 {J:7.3g}" if J != "geared" else "geared motor"
         what = (f"mu {law.mu:.3g} s" if hasattr(law, "mu")
                 else "computed torque")
-        line = (f"{plant:6} {rate:6g} Hz {motor}, {100 * floor:g}%: "
+        where = f"{rate:6g} Hz" if rate > 0.0 else "continuous"
+        line = (f"{plant:6} {where} {motor}, {100 * floor:g}%: "
                 f"{what}, "
                 f"{'realised' if found.realised else 'NOT realised'}")
         if m is not None:

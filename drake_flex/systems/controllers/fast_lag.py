@@ -34,6 +34,9 @@ TRACKING_TOLERANCE = 1.0e-3  # |y - y_m| after settling [rad per rad]
 SETTLING_BAND = 0.02
 
 
+EVERY = 1.0e-3  # the deviation is read on a grid no finer than this [s]
+
+
 def loop_deviation(M: np.ndarray, h: float, y_rows: np.ndarray,
                    filter_rows: np.ndarray | None, Td: float,
                    xi: float) -> float:
@@ -42,12 +45,15 @@ def loop_deviation(M: np.ndarray, h: float, y_rows: np.ndarray,
     .M) started 1 rad from the target at rest: the joints at -1 (the
     first rows of the state; y = ``y_rows`` x), the law at rest and its
     filter, if any (``filter_rows``: the state's entries of y_hat), at the
-    output it starts from."""
+    output it starts from. Read every ``EVERY`` s or every period when
+    longer (M to that power per reading)."""
     n = y_rows.shape[0]
     x = np.zeros(M.shape[0])
     x[:n] = -1.0
     if filter_rows is not None:
         x[filter_rows] = -1.0
+    stride = max(1, int(round(EVERY / h)))
+    M, h = np.linalg.matrix_power(M, stride), h * stride
     A = np.array([[0.0, 1.0], [-1.0 / Td**2, -2.0 * xi / Td]])
     step = expm(A * h)
     steps = int(math.ceil(40.0 * Td / min(xi, 1.0) / h))
