@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The rotary flexible link's model against its measured record: the
 shipped scenario rotflex_replay (the recorded voltage played open loop
-into the servo's voltage drive, on the published figures) and the
-published linear model of the device replayed from the same voltage;
+into the servo's voltage drive, on the published figures), the same arm
+linearised at rest as drake_flex.identify replays it, and the published
+linear model of the device replayed from the same voltage;
 the fit of the servo angle theta and of the deflection alpha (as the
 root gauge reads it, and as the tip's angle w(l) / l) over the whole
 record and each half.
@@ -25,6 +26,7 @@ from drake_flex.analysis.replay_fit import (
 )
 from drake_flex.base import interrupts
 from drake_flex.base.tables import load_table
+from drake_flex.identify import replay
 from drake_flex.models.rotflex import PUBLISHED_A, PUBLISHED_B
 from drake_flex.run import run
 from drake_flex.scenario.catalog import load_named
@@ -68,7 +70,12 @@ def main(argv=None) -> int:
                               table.columns[record.column[0]])
     theirs = {"theta": theirs_xy[0], "alpha (gauge)": theirs_xy[1],
               "alpha (tip)": theirs_xy[1]}
+    linear = replay(result.scenario, t - t[0], table.signals(record.column))
+    gauge_only = {k: measured[k] for k in ("theta", "alpha (gauge)")}
     fits = {"rotflex_replay": window_fits(t, measured, ours, WINDOWS),
+            "linearised (identify)": window_fits(
+                t, gauge_only, {"theta": linear["theta"],
+                                "alpha (gauge)": linear["alpha"]}, WINDOWS),
             "published linear model": window_fits(t, measured, theirs,
                                                   WINDOWS)}
     print(f"fit [%] against the record ({t.size} samples, "
@@ -78,7 +85,8 @@ def main(argv=None) -> int:
     for who, per_window in fits.items():
         for window, per_signal in per_window.items():
             print(f"{who:24} {window:12} " + " ".join(
-                f"{v:14.1f}" for v in per_signal.values()))
+                f"{per_signal[k]:14.1f}" if k in per_signal else
+                f"{'-':>14}" for k in measured))
     return 0
 
 

@@ -17,6 +17,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_flex"
 LAYERS = (
     ("drake_flex.thesis",),
     ("drake_flex.app",),
+    ("drake_flex.identify",),
     ("drake_flex.analysis",),
     ("drake_flex.run",),
     ("drake_flex.simulate", "drake_flex.diagram"),

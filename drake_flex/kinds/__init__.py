@@ -48,6 +48,8 @@ class PlantKind:
             (applied by the override engine on top of the dataclasses'
             defaults, before the laws' own ``defaults``).
         initial_conditions: named initial joint positions (``--ic``).
+        identifiable: the dotted keys ``scripts/identify.py`` fits when
+            it is not told which.
     """
 
     name: str
@@ -60,6 +62,7 @@ class PlantKind:
     payload_beam: str = "beam"
     defaults: dict = dataclasses.field(default_factory=dict)
     initial_conditions: dict = dataclasses.field(default_factory=dict)
+    identifiable: tuple[str, ...] = ()
 
 
 @dataclasses.dataclass(frozen=True)

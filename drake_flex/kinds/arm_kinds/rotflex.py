@@ -26,4 +26,6 @@ KIND = register_plant(PlantKind(
     make_plant=make_plant, flexible=True,
     description="lab rotary flexible link: geared servo, one steel link",
     defaults=DEFAULTS,
+    identifiable=("rotflex.beam.youngs_modulus", "rotflex.beam.damping_ratios",
+                  "actuators.motor.viscous_friction"),
 ))

@@ -1,0 +1,109 @@
+"""Identification (drake_flex.identify, scripts/identify.py): known
+parameters are fitted back from a log the package made from them, with
+the encoder's quantisation and gauge noise added; the shipped record is
+fitted and written as a runnable scenario; bad input is one line."""
+
+import json
+
+import numpy as np
+import pytest
+
+from drake_flex.analysis.replay_fit import fit_percent, linear_replay
+from drake_flex.base.tables import Table, load_table
+from drake_flex.identify import identify, replay
+from drake_flex.models.rotflex import PUBLISHED_A, PUBLISHED_B
+from drake_flex.models.sensing import encoder_resolution, quantise
+from drake_flex.scenario import load_scenario
+from drake_flex.scenario.catalog import load_named
+from drake_flex.scenario.overrides import apply
+
+KEYS = ("rotflex.beam.youngs_modulus", "rotflex.beam.damping_ratios",
+        "actuators.motor.viscous_friction")
+
+
+def test_known_parameters_are_fitted_back_within_2_percent():
+    """The rotary link's linearised replay of the recorded voltage (the
+    fit's own model: a check of the fitting) with EI 10% stiffer,
+    1.2% damping and 0.025 N m s/rad of friction, read through a
+    4096-count encoder and with 2e-4 rad of gauge noise, fitted from the
+    published figures: each value within 2%, and within three standard
+    errors (the noise's, from the Jacobian at the optimum)."""
+    scenario = load_named("rotflex_replay")
+    record = load_table(scenario.input.path(), ["voltage_V"], "t_s")
+    E0 = scenario.plant_params().beam.youngs_modulus
+    truth = {KEYS[0]: 1.1 * E0, KEYS[1]: [0.012], KEYS[2]: 0.025}
+    t = record.time - record.time[0]
+    made = replay(apply(scenario, truth), t, record.signals(["voltage_V"]))
+    rng = np.random.default_rng(7)
+    log = Table(record.time, {
+        "voltage_V": record.columns["voltage_V"],
+        "theta": quantise(made["theta"], encoder_resolution(4096)),
+        "alpha": made["alpha"] + 2e-4 * rng.standard_normal(t.size)})
+    found = identify(scenario, log, {"theta": "theta", "alpha": "alpha"},
+                     list(KEYS), (0.0, 2.5), (2.5, 5.0))
+    assert found.converged
+    for key in KEYS:
+        true = truth[key][0] if isinstance(truth[key], list) else truth[key]
+        assert found.parameters[key] == pytest.approx(true, rel=0.02), key
+        assert abs(found.parameters[key] - true) <= \
+            3.0 * found.standard_errors[key], key
+    assert min(found.fit_percent["validate"].values()) > 95.0
+
+
+def test_the_record_is_fitted_and_written_as_a_scenario(cli, tmp_path):
+    """scripts/identify.py on the shipped record (train on the first
+    half, validate on the second): identified.yaml runs as a scenario,
+    fit.json has the contract's fields, and on the held-out half the
+    fitted model follows theta better than the published linear model."""
+    out = tmp_path / "id"
+    res = cli_identify(cli, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    found = json.loads((out / "fit.json").read_text())
+    assert set(found) >= {"parameters", "standard_errors", "fit_percent",
+                          "converged", "train", "validate"}
+    assert set(found["parameters"]) == set(KEYS)
+    assert (out / "fit.png").stat().st_size > 0
+    scenario = load_scenario(filename=str(out / "identified.yaml"))
+    for key in KEYS:
+        value = scenario
+        for part in key.split("."):
+            value = getattr(value, part)
+        value = value[0] if isinstance(value, list) else value
+        assert value == pytest.approx(found["parameters"][key])
+    record = load_table(scenario.input.path(),
+                        ["voltage_V", "theta_rad", "alpha_rad"], "t_s")
+    t = record.time - record.time[0]
+    theirs = linear_replay(PUBLISHED_A, PUBLISHED_B, np.eye(4)[:2], t,
+                           record.columns["voltage_V"])
+    held_out = t >= 2.5
+    published = fit_percent(record.columns["theta_rad"][held_out],
+                            theirs[0][held_out])
+    assert found["fit_percent"]["validate"]["theta"] > published
+
+
+def cli_identify(cli, *args):
+    from pathlib import Path
+    import subprocess
+    import sys
+
+    script = Path(__file__).parents[1] / "scripts" / "identify.py"
+    return subprocess.run([sys.executable, str(script), *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.mark.parametrize("args, what", [
+    (["--train", "3,1"], "--train needs 0 <= T0 < T1"),
+    (["--validate", "x"], "--validate takes T0,T1"),
+    (["--weights", "1"], "--weights takes two numbers"),
+    (["--fit", "rotflex.beam.length_of_it"], "length_of_it"),
+    (["--scenario", "main"], "input must play the log's command"),
+    (["--theta", "no_such"], "no column 'no_such'"),
+])
+def test_bad_input_is_one_line_exit_2_and_nothing_written(cli, tmp_path,
+                                                           args, what):
+    out = tmp_path / "never"
+    res = cli_identify(cli, *args, "--out", str(out))
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert what in lines[0] and "Traceback" not in res.stderr
+    assert not out.exists()
