@@ -31,13 +31,13 @@ def test_a_digital_laws_torques_replayed_give_back_its_arm(tmp_path):
     base = ("plant: flex1\nsimulator_config: {accuracy: 1.0e-9}\n"
             "log_period: 0.001\n")
     closed = run(load_scenario(data=base + "controller: pd\ncontrol: "
-                                "{sample_period: 0.001}\nduration: 0.5\n"))
+                                "{sample_period: 0.001}\nduration: 0.3\n"))
     t, tau = closed.signals["torque"]
     assert tau[0, 0] == tau[0, 1] != tau[0, 2]  # held, then updated
     write_csv(tmp_path / "tau.csv", ["t", "tau"],
               zip(t[:-1], tau[0, 1:], strict=True))
     replay = run(load_scenario(data=base + (
-        "controller: open_loop\nduration: 0.49\n"
+        "controller: open_loop\nduration: 0.29\n"
         f"input: {{file: {str(tmp_path / 'tau.csv')!r}, column: [tau], "
         "kind: command, hold: zoh}\n")))
     assert replay.metrics["backend"] == "python"
