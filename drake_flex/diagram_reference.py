@@ -28,14 +28,11 @@ def add_reference(
     build_diagram, for an input shaper whose mode is the loop's own."""
     ref = scenario.reference
     n = scenario.num_joints()
-    recorded = scenario.input
-    if recorded.file is not None and recorded.kind == "reference":
-        from drake_flex.systems.recorded import recorded_source
+    if scenario.input.file is not None and scenario.input.kind == "reference":
+        from drake_flex.systems.recorded import recorded_input
 
-        table = recorded.table()
-        source = builder.AddSystem(recorded_source(
-            table.time, table.signals(recorded.column), recorded.hold,
-            "reference", derivatives=2))
+        source = builder.AddSystem(recorded_input(
+            scenario.input, "reference", derivatives=2))
         return source.get_output_port(), None
     if ref.kind == "sine":
         source = builder.AddSystem(SineReference(ref.amplitude, ref.frequency))

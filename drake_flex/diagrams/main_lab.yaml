@@ -5,8 +5,8 @@
 # Why: the thesis's arm (elbow hub 1.1e-4 kg m^2, ideal torque) has no design at 1 kHz on a beam at
 # 0.5% damping; with a geared motor's rotor at each joint the rule finds one (mu 0.25 s, its filter
 # at 1 / mu_f = 500 rad/s, the fastest 1 kHz carries). The slower fast loop rejects the 10 s
-# disturbance less: it moves y by about 2e-2 rad (2e-3 in the continuous main), and the observer's
-# disturbance state finds the torque so that the law takes it up.
+# disturbance less: it takes y out of the 2% band (t_s 11.6 s; the continuous main stays inside),
+# and the observer's disturbance state finds the torque so that the law takes it up.
 plant: flex2
 controller: dynamic
 dynamic: {K1: [100.0, 100.0], acceleration: filter}

@@ -1,6 +1,7 @@
 """The scenario section ``input``: a recorded table played into the run."""
 
 import dataclasses
+import functools
 from pathlib import Path
 
 from drake_flex.base.checks import check_choice
@@ -13,6 +14,11 @@ OPEN_LOOP = "open_loop"  # the law that plays input.kind command
 def shipped_records() -> Path:
     """The package's own measured records (drake_flex/data)."""
     return Path(__file__).resolve().parent.parent / "data"
+
+
+@functools.lru_cache(maxsize=8)
+def _load(path: str, version, columns: tuple, time_column: str) -> Table:
+    return load_table(path, list(columns), time_column)
 
 
 @dataclasses.dataclass
@@ -41,7 +47,16 @@ class InputConfig:
         return shipped if shipped.exists() else path
 
     def table(self) -> Table:
-        return load_table(self.path(), self.column, self.time_column)
+        """The table, read once per file version (a scenario is validated
+        at every override: a fit reads it once, not per evaluation)."""
+        path = self.path()
+        try:
+            stat = path.stat()
+            version = (stat.st_mtime_ns, stat.st_size)
+        except OSError:
+            version = None  # load_table says what is wrong
+        return _load(str(path), version, tuple(self.column),
+                     self.time_column)
 
     def validate(self, n: int, law: str, duration: float) -> Table | None:
         """ValueError naming the first invalid field (the file's problem

@@ -80,19 +80,26 @@ def recorded_source(time: np.ndarray, values: np.ndarray, hold: str,
     values = np.atleast_2d(np.asarray(values, float))
     builder = DiagramBuilder()
     if hold == "zoh" and evenly_spaced(time):
-        builder.AddNamedSystem("recording", SampledTable(
+        source = builder.AddNamedSystem("recording", SampledTable(
             time, values, derivatives))
     else:
-        builder.AddNamedSystem("recording", TrajectorySource(
+        source = builder.AddNamedSystem("recording", TrajectorySource(
             hold_trajectory(time, values, hold),
             output_derivative_order=derivatives,
             zero_derivatives_beyond_limits=True))
-    source = builder.GetSubsystemByName("recording")
     builder.ExportOutput(source.get_output_port(), port)
     diagram = builder.Build()
     diagram.set_name(f"recorded_{port}")
     return diagram
 
 
+def recorded_input(config, port: str, derivatives: int = 0):
+    """``recorded_source`` of a scenario's ``input`` section (its table,
+    columns and hold)."""
+    table = config.table()
+    return recorded_source(table.time, table.signals(config.column),
+                           config.hold, port, derivatives)
+
+
 __all__ = ["HOLDS", "SampledTable", "evenly_spaced", "hold_trajectory",
-           "recorded_source"]
+           "recorded_input", "recorded_source"]

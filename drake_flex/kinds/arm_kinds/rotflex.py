@@ -1,12 +1,13 @@
 """The lab rotary flexible link (drake_flex.models.rotflex): flex1's
-model on the servo's figures, driven through its DC motor by voltage."""
+model and plant on the servo's figures, driven through its DC motor."""
 
 from drake_flex.kinds import PlantKind, register_plant
+from drake_flex.kinds.arm_kinds.flex1 import make_plant
 from drake_flex.models.rotflex import RotflexParams
-from drake_flex.systems import plants
 
-# the vendor's labs: a step of the servo angle, +-10 V, the servo's
-# voltage drive (the motor section's defaults are the SRV02's)
+# the vendor's labs: a step of the servo angle through its DC motor (the
+# motor section's defaults are the SRV02's; the shipped scenarios choose
+# its voltage drive)
 DEFAULTS = {
     "reference.target": 0.5, "reference.amplitude": 0.5,
     "reference.frequency": 1.0, "initial_condition.q": 0.0,
@@ -14,11 +15,6 @@ DEFAULTS = {
     "saturation.limit": 10.0, "actuators.kind": "dc_motor",
     "n_modes": 2,
 }
-
-
-def make_plant(params, n_modes: int):
-    """flex1's plant on the rotary link's parameters."""
-    return plants.FlexibleLinkPlant(params, n_modes)
 
 
 KIND = register_plant(PlantKind(

@@ -17,13 +17,9 @@ class OpenLoopConfig:
 
 def make(cfg: OpenLoopConfig, plant, model, scenario) -> LawSystems:
     """The table's columns as the ``actuation`` output, held as asked."""
-    from drake_flex.systems.recorded import recorded_source
+    from drake_flex.systems.recorded import recorded_input
 
-    recorded = scenario.input
-    table = recorded.table()
-    return LawSystems(recorded_source(
-        table.time, table.signals(recorded.column), recorded.hold,
-        "actuation"))
+    return LawSystems(recorded_input(scenario.input, "actuation"))
 
 
 KIND = register_law(LawKind(
