@@ -160,6 +160,12 @@ def build_diagram(scenario: Scenario, meshcat=None,
     ``loop_input``: a torque added at the plant's input is the diagram's
     input ``actuation_disturbance`` and the plant's input its output
     ``plant_input`` (the loop broken there, for its sensitivity)."""
+    if scenario.input.file is not None and scenario.input.kind == "motion":
+        from drake_flex.diagram_prescribed import build_prescribed
+
+        diagram, arm, loggers = build_prescribed(scenario, make_plant,
+                                                 meshcat)
+        return BuiltDiagram(diagram, arm, arm, None, loggers)
     period = scenario.log_period
     builder = DiagramBuilder()
     loggers: dict[str, VectorLogSink] = {}

@@ -33,6 +33,8 @@ from drake_flex.scenario.overrides import apply
 # the signals a fit can compare: the first joint's angle, the first
 # flexible link's deflection as its root gauge reads it
 SIGNALS = ("theta", "alpha")
+# keys of any sign, fitted by steps (the others by their logarithm)
+SIGNED = ("input.offset",)
 
 
 @dataclasses.dataclass
@@ -83,9 +85,17 @@ def open_loop_arm(scenario):
 
 def replay(scenario, t: np.ndarray, command: np.ndarray) -> dict:
     """{theta, alpha} of the linearised arm replayed from ``command``
-    (rows per joint) held at the samples ``t`` (module doc)."""
+    (rows per joint, as recorded: the scenario's ``input.offset`` is
+    added) held at the samples ``t`` (module doc); with
+    ``input.kind`` motion, ``command`` is the joints' recorded angles
+    (``motion_replay``)."""
     from pydrake.systems.primitives import Linearize
 
+    offset = scenario.input.offset
+    command = np.atleast_2d(command) + (np.asarray(offset, float)[:, None]
+                                        if offset else 0.0)
+    if scenario.input.kind == "motion":
+        return motion_replay(scenario, t, command)
     diagram, model = open_loop_arm(scenario)
     context = diagram.CreateDefaultContext()
     diagram.get_input_port(0).FixValue(context, np.zeros(model.n_u))
@@ -94,6 +104,42 @@ def replay(scenario, t: np.ndarray, command: np.ndarray) -> dict:
     x = linear_replay(linear.A(), linear.B(), C @ linear.C(), t,
                       np.atleast_2d(command))
     return {"theta": x[0], "alpha": x[1]}
+
+
+def motion_replay(scenario, t: np.ndarray, angles: np.ndarray) -> dict:
+    """{theta, alpha}: the arm linearised at rest with its joints on the
+    recorded ``angles`` (rows per joint) at ``t``, through a cubic spline
+    with continuous second derivatives (drake_flex.systems.recorded's
+    ``cubic`` hold, as a run plays them; drake_flex.systems.prescribed);
+    exact for the spline, whose acceleration is piecewise linear."""
+    from drake_flex.systems.recorded import hold_trajectory
+
+    model, linear = _prescribed_linear(scenario)
+    angles = np.atleast_2d(angles)
+    spline = hold_trajectory(t, angles, "cubic")
+    u = np.vstack([spline.vector_values(t),
+                   spline.derivative(1).vector_values(t),
+                   spline.derivative(2).vector_values(t)])
+    g = gauge_angle_matrix(model)[:1]
+    alpha = linear_replay(linear.A(), linear.B(), g @ linear.C(), t, u,
+                          hold="foh")[0] + (g @ linear.D() @ u)[0]
+    return {"theta": angles[0], "alpha": alpha}
+
+
+def _prescribed_linear(scenario):
+    """(model, Drake's linearisation at rest of the arm with its joints
+    prescribed: input [q_j, qd_j, qdd_j], output the arm's state)."""
+    from pydrake.systems.primitives import Linearize
+
+    from drake_flex.diagram import make_plant
+    from drake_flex.systems.prescribed import PrescribedJointsArm
+
+    model = make_plant(scenario).model
+    arm = PrescribedJointsArm(model)
+    context = arm.CreateDefaultContext()
+    arm.get_input_port(0).FixValue(context, np.zeros(3 * model.n_u))
+    return model, Linearize(arm, context, arm.get_input_port(0).get_index(),
+                            arm.GetOutputPort("state").get_index())
 
 
 def _window(t: np.ndarray, window) -> np.ndarray:
@@ -122,10 +168,15 @@ def identify(scenario, table: Table, measured: dict, keys: list[str],
     spread = {s: np.std(table.columns[c][inside]) or 1.0
               for s, c in measured.items()}
     start = {k: _scalar(scenario, k) for k in keys}
+    # a signed key moves by steps of 1% of the command's spread
+    unit = 0.01 * (float(np.std(command[:, inside])) or 1.0)
+
+    def value(k, v):
+        return start[k] + unit * v if k in SIGNED else start[k] * np.exp(v)
 
     def with_values(x):
-        values = {k: start[k] * float(np.exp(v))
-                  for k, v in zip(keys, x, strict=True)}
+        values = {k: float(value(k, v)) for k, v in zip(keys, x,
+                                                         strict=True)}
         return apply(scenario, {k: _as_key_value(scenario, k, v)
                                 for k, v in values.items()}), values
 
@@ -137,6 +188,7 @@ def identify(scenario, table: Table, measured: dict, keys: list[str],
                                    - table.columns[c][inside]) / spread[s]
             for s, c in measured.items()])
 
+    _check_sensitive(keys, residuals)
     found = least_squares(residuals, np.zeros(len(keys)), method="trf",
                           diff_step=1e-4, max_nfev=max_evaluations,
                           x_scale=1.0)
@@ -148,7 +200,7 @@ def identify(scenario, table: Table, measured: dict, keys: list[str],
         se_log = np.sqrt(np.maximum(np.diag(cov), 0.0))
     except np.linalg.LinAlgError:
         se_log = np.full(len(keys), np.inf)
-    errors = {k: values[k] * float(s)
+    errors = {k: (unit if k in SIGNED else values[k]) * float(s)
               for k, s in zip(keys, se_log, strict=True)}
     model = replay(best, t, command)
     fits = {}
@@ -158,6 +210,30 @@ def identify(scenario, table: Table, measured: dict, keys: list[str],
                       for s, c in measured.items()}
     return FitResult(values, errors, fits, bool(found.status > 0),
                      str(found.message), best)
+
+
+def _check_sensitive(keys, residuals) -> None:
+    """ValueError naming a key the fitted signals do not depend on (a
+    motor's key where the joints' motion is prescribed): its column of
+    the Jacobian would be zero and the fit singular."""
+    base = residuals(np.zeros(len(keys)))
+    for i, key in enumerate(keys):
+        step = np.zeros(len(keys))
+        step[i] = 0.01
+        if np.array_equal(residuals(step), base):
+            raise ValueError(f"{key[:60]}: the fitted signals do not "
+                             "depend on it (with this input)")
+
+
+def clamped_modes(scenario, count: int = 3) -> list[tuple[float, float]]:
+    """The first ``count`` modes of the scenario's arm with its joints
+    held (its prescribed-motion system linearised at rest by Drake): the
+    frequencies [Hz] and damping ratios a record's hub-to-deflection
+    transfer shows (drake_flex.analysis.modal_estimate)."""
+    poles = np.linalg.eigvals(_prescribed_linear(scenario)[1].A())
+    poles = sorted((p for p in poles if p.imag > 0), key=abs)[:count]
+    return [(float(abs(p) / (2 * np.pi)), float(-p.real / abs(p)))
+            for p in poles]
 
 
 def _at(scenario, key: str):
@@ -170,8 +246,11 @@ def _at(scenario, key: str):
 
 
 def _scalar(scenario, key: str) -> float:
-    """The number at ``key`` (a one-entry list read as its entry)."""
+    """The number at ``key`` (a one-entry list read as its entry; an
+    empty offset as 0)."""
     obj = _at(scenario, key)
+    if key in SIGNED:
+        return float(obj[0]) if obj else 0.0
     value = obj[0] if isinstance(obj, list) else obj
     if not isinstance(value, (int, float)) or isinstance(value, bool) \
             or not value > 0:
@@ -185,4 +264,5 @@ def _as_key_value(scenario, key: str, value: float):
     return [value] if isinstance(obj, list) else value
 
 
-__all__ = ["SIGNALS", "FitResult", "identify", "open_loop_arm", "replay"]
+__all__ = ["SIGNALS", "SIGNED", "FitResult", "clamped_modes", "identify",
+           "motion_replay", "open_loop_arm", "replay"]

@@ -44,7 +44,11 @@ def initialize(built: BuiltDiagram, scenario: Scenario, context) -> None:
     v0 = np.zeros(nq)
     q0[: len(ic.q)] = ic.q
     v0[: len(ic.v)] = ic.v
-    plant_context.SetContinuousState(np.concatenate([q0, v0]))
+    x0 = np.concatenate([q0, v0])
+    flexible_part = getattr(plant, "flexible_part", None)
+    if flexible_part is not None:  # the joints' motion is prescribed
+        x0 = flexible_part(x0)
+    plant_context.SetContinuousState(x0)
     if built.prefilter is not None:
         built.prefilter.set_initial_output(
             built.prefilter.GetMyMutableContextFromRoot(context),

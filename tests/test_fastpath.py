@@ -16,9 +16,12 @@ from drake_flex.scenario import Scenario
 # (53 k steps of Drake's integrator for 0.1 s at accuracy 1e-8);
 # tests/test_flexflex.py checks its compiled runs against the reference
 # model, and computed torque's against the Python systems
+# rotflex is flex1's plant behind a geared motor: its cheap laws check the
+# motor compiled; computed torque and the dynamic law are flex1's cases
 CASES = [(p, c) for p in kinds.plants() for c, law in kinds.laws().items()
          if law.supports(p) and law.symbolic is None
-         and (p, c) != ("flexflex", "dynamic")]
+         and (p, c) not in {("flexflex", "dynamic"), ("rotflex", "ct"),
+                            ("rotflex", "dynamic")}]
 COMPILED = [("native", "dopri5"), ("native", "drake"), ("casadi", "cvodes")]
 
 
@@ -70,10 +73,11 @@ def test_fast_path_gives_the_python_systems_trajectories(plant, ctrl):
     if (plant, ctrl) == ("flex2", "dynamic"):
         # its design's filter (about 5e5 rad/s) would take the Python
         # systems minutes: the exact acceleration compiles the same law;
-        # its fast loop (1.5e4 rad/s) makes the Python systems' Drake
-        # integrator fail on a mid-run step of the disturbance at this
-        # accuracy, so the disturbance is on from the start, for 0.1 s
+        # its fast loop, sqrt(K1 lambda) / mu = 2e4 rad/s at the design's
+        # mu = 0.01, would take them 240 k evaluations for 0.1 s at this
+        # accuracy: mu = 0.1 (2e3 rad/s, the same law and code) takes 40 k
         s.dynamic.acceleration = "exact"
+        s.dynamic.mu = 0.1
         s.disturbance.start_time = 0.0
         s.duration = 0.1
     scenario = s

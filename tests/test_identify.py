@@ -107,3 +107,45 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(cli, tmp_path,
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert what in lines[0] and "Traceback" not in res.stderr
     assert not out.exists()
+
+
+def test_the_servo_angle_as_prescribed_motion_fits_alpha(cli, tmp_path):
+    """scripts/identify.py on rotflex_motion: the link's keys only (a
+    prescribed motion is given past the motor), fitted to alpha; its
+    identified.yaml runs the same prescribed motion."""
+    out = tmp_path / "motion"
+    res = cli_identify(cli, "--scenario", "rotflex_motion", "--out",
+                       str(out))
+    assert res.returncode == 0, res.stderr
+    found = json.loads((out / "fit.json").read_text())
+    assert set(found["parameters"]) == set(KEYS[:2])
+    assert set(found["fit_percent"]["validate"]) == {"alpha"}
+    assert found["fit_percent"]["validate"]["alpha"] > 75.0
+    scenario = load_scenario(filename=str(out / "identified.yaml"))
+    assert scenario.input.kind == "motion"
+
+
+def test_a_key_the_signals_do_not_depend_on_is_one_line(cli, tmp_path):
+    out = tmp_path / "never"
+    res = cli_identify(cli, "--scenario", "rotflex_motion", "--fit",
+                       KEYS[2], "--out", str(out))
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "do not depend on it" in lines[0] and not out.exists()
+
+
+def test_a_voltage_offset_is_fitted_back():
+    """input.offset, a key of any sign: a log the linearised replay made
+    with a -60 mV offset of the voltage is fitted back to 1 mV."""
+    scenario = load_named("rotflex_replay")
+    record = load_table(scenario.input.path(), ["voltage_V"], "t_s")
+    t = record.time - record.time[0]
+    made = replay(apply(scenario, {"input.offset": [-0.06]}), t,
+                  record.signals(["voltage_V"]))
+    log = Table(record.time, {"voltage_V": record.columns["voltage_V"],
+                              "theta": made["theta"],
+                              "alpha": made["alpha"]})
+    found = identify(scenario, log, {"theta": "theta", "alpha": "alpha"},
+                     ["input.offset"], (0.0, 2.5), (2.5, 5.0))
+    assert found.parameters["input.offset"] == pytest.approx(-0.06,
+                                                             abs=1e-3)

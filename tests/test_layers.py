@@ -21,7 +21,7 @@ LAYERS = (
     ("drake_flex.analysis",),
     ("drake_flex.run",),
     ("drake_flex.simulate", "drake_flex.diagram"),
-    ("drake_flex.diagram_reference",),
+    ("drake_flex.diagram_reference", "drake_flex.diagram_prescribed"),
     ("drake_flex.linearize", "drake_flex.metrics"),
     ("drake_flex.scenario",),
     ("drake_flex.kinds",),

@@ -12,7 +12,7 @@ import pytest
 from drake_flex.base.tables import load_table
 from drake_flex.run import run
 from drake_flex.scenario import load_scenario
-from drake_flex.systems.recorded import recorded_source
+from drake_flex.systems.recorded import hold_trajectory, recorded_source
 
 
 def write_csv(path, names, rows):
@@ -69,6 +69,33 @@ def test_a_recorded_reference_is_the_hold_of_its_samples(hold):
             assert rd == pytest.approx(slope) and rdd == 0.0
 
 
+def test_a_cubic_hold_passes_its_samples_with_continuous_acceleration():
+    """hold cubic (a prescribed motion's): the samples, at rest at the
+    start, its second derivative the same either side of a sample."""
+    time = np.array([0.0, 0.5, 1.0, 2.0])
+    values = np.array([[0.0, 1.0, -1.0, 0.5]])
+    spline = hold_trajectory(time, values, "cubic")
+    np.testing.assert_allclose(spline.vector_values(time), values,
+                               atol=1e-12)
+    assert spline.EvalDerivative(0.0, 1)[0, 0] == pytest.approx(0.0)
+    for knot in time[1:-1]:
+        before = spline.EvalDerivative(knot - 1e-9, 2)[0, 0]
+        after = spline.EvalDerivative(knot + 1e-9, 2)[0, 0]
+        assert before == pytest.approx(after, rel=1e-6, abs=1e-6)
+
+
+def test_an_offset_is_added_to_what_is_played():
+    """input.offset: each played column plus its offset (the table
+    itself unchanged)."""
+    text = ("plant: flex1\ncontroller: pd\ninput: {file: quanser_rotflex/"
+            "square_wave.csv, column: [alpha_rad], time_column: t_s, "
+            "offset: [0.25]}\nduration: 1.0\n")
+    config = load_scenario(data=text).input
+    table = config.table()
+    np.testing.assert_array_equal(config.played(table),
+                                  table.signals(["alpha_rad"]) + 0.25)
+
+
 def test_the_shipped_record_loads():
     table = load_table(
         load_scenario(data="plant: flex1\n"
@@ -122,7 +149,13 @@ def test_a_bad_file_is_one_line_exit_2_and_nothing_written(cli, tmp_path):
     ("controller: pd\ninput: {file: quanser_rotflex/square_wave.csv, "
      "column: [a, b]}\n", "input.column must name 1"),
     ("controller: pd\ninput: {file: quanser_rotflex/square_wave.csv, "
-     "column: [alpha_rad], hold: cubic}\nduration: 1.0\n", "input.hold"),
+     "column: [alpha_rad], hold: spline}\nduration: 1.0\n", "input.hold"),
+    ("controller: open_loop\ninput: {file: quanser_rotflex/square_wave.csv,"
+     " column: [theta_rad], time_column: t_s, kind: motion}\n"
+     "duration: 1.0\n", "needs input.hold cubic"),
+    ("controller: pd\ninput: {file: quanser_rotflex/square_wave.csv, "
+     "column: [alpha_rad], time_column: t_s, offset: [0.1, 0.2]}\n"
+     "duration: 1.0\n", "input.offset must be empty or 1"),
 ])
 def test_bad_input_settings_are_refused_in_one_line(text, what):
     with pytest.raises(ValueError, match=what) as err:

@@ -173,17 +173,19 @@ def test_sampling_arguments_are_checked():
 @pytest.fixture(scope="module", params=[1000.0, 500.0])
 def lab_rate_run(request):
     """flex1 + dynamic designed by the rule at the period (a computation
-    delay of one period), run on the beam refined to 12 modes at 0.5%
-    damping, with the reference model's response and settling time."""
+    delay of one period), run on the beam refined to 8 modes at 0.5%
+    damping, to 0.7 s past the reference model's settling time (its
+    response and settling time returned). 12 modes and 8 s give the same
+    settling time and deviations to 3e-4 of them, in twice the time."""
     rate = request.param
     scenario = load_scenario(data=f"""
 plant: flex1
 controller: dynamic
-n_modes: 12
+n_modes: 8
 flex1: {{beam: {{damping_ratios: [0.005]}}}}
 model_error: {{n_modes: 2}}
 control: {{sample_period: {1.0 / rate}, delay_periods: 1}}
-duration: 8.0
+duration: {reference_settling_time(1.0) + 0.7}
 """)
     result = run(scenario)
     return result, reference_settling_time(1.0)
@@ -397,11 +399,11 @@ def lab_rate_filter_run(request):
 plant: flex1
 controller: dynamic
 dynamic: {{acceleration: filter}}
-n_modes: 12
+n_modes: 8
 flex1: {{beam: {{damping_ratios: [0.005]}}}}
 model_error: {{n_modes: 2}}
 control: {{sample_period: {1.0 / request.param}, delay_periods: 1}}
-duration: 8.0
+duration: {reference_settling_time(1.0) + 0.7}
 """)
     return run(scenario), reference_settling_time(1.0)
 

@@ -34,25 +34,35 @@ def window_fits(t: np.ndarray, measured: dict, model: dict,
     return out
 
 
-def linear_replay(A, B, C, t: np.ndarray, u: np.ndarray) -> np.ndarray:
+def linear_replay(A, B, C, t: np.ndarray, u: np.ndarray,
+                  hold: str = "zoh") -> np.ndarray:
     """y = C x of x' = A x + B u from rest, u held at each sample t_k over
-    [t_k, t_k+1) (t evenly spaced), y at the samples (rows: outputs)."""
+    [t_k, t_k+1) (t evenly spaced; ``hold`` zoh: u_k, foh: the line from
+    u_k to u_k+1), y at the samples (rows: outputs); exact for an input
+    so held."""
     A, B, C = (np.atleast_2d(np.asarray(m, float)) for m in (A, B, C))
     B = B.reshape(A.shape[0], -1)
     h = float(t[1] - t[0])
     if not np.allclose(np.diff(t), h, rtol=1e-6):
         raise ValueError("linear_replay needs evenly spaced samples")
-    n = A.shape[0]
-    block = np.zeros((n + B.shape[1],) * 2)
-    block[:n, :n], block[:n, n:] = A, B
-    E = expm(block * h)
-    Phi, Gamma = E[:n, :n], E[:n, n:]
-    u = np.atleast_2d(u)
+    n, m = A.shape[0], B.shape[1]
+    # over a sample, [x, u, du]' = [A x + B u, du / h, 0]
+    block = np.zeros((n + 2 * m,) * 2)
+    block[:n, :n], block[:n, n:n + m] = A * h, B * h
+    block[n:n + m, n + m:] = np.eye(m)
+    E = expm(block)
+    Phi, Gamma, Gamma1 = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    u = np.atleast_2d(np.asarray(u, float))
+    du = np.zeros_like(u)
+    if hold == "foh":
+        du[:, :-1] = np.diff(u, axis=1)
+    elif hold != "zoh":
+        raise ValueError(f"linear_replay holds zoh or foh, got {hold!r:.20}")
     x = np.zeros(n)
     out = np.empty((C.shape[0], t.size))
     for k in range(t.size):
         out[:, k] = C @ x
-        x = Phi @ x + Gamma @ u[:, k]
+        x = Phi @ x + Gamma @ u[:, k] + Gamma1 @ du[:, k]
     return out
 
 

@@ -29,7 +29,8 @@ def parser() -> argparse.ArgumentParser:
     )[0].strip("`: "))
     p.add_argument("--scenario", default="rotflex_replay",
                    help="a scenario whose input section plays the log's "
-                        "command (default rotflex_replay)")
+                        "command (default rotflex_replay) or its joints' "
+                        "motion (rotflex_motion: alpha is fitted)")
     p.add_argument("--fit", nargs="+", metavar="KEY",
                    help="dotted scenario keys to fit (default: the arm "
                         "kind's identifiable keys)")
@@ -50,10 +51,16 @@ def _inputs(args):
     from drake_flex.scenario.catalog import load_named
 
     scenario = load_named(args.scenario)
-    if scenario.input.file is None or scenario.input.kind != "command":
+    if scenario.input.file is None or scenario.input.kind not in (
+            "command", "motion"):
         raise ValueError(f"--scenario {args.scenario[:60]}: its input must "
-                         "play the log's command (input.kind command)")
-    keys = args.fit or list(kinds.plants()[scenario.plant].identifiable)
+                         "play the log's command or its joints' motion "
+                         "(input.kind command or motion)")
+    keys = args.fit or [
+        k for k in kinds.plants()[scenario.plant].identifiable
+        # a prescribed motion is given past the motor
+        if scenario.input.kind == "command" or not k.startswith(
+            "actuators.")]
     if not keys:
         raise ValueError(f"--fit: name the keys to fit ({scenario.plant} "
                          "lists none)")
@@ -77,7 +84,10 @@ def _figure(path, table, model, windows) -> None:
     from matplotlib import pyplot as plt
 
     t = table.time - table.time[0]
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    rows = len(model["columns"])
+    fig, axes = plt.subplots(rows, 1, figsize=(9, 3 * rows + 0.5),
+                             sharex=True, squeeze=False)
+    axes = axes[:, 0]
     for ax, (signal, column) in zip(axes, model["columns"].items(),
                                     strict=True):
         ax.plot(t, table.columns[column], "k", lw=0.8, label="measured")
@@ -108,6 +118,8 @@ def _main(argv=None) -> int:
         from drake_flex.identify import identify, replay
 
         measured = {"theta": args.theta, "alpha": args.alpha}
+        if scenario.input.kind == "motion":  # theta is the input
+            measured.pop("theta")
         found = identify(scenario, table, measured, keys, train, validate,
                          weights)
     except ValueError as err:

@@ -13,7 +13,10 @@ from pathlib import Path
 import numpy as np
 
 SUFFIXES = (".csv", ".npz", ".mat")
-HOLDS = ("zoh", "foh")  # how a recorded signal is held between samples
+# how a recorded signal is held between samples: its last value, the line
+# to the next, or a cubic spline with continuous second derivatives (a
+# prescribed motion's acceleration)
+HOLDS = ("zoh", "foh", "cubic")
 MAX_BYTES = 512 * 2**20  # a larger file is refused before it is read
 NAME_CHARS = 60  # a name quoted in an error is cut to this
 

@@ -37,6 +37,19 @@ PUBLISHED_A = [[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0],
 PUBLISHED_B = [0.0, 0.0, 61.6326, -61.6326]
 
 
+def published_motion_model() -> tuple[list, list]:
+    """The published model with its hub angle prescribed: its two rows,
+    theta'' = A21 alpha + A22 theta' + B2 V and alpha'' = A31 alpha +
+    A32 theta' + B3 V with B3 = -B2, add up to alpha'' = (A21 + A31)
+    alpha + (A22 + A32) theta' - theta''. (A, B) of x = [alpha, alpha'],
+    input [theta', theta'']."""
+    A, B = PUBLISHED_A, PUBLISHED_B
+    if B[3] != -B[2]:
+        raise ValueError("the published rows do not share their input")
+    return ([[0.0, 1.0], [A[2][1] + A[3][1], 0.0]],
+            [[0.0, 0.0], [A[2][2] + A[3][2], -1.0]])
+
+
 def rotflex_beam(damping_ratios=(DAMPING,)) -> BeamParams:
     """The link of the module doc."""
     thickness = MASS / (DENSITY * WIDTH * LENGTH)
@@ -59,4 +72,5 @@ class RotflexParams(FlexibleLinkParams):
     hub_inertia: float = 0.0
 
 
-__all__ = ["PUBLISHED_A", "PUBLISHED_B", "RotflexParams", "rotflex_beam"]
+__all__ = ["PUBLISHED_A", "PUBLISHED_B", "RotflexParams",
+           "published_motion_model", "rotflex_beam"]

@@ -2,13 +2,17 @@
 
 import dataclasses
 import functools
+import math
 from pathlib import Path
+
+import numpy as np
 
 from drake_flex.base.checks import check_choice
 from drake_flex.base.tables import HOLDS, Table, load_table
 
-INPUT_KINDS = ("reference", "command")
-OPEN_LOOP = "open_loop"  # the law that plays input.kind command
+INPUT_KINDS = ("reference", "command", "motion")
+OPEN_LOOP = "open_loop"  # the law that plays input.kind command or motion
+PLAYED_OPEN_LOOP = ("command", "motion")
 
 
 def shipped_records() -> Path:
@@ -31,13 +35,20 @@ class InputConfig:
     package's records (drake_flex/data). ``kind`` reference: the law's
     reference r (r' and r'' from the hold); command: the law's command,
     open loop (``controller: open_loop``): joint torques, or motor
-    voltages with ``actuators.drive`` voltage."""
+    voltages with ``actuators.drive`` voltage; motion: the joints' angles,
+    prescribed (``controller: open_loop``, ``hold: cubic``; the flexible
+    coordinates follow, drake_flex.systems.prescribed). ``offset``: a
+    constant added to each column as it is played (one per column, or
+    none)."""
 
     file: str | None = None
     column: list[str] = dataclasses.field(default_factory=list)
     time_column: str = "t"
     kind: str = "reference"
     hold: str = "zoh"
+    # added to each played column (an amplifier's or a card's bias, in the
+    # column's unit); empty: none
+    offset: list[float] = dataclasses.field(default_factory=list)
 
     def path(self) -> Path:
         path = Path(self.file)
@@ -45,6 +56,13 @@ class InputConfig:
             return path
         shipped = shipped_records() / path
         return shipped if shipped.exists() else path
+
+    def played(self, table: Table) -> np.ndarray:
+        """The columns as played: rows per joint, each plus its offset."""
+        values = table.signals(self.column)
+        if self.offset:
+            values = values + np.asarray(self.offset, float)[:, None]
+        return values
 
     def table(self) -> Table:
         """The table, read once per file version (a scenario is validated
@@ -78,10 +96,19 @@ class InputConfig:
                 isinstance(c, str) and c for c in names):
             raise ValueError(f"input.column must name {n} column(s), one "
                              "per joint")
-        if (self.kind == "command") != (law == OPEN_LOOP):
-            raise ValueError("input.kind command is played by controller "
-                             "open_loop (and open_loop plays input.kind "
-                             "command only)")
+        if not isinstance(self.offset, list) or len(self.offset) not in (
+                0, n) or not all(isinstance(v, (int, float)) and not
+                                 isinstance(v, bool) and math.isfinite(v)
+                                 for v in self.offset):
+            raise ValueError(f"input.offset must be empty or {n} finite "
+                             "number(s), one per column")
+        if (self.kind in PLAYED_OPEN_LOOP) != (law == OPEN_LOOP):
+            raise ValueError("input.kind command or motion is played by "
+                             "controller open_loop (and open_loop plays "
+                             "those only)")
+        if self.kind == "motion" and self.hold != "cubic":
+            raise ValueError("input.kind motion needs input.hold cubic (the "
+                             "joints' accelerations come from the hold)")
         table = self.table()
         if duration > table.time[-1] + 1e-9:
             raise ValueError(

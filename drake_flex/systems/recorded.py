@@ -1,7 +1,8 @@
 """A recorded table played as a signal: Drake's ``TrajectorySource`` on a
 ``PiecewisePolynomial`` through the samples, held between them (zero-order
 hold: the value of the last sample; first-order hold: the line between
-the two around t), its output port named for what it feeds.
+the two around t; cubic: a spline with continuous second derivatives, at
+rest at the start), its output port named for what it feeds.
 
 Evenly sampled records held zero-order are played by ``SampledTable``
 instead: a discrete state that takes the next sample at each sample
@@ -32,7 +33,12 @@ def hold_trajectory(time: np.ndarray, values: np.ndarray,
     values = np.atleast_2d(np.asarray(values, float))
     if hold == "zoh":
         return PiecewisePolynomial.ZeroOrderHold(time, values)
-    return PiecewisePolynomial.FirstOrderHold(time, values)
+    if hold == "foh":
+        return PiecewisePolynomial.FirstOrderHold(time, values)
+    # at rest at the start, the last interval's slope at the end
+    end = (values[:, -1:] - values[:, -2:-1]) / (time[-1] - time[-2])
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(
+        time, values, np.zeros((values.shape[0], 1)), end)
 
 
 class SampledTable(LeafSystem):
@@ -95,10 +101,10 @@ def recorded_source(time: np.ndarray, values: np.ndarray, hold: str,
 
 def recorded_input(config, port: str, derivatives: int = 0):
     """``recorded_source`` of a scenario's ``input`` section (its table,
-    columns and hold)."""
+    columns with their offsets, and hold)."""
     table = config.table()
-    return recorded_source(table.time, table.signals(config.column),
-                           config.hold, port, derivatives)
+    return recorded_source(table.time, config.played(table), config.hold,
+                           port, derivatives)
 
 
 __all__ = ["HOLDS", "SampledTable", "evenly_spaced", "hold_trajectory",
