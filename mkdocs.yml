@@ -19,6 +19,7 @@ nav:
       - Reliability: reliability.md
       - Analysis: analysis.md
       - The laws compared: comparison.md
+      - A lab device: validation.md
   - Models and laws:
       - The models: models.md
       - Controllers and blocks: controllers.md

@@ -75,7 +75,8 @@ def markdown(study, seconds: float) -> str:
         "(`python scripts/identify.py --scenario rotflex_motion`). The "
         "identified first mode is the link's, hub held (its prescribed "
         "system linearised by Drake); the published model's hub row is "
-        "replaced by the same measured motion.", "",
+        "replaced by the same measured motion (its clamped mode: "
+        f"{_published_clamped_hz():.2f} Hz).", "",
         "| split | identified | first mode | vs the data's |",
         "| --- | --- | --- | --- |"]
     for s in study.splits:
@@ -119,6 +120,15 @@ def markdown(study, seconds: float) -> str:
               "## What the model does not explain", ""]
     lines += _unexplained(study)
     return "\n".join(lines) + "\n"
+
+
+def _published_clamped_hz() -> float:
+    import numpy as np
+
+    from drake_flex.models.rotflex import published_motion_model
+
+    A, _ = published_motion_model()
+    return float(np.max(np.abs(np.linalg.eigvals(A))) / (2 * np.pi))
 
 
 def _unexplained(study) -> list[str]:
@@ -239,10 +249,11 @@ def _main(argv=None) -> int:
     p = argparse.ArgumentParser(prog=NAME, description=__doc__.splitlines(
     )[0].strip("`: "))
     p.add_argument("--out", default=str(DOCS),
-                   help="the folder of validation.md and images/")
+                   help="the folder of validation.md and images/ (default "
+                        "the package's docs/)")
     args = p.parse_args(argv)
     out = Path(args.out)
-    if not out.is_dir():
+    if out.exists() and not out.is_dir():
         print(f"{NAME}: error: --out {str(out)[:60]!r} is not a folder",
               file=sys.stderr)
         return 2
@@ -251,9 +262,15 @@ def _main(argv=None) -> int:
     start = time.perf_counter()
     found = study()
     text = markdown(found, time.perf_counter() - start)
-    (out / "images").mkdir(exist_ok=True)
-    figure(found, out / FIGURE)
-    (out / "validation.md").write_text(text)
+    try:
+        (out / "images").mkdir(parents=True, exist_ok=True)
+        figure(found, out / FIGURE)
+        (out / "validation.md").write_text(text)
+    except OSError as err:
+        from drake_flex.base.errors import first_line
+
+        print(f"{NAME}: error: --out: {first_line(err)}", file=sys.stderr)
+        return 2
     print(f"written {out / 'validation.md'}")
     return 0
 
