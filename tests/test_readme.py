@@ -18,6 +18,9 @@ README = (ROOT / "README.md").read_text()
 NOT_RUN = {
     "make test": "the test suite itself",
     "docker": "needs a Docker engine",
+    # its one study is tests/test_validation.py's, which writes the
+    # report as the command does and checks it against docs/
+    "python scripts/validation_report.py": "runs in tests/test_validation.py",
 }
 
 

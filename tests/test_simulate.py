@@ -24,11 +24,15 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def flex2_loop(reference_source=None):
     """flex2 + the dynamic controller on the exact acceleration, stepping
-    y to (0.5, 0.5), as the README builds it; its output's logger."""
+    y to (0.5, 0.5), as the README builds it, with mu = 0.1 (its fast
+    loop at 2e3 rad/s, where the design's mu = 0.01 puts it at 2e4 and
+    makes the Simulator's reference run at accuracy 1e-8 six times
+    longer); its output's logger."""
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", RigidFlexibleTwoLinkPlant())
     controller = builder.AddNamedSystem("controller", DynamicController(
-        K1=[100.0, 100.0], model=plant.model, acceleration="exact"))
+        K1=[100.0, 100.0], mu=0.1, model=plant.model,
+        acceleration="exact"))
     target = builder.AddSystem(reference_source or ConstantVectorSource(
         [0.5, 0.5, 0.0, 0.0, 0.0, 0.0]))
     builder.Connect(target.get_output_port(0),

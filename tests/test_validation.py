@@ -14,24 +14,25 @@ import pytest
 
 from drake_flex.analysis.modal_estimate import first_mode
 from drake_flex.analysis.replay_fit import linear_replay
-from drake_flex.app.validation import record, study
-from drake_flex.app.validation_text import DOCS, markdown
+from drake_flex.app.validation import record
+from drake_flex.app.validation_text import DOCS, write_report
 
 
-@pytest.fixture(scope="module")
-def found():
-    return study()
-
-
-def test_the_identified_first_frequency_is_the_datas(found):
+def test_the_report_holds_and_is_the_committed_one(tmp_path):
+    """One study (it takes tens of seconds), written as
+    scripts/validation_report.py writes it: each split's identified first
+    frequency within 3% of the data-only estimate; on each held-out half
+    the identified model at least as good as the published one, for
+    alpha from the prescribed motion, and for theta and alpha from the
+    voltage (beside the published model as published and with its own
+    offset fitted); docs/validation.md is what the study gives now (its
+    run time aside: regenerate it with python
+    scripts/validation_report.py)."""
+    found = write_report(tmp_path)
     data = found.data_mode.frequency
     for split in found.splits:
         frequency, _ = split.modes[0]
         assert abs(frequency - data) <= 0.03 * data, split.train
-
-
-def test_the_identified_model_predicts_the_held_out_half_as_well(found):
-    for split in found.splits:
         motion = split.fits["motion"]
         assert motion["identified"]["validate"]["alpha"] >= \
             motion["published"]["validate"]["alpha"], split.train
@@ -41,15 +42,11 @@ def test_the_identified_model_predicts_the_held_out_half_as_well(found):
             for signal in ("theta", "alpha"):
                 assert ours[signal] >= voltage[theirs]["validate"][signal], \
                     (split.train, theirs, signal)
-
-
-def test_the_committed_report_is_the_studys(found):
-    """docs/validation.md is what the study gives now (its run time
-    aside): regenerate it with python scripts/validation_report.py."""
-    committed = (DOCS / "validation.md").read_text()
-    now = markdown(found, 0.0)
     strip = re.compile(r"in \d+ s\.")
-    assert strip.sub("", committed) == strip.sub("", now)
+    committed = (DOCS / "validation.md").read_text()
+    written = (tmp_path / "validation.md").read_text()
+    assert strip.sub("", committed) == strip.sub("", written)
+    assert (tmp_path / "images" / "validation.png").stat().st_size > 0
 
 
 def test_the_data_only_estimate_recovers_a_known_mode():

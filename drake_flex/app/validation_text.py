@@ -257,15 +257,8 @@ def _main(argv=None) -> int:
         print(f"{NAME}: error: --out {str(out)[:60]!r} is not a folder",
               file=sys.stderr)
         return 2
-    from drake_flex.app.validation import study
-
-    start = time.perf_counter()
-    found = study()
-    text = markdown(found, time.perf_counter() - start)
     try:
-        (out / "images").mkdir(parents=True, exist_ok=True)
-        figure(found, out / FIGURE)
-        (out / "validation.md").write_text(text)
+        write_report(out)
     except OSError as err:
         from drake_flex.base.errors import first_line
 
@@ -275,4 +268,18 @@ def _main(argv=None) -> int:
     return 0
 
 
-__all__ = ["figure", "main", "markdown"]
+def write_report(out: Path):
+    """The study, written to ``out``/validation.md and its figure; the
+    study (drake_flex.app.validation.Study)."""
+    from drake_flex.app.validation import study
+
+    start = time.perf_counter()
+    found = study()
+    text = markdown(found, time.perf_counter() - start)
+    (out / "images").mkdir(parents=True, exist_ok=True)
+    figure(found, out / FIGURE)
+    (out / "validation.md").write_text(text)
+    return found
+
+
+__all__ = ["figure", "main", "markdown", "write_report"]
