@@ -97,6 +97,7 @@ def cli_identify(cli, *args):
     (["--weights", "1"], "--weights takes two numbers"),
     (["--fit", "rotflex.beam.length_of_it"], "length_of_it"),
     (["--scenario", "main"], "input must play the log's command"),
+    (["--max-evaluations", "0"], "--max-evaluations takes a whole"),
     (["--theta", "no_such"], "no column 'no_such'"),
 ])
 def test_bad_input_is_one_line_exit_2_and_nothing_written(cli, tmp_path,
@@ -149,3 +150,16 @@ def test_a_voltage_offset_is_fitted_back():
                      ["input.offset"], (0.0, 2.5), (2.5, 5.0))
     assert found.parameters["input.offset"] == pytest.approx(-0.06,
                                                              abs=1e-3)
+
+
+def test_a_fit_that_does_not_converge_says_so_and_keeps_its_best(
+        cli, tmp_path):
+    """A budget of 2 replays: exit 1, the reason on stderr, and the best
+    point written (converged false)."""
+    out = tmp_path / "short"
+    res = cli_identify(cli, "--max-evaluations", "2", "--out", str(out))
+    assert res.returncode == 1, res.stderr
+    assert "did not converge" in res.stderr
+    found = json.loads((out / "fit.json").read_text())
+    assert found["converged"] is False
+    assert (out / "identified.yaml").exists()

@@ -41,6 +41,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--weights", default="1,1", help="theta,alpha")
     p.add_argument("--train", default="0,2.5", help="T0,T1 [s]")
     p.add_argument("--validate", default="2.5,5", help="T0,T1 [s]")
+    p.add_argument("--max-evaluations", type=int, default=200,
+                   metavar="N", help="the solver's budget of model "
+                   "replays (a fit that runs out says so and keeps its "
+                   "best point)")
     p.add_argument("--out", default="results/identified")
     return p
 
@@ -120,8 +124,10 @@ def _main(argv=None) -> int:
         measured = {"theta": args.theta, "alpha": args.alpha}
         if scenario.input.kind == "motion":  # theta is the input
             measured.pop("theta")
+        if args.max_evaluations < 1:
+            raise ValueError("--max-evaluations takes a whole number >= 1")
         found = identify(scenario, table, measured, keys, train, validate,
-                         weights)
+                         weights, args.max_evaluations)
     except ValueError as err:
         print(f"{NAME}: error: {str(err).splitlines()[0]}", file=sys.stderr)
         return 2
