@@ -124,7 +124,10 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
     context.SetTime(Expression(t))
     context.SetContinuousState([Expression(v) for v in x])
     share = SharedValues()
-    with linalg.sharing(share):
+    # numpy's object loops report the floating-point flags Drake's
+    # symbolic code leaves set (no float is computed here): not warnings
+    with linalg.sharing(share), np.errstate(invalid="ignore",
+                                            divide="ignore"):
         f = expressions(sym.EvalTimeDerivatives(context).CopyToVector())
         logged = {}
         for name, logger in loggers.items():
@@ -133,7 +136,8 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
                 sink.GetMyContextFromRoot(context)))
     if not errors:
         return Trace(t, x, f, share.levels, logged)
-    tracks = error_coordinates.tracked(sym, x, t)
+    with np.errstate(invalid="ignore", divide="ignore"):  # as above
+        tracks = error_coordinates.tracked(sym, x, t)
     return Trace(t, *error_coordinates.transform(
         t, x, f, share.levels, logged, tracks))
 

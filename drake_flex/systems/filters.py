@@ -68,9 +68,9 @@ def DifferentiatingFilter_(T):
             self.declare_law(T, 2 * n, [
                 LawOutput("y_hat", n, lambda c, x: x[:n], (), False),
                 LawOutput("ydot_hat", n, lambda c, x: x[n:], (), False),
-                LawOutput("yddot_hat", n, self._yddot, held=False),
+                LawOutput("yddot_hat", n, self._yddot, (0,), held=False),
                 LawOutput("estimate", 3 * n, lambda c, x: np.concatenate(
-                    [x, self._yddot(c, x)]), held=False),
+                    [x, self._yddot(c, x)]), (0,), held=False),
             ], self.state_matrix(), sample_period)
 
         def _construct_copy(self, other, converter=None):

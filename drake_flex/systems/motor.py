@@ -61,12 +61,16 @@ def DcMotorDrive_(T):
             n = len(motors)
             self.DeclareVectorInputPort("command", n)
             self.DeclareVectorInputPort("joint_velocity", n)
+            reads = {self.input_port_ticket(self.get_input_port(i)
+                                            .get_index()) for i in (0, 1)}
             self.DeclareVectorOutputPort(
                 "actuation", BasicVector_[T](n),
-                lambda c, o: o.SetFromVector(self._torques(c)))
+                lambda c, o: o.SetFromVector(self._torques(c)),
+                prerequisites_of_calc=reads)
             self.DeclareVectorOutputPort(
                 "voltage", BasicVector_[T](n),
-                lambda c, o: o.SetFromVector(self._voltages(c)))
+                lambda c, o: o.SetFromVector(self._voltages(c)),
+                prerequisites_of_calc=reads)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other.motors, other.drive,

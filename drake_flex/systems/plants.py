@@ -18,6 +18,7 @@ from pydrake.symbolic import Expression, if_then_else
 from pydrake.systems.framework import (
     BasicVector_,
     ContinuousStateIndex,
+    InputPortIndex,
     LeafSystem_,
 )
 
@@ -75,9 +76,13 @@ def _declare_plant_ports(system, T, model) -> None:
     )
     # ydd depends on the actuation (direct feedthrough): the exact
     # acceleration a controller may use instead of a differentiating filter.
+    # (its prerequisites declared: Drake need not trace the plant to find
+    # its feedthrough, which evaluates every output on placeholder values)
     system.DeclareVectorOutputPort(
         "controlled_acceleration", BasicVector_[T](nu),
         _controlled_acceleration,
+        prerequisites_of_calc={system.xc_ticket(), system.time_ticket(),
+                               system.input_port_ticket(InputPortIndex(0))},
     )
 
 

@@ -123,11 +123,14 @@ class Sampling:
     def _depends(self, out: LawOutput, state_ticket) -> set:
         """What ``out`` is computed from: every source, or the law's
         state (``state_ticket``) and the inputs it names."""
-        if out.inputs is None:
-            return {self.all_sources_ticket()}
-        return {state_ticket} | {
+        # every source named (not all_sources_ticket: Drake would trace
+        # the system to find its feedthrough, evaluating every output on
+        # placeholder values)
+        inputs = range(self.num_input_ports()) if out.inputs is None \
+            else out.inputs
+        return {state_ticket, self.time_ticket()} | {
             self.input_port_ticket(self.get_input_port(i).get_index())
-            for i in out.inputs}
+            for i in inputs}
 
     @property
     def sampled(self) -> bool:
