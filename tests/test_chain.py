@@ -120,7 +120,10 @@ def test_the_chain_is_scalar_generic_and_its_mass_matrix_is_physical():
     M = arm.mass_matrix(q)
     assert np.allclose(M, M.T) and np.all(np.linalg.eigvalsh(M) > 0)
     x = [Variable(f"q{i}") for i in range(arm.n_q)]
-    sym = arm.mass_matrix(np.array([Expression(xi) for xi in x]))
+    # numpy's object loops report the floating-point flags Drake's
+    # symbolic code leaves set; no float is computed (compiled.tracing)
+    with np.errstate(invalid="ignore"):
+        sym = arm.mass_matrix(np.array([Expression(xi) for xi in x]))
     env = dict(zip(x, q, strict=True))
     np.testing.assert_allclose(
         np.array([[e.Evaluate(env) for e in row] for row in sym]), M,

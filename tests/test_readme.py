@@ -82,6 +82,12 @@ def test_readme_command_runs(command: str, checkout: Path):
     elif argv[0] == "make" and not (ROOT / ".venv" / "bin" / "python").exists():
         pytest.skip("make targets need the checkout's .venv (make test)")
     env = dict(os.environ, MPLBACKEND="Agg")
+    if argv[0] == "make":
+        # the installed package counts as current (make's -o): a
+        # pyproject.toml newer than the install stamp would make `make
+        # run` reinstall the package under the other tests running beside
+        # this one (tests/test_install.py installs a clean clone)
+        argv[1:1] = ["-o", ".venv/.installed"]
     done = subprocess.run(argv, cwd=checkout, env=env, capture_output=True,
                           text=True, timeout=600)
     assert done.returncode == 0, (command, done.stderr[-2000:])
