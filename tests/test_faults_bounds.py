@@ -130,3 +130,13 @@ def test_an_unstable_result_exits_0_with_its_verdict_first(tmp_path):
     assert metrics["stable"] is False and "diverged_at" not in metrics
     assert any("needs a modal damping ratio" in w
                for w in metrics["warnings"])
+
+
+@pytest.mark.parametrize("value", ["reference.target=[1e308,1e308]",
+                                   "flex2.gravity=1e308"])
+def test_poles_at_an_overflowing_value_is_one_line(tmp_path, value):
+    """--poles at a value whose numbers overflow the model (it printed
+    numpy's warnings before its error: three lines)."""
+    line = _one_bounded_line(_cli("--plant", "flex2", "--ctrl", "dynamic",
+                                  "--poles", "--set", value, cwd=tmp_path))
+    assert "overflow" in line and "use physical magnitudes" in line

@@ -231,12 +231,22 @@ def _claim(out: Path, name: str) -> None:
 
 def _print_poles(scenario: Scenario, about: str, prog: str) -> int:
     """``--poles``: the linearised closed loop's report, exit 0."""
+    import warnings
+
     from drake_flex.analysis.report import format_poles
 
-    try:
-        print(format_poles(scenario, about))
-    except ValueError as err:
-        raise BadInput(f"--poles: {first_line(err)}") from None
+    # a number that overflows the model (a target or a gravity of 1e308)
+    # is a bad value, said in the one line, not a warning before it
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            print(format_poles(scenario, about))
+        except RuntimeWarning as err:
+            raise BadInput(f"--poles: the model's numbers overflow at these "
+                           f"values ({first_line(err)}): use physical "
+                           "magnitudes") from None
+        except ValueError as err:
+            raise BadInput(f"--poles: {first_line(err)}") from None
     return EXIT_OK
 
 
