@@ -58,6 +58,19 @@ class LqgConfig(LqrConfig):
         for field in ("encoder_std", "strain_std", "noise_period",
                       "process_noise"):
             check_positive(f"lqg.{field}", getattr(self, field))
+        # beyond these no sensor is modelled, and the Python systems would
+        # sample noise for hours (1e-9 s) or integrate noise of 1e308
+        for field, top, what in (
+                ("noise_period", 1.0, "s (the sensors' sampling: 1e-6 s "
+                 "is 1 MHz)"),
+                ("encoder_std", 0.1, "rad"),
+                ("strain_std", 1e-2, "(strain: 1e-2 is 1%, past any "
+                 "gauge's range)")):
+            low = 1e-6 if field == "noise_period" else 0.0
+            value = getattr(self, field)
+            if not low <= value <= top:
+                raise ValueError(f"lqg.{field} must be in [{low:g}, {top:g}] "
+                                 f"{what}, got {value!r:.30}")
         if isinstance(self.seed, bool) or not 0 <= self.seed < 2**32:
             raise ValueError(f"lqg.seed must be in [0, 2^32), got "
                              f"{self.seed!r}")
