@@ -145,10 +145,13 @@ def test_poles_at_an_overflowing_value_is_one_line(tmp_path, value):
 @pytest.mark.parametrize("value, what", [
     ("lqg.noise_period=1e-9", "lqg.noise_period must be in [1e-06, 1]"),
     ("lqg.strain_std=1e308", "lqg.strain_std must be in [0, 0.01]"),
+    ("lqg.process_noise=1e300", "no steady-state Kalman filter"),
 ])
 def test_lqg_sensors_beyond_any_sensor_are_refused(tmp_path, value, what):
     """Sensor noise sampled at 1e-9 s, or a gauge's noise of 1e308, ran
-    the Python systems for minutes; now refused in one line."""
+    the Python systems for minutes, and a process noise of 1e300 was
+    Drake's Riccati traceback (exit 1); now each is refused in one
+    line."""
     line = _one_bounded_line(_cli("--plant", "flex1", "--ctrl", "lqg",
                                   "--set", value, cwd=tmp_path))
     assert what in line

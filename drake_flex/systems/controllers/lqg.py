@@ -93,8 +93,14 @@ def design_lqg(lqr: LqrDesign, model, encoder_std: float,
     V = np.diag(std**2 * period)
     W = B @ np.diag(np.full(model.n_u, process_noise)) @ B.T \
         + 1e-9 * np.eye(A.shape[0])
-    L = np.asarray(SteadyStateKalmanFilter(A, C, W, V))
-    P = ContinuousAlgebraicRiccatiEquation(A.T, C.T, W, V)  # the dual
+    try:
+        L = np.asarray(SteadyStateKalmanFilter(A, C, W, V))
+        P = ContinuousAlgebraicRiccatiEquation(A.T, C.T, W, V)  # the dual
+    except RuntimeError as err:  # Drake's Riccati solver gave up
+        raise ValueError(
+            f"lqg: no steady-state Kalman filter at process_noise "
+            f"{process_noise:.3g} (Drake: {str(err).splitlines()[0][:80]}): "
+            "use a physical process_noise") from None
     return LqgDesign(lqr, C, std, period, W, V, L, P)
 
 
