@@ -112,14 +112,11 @@ def motion_replay(scenario, t: np.ndarray, angles: np.ndarray) -> dict:
     with continuous second derivatives (drake_flex.systems.recorded's
     ``cubic`` hold, as a run plays them; drake_flex.systems.prescribed);
     exact for the spline, whose acceleration is piecewise linear."""
-    from drake_flex.systems.recorded import hold_trajectory
+    from drake_flex.systems.recorded import motion_at_samples
 
     model, linear = _prescribed_linear(scenario)
     angles = np.atleast_2d(angles)
-    spline = hold_trajectory(t, angles, "cubic")
-    u = np.vstack([spline.vector_values(t),
-                   spline.derivative(1).vector_values(t),
-                   spline.derivative(2).vector_values(t)])
+    u = motion_at_samples(t, angles)
     g = gauge_angle_matrix(model)[:1]
     alpha = linear_replay(linear.A(), linear.B(), g @ linear.C(), t, u,
                           hold="foh")[0] + (g @ linear.D() @ u)[0]

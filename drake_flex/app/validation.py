@@ -35,7 +35,7 @@ from drake_flex.models.rotflex import (
 )
 from drake_flex.scenario.catalog import load_named
 from drake_flex.scenario.overrides import apply
-from drake_flex.systems.recorded import hold_trajectory
+from drake_flex.systems.recorded import motion_at_samples
 
 COLUMNS = {"theta": "theta_rad", "alpha": "alpha_rad",
            "voltage": "voltage_V"}
@@ -75,20 +75,23 @@ def record() -> Table:
                       scenario.input.time_column)
 
 
-def published(t: np.ndarray, table: Table, offset: float = 0.0) -> dict:
-    """The published model replayed: {"voltage": {theta, alpha}} from the
-    voltage (plus ``offset``), {"motion": {alpha}} from the servo angle
-    (the cubic spline a run plays)."""
+def published_voltage(t: np.ndarray, table: Table,
+                      offset: float = 0.0) -> dict:
+    """{theta, alpha} of the published model replayed from the voltage
+    (plus ``offset``)."""
     volts = table.columns[COLUMNS["voltage"]] + offset
     y = linear_replay(PUBLISHED_A, PUBLISHED_B, np.eye(4)[:2], t, volts)
+    return {"theta": y[0], "alpha": y[1]}
+
+
+def published_motion(t: np.ndarray, table: Table) -> dict:
+    """{alpha} of the published model with its hub on the measured servo
+    angle (the cubic spline a run plays)."""
     theta = table.columns[COLUMNS["theta"]]
-    spline = hold_trajectory(t, theta[None, :], "cubic")
-    u = np.vstack([spline.derivative(1).vector_values(t),
-                   spline.derivative(2).vector_values(t)])
+    u = motion_at_samples(t, theta[None, :])[1:]  # [theta', theta'']
     A, B = published_motion_model()
-    alpha = linear_replay(A, B, [[1.0, 0.0]], t, u, hold="foh")[0]
-    return {"voltage": {"theta": y[0], "alpha": y[1]},
-            "motion": {"alpha": alpha}}
+    return {"alpha": linear_replay(A, B, [[1.0, 0.0]], t, u,
+                                   hold="foh")[0]}
 
 
 def _fits(t, table, signals: dict, windows: dict) -> dict:
@@ -125,7 +128,8 @@ def split(table: Table, train, validate) -> Split:
     ours = {"motion": replay(motion.scenario, t, theta),
             "voltage": replay(voltage.scenario, t, volts),
             "servo": replay(servo.scenario, t, volts)}
-    theirs = published(t, table)
+    theirs = {"voltage": published_voltage(t, table),
+              "motion": published_motion(t, table)}
     fits = {
         "motion": {"identified": _fits(t, table, {"alpha": ours["motion"][
             "alpha"]}, windows), "published": _fits(
@@ -135,8 +139,8 @@ def split(table: Table, train, validate) -> Split:
             "identified servo, the link from the motion": _fits(
                 t, table, ours["servo"], windows),
             "published": _fits(t, table, theirs["voltage"], windows),
-            "published, its offset fitted": _fits(t, table, published(
-                t, table, theirs_offset)["voltage"], windows)},
+            "published, its offset fitted": _fits(t, table,
+                published_voltage(t, table, theirs_offset), windows)},
     }
     result = Split(train, validate, motion, clamped_modes(motion.scenario),
                    voltage, servo, theirs_offset, fits,
@@ -165,10 +169,10 @@ def published_offset(t: np.ndarray, table: Table, window) -> float:
     weighs them): its replay is linear in the voltage, so y(V + c) =
     y(V) + c y(1) and c is a linear least squares."""
     inside = (t >= window[0]) & (t <= window[1])
-    base = published(t, table)["voltage"]
+    base = published_voltage(t, table)
     ones = Table(table.time, {**table.columns,
                               COLUMNS["voltage"]: np.ones_like(t)})
-    unit = published(t, ones)["voltage"]
+    unit = published_voltage(t, ones)
     rows, rhs = [], []
     for s in ("theta", "alpha"):
         measured = table.columns[COLUMNS[s]][inside]
@@ -190,5 +194,6 @@ def study() -> Study:
     return Study(table, data_mode, splits, splits[0].curves)
 
 
-__all__ = ["BEAM_KEYS", "COLUMNS", "HALVES", "Split", "Study", "published",
-           "published_offset", "record", "residual", "split", "study"]
+__all__ = ["BEAM_KEYS", "COLUMNS", "HALVES", "Split", "Study",
+           "published_motion", "published_offset", "published_voltage",
+           "record", "residual", "split", "study"]

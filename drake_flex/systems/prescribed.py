@@ -80,10 +80,10 @@ def PrescribedJointsArm_(T):
             return np.concatenate([q_j, delta, qd_j, deltad])
 
         def DoCalcTimeDerivatives(self, context, derivatives) -> None:
-            _, deltad, *_ = self._parts(context)
-            deltadd, _ = self._dynamics(context)
+            parts = self._parts(context)
+            deltadd, _ = prescribed_dynamics(self.model, *parts)
             derivatives.get_mutable_vector().SetFromVector(
-                np.concatenate([deltad, deltadd]))
+                np.concatenate([parts[1], deltadd]))
 
     return Impl
 

@@ -41,6 +41,16 @@ def hold_trajectory(time: np.ndarray, values: np.ndarray,
         time, values, np.zeros((values.shape[0], 1)), end)
 
 
+def motion_at_samples(time: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """[q; q'; q''] (rows: per joint, then their rates, then their
+    accelerations) of the ``cubic`` hold through ``angles`` at the
+    samples ``time``: what a prescribed motion plays there."""
+    spline = hold_trajectory(time, angles, "cubic")
+    return np.vstack([spline.vector_values(time),
+                      spline.derivative(1).vector_values(time),
+                      spline.derivative(2).vector_values(time)])
+
+
 class SampledTable(LeafSystem):
     """Evenly spaced samples held zero-order as a discrete state (module
     doc): sample k from t_k on (the first from t = 0, the last to the
@@ -108,4 +118,4 @@ def recorded_input(config, port: str, derivatives: int = 0):
 
 
 __all__ = ["HOLDS", "SampledTable", "evenly_spaced", "hold_trajectory",
-           "recorded_input", "recorded_source"]
+           "motion_at_samples", "recorded_input", "recorded_source"]
