@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The rotary flexible link's model against its measured record: the
 shipped scenario rotflex_replay (the recorded voltage played open loop
-into the servo's voltage drive, on the published figures), the same arm
-linearised at rest as drake_flex.identify replays it, and the published
-linear model of the device replayed from the same voltage;
+into the servo's voltage drive, on the published figures, in Drake's
+Simulator), the same arm as drake_flex.identify replays it (nonlinear and
+compiled, and linearised at rest), and the published linear model of the
+device replayed from the same voltage;
 the fit of the servo angle theta and of the deflection alpha (as the
 root gauge reads it, and as the tip's angle w(l) / l) over the whole
 record and each half.
@@ -70,12 +71,15 @@ def main(argv=None) -> int:
                               table.columns[record.column[0]])
     theirs = {"theta": theirs_xy[0], "alpha (gauge)": theirs_xy[1],
               "alpha (tip)": theirs_xy[1]}
-    linear = replay(result.scenario, t - t[0], table.signals(record.column))
+    replays = {how: replay(result.scenario, t - t[0],
+                           table.signals(record.column), how)
+               for how in ("nonlinear", "linear")}
     gauge_only = {k: measured[k] for k in ("theta", "alpha (gauge)")}
     fits = {"rotflex_replay": window_fits(t, measured, ours, WINDOWS),
-            "linearised (identify)": window_fits(
-                t, gauge_only, {"theta": linear["theta"],
-                                "alpha (gauge)": linear["alpha"]}, WINDOWS),
+            **{f"{how} (identify)": window_fits(
+                t, gauge_only, {"theta": r["theta"],
+                                "alpha (gauge)": r["alpha"]}, WINDOWS)
+               for how, r in replays.items()},
             "published linear model": window_fits(t, measured, theirs,
                                                   WINDOWS)}
     print(f"fit [%] against the record ({t.size} samples, "

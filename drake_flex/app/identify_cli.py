@@ -25,7 +25,9 @@ def _window(text: str, name: str) -> tuple[float, float]:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=NAME, description=__doc__.splitlines(
+    from drake_flex.app.flags import Parser
+
+    p = Parser(prog=NAME, description=__doc__.splitlines(
     )[0].strip("`: "))
     p.add_argument("--scenario", default="rotflex_replay",
                    help="a scenario whose input section plays the log's "
@@ -45,6 +47,10 @@ def parser() -> argparse.ArgumentParser:
                    metavar="N", help="the solver's budget of model "
                    "replays (a fit that runs out says so and keeps its "
                    "best point)")
+    p.add_argument("--replay", default="nonlinear",
+                   choices=("nonlinear", "linear"),
+                   help="the model fitted: the nonlinear arm, compiled "
+                        "(default), or the arm linearised at rest")
     p.add_argument("--out", default="results/identified")
     return p
 
@@ -114,7 +120,13 @@ def main(argv=None) -> int:
 
 
 def _main(argv=None) -> int:
-    args = parser().parse_args(argv)
+    from drake_flex.app.flags import BadInput
+
+    try:
+        args = parser().parse_args(argv)
+    except BadInput as err:
+        print(f"{NAME}: error: {str(err)[:200]}", file=sys.stderr)
+        return 2
     try:
         train = _window(args.train, "train")
         validate = _window(args.validate, "validate")
@@ -127,7 +139,7 @@ def _main(argv=None) -> int:
         if args.max_evaluations < 1:
             raise ValueError("--max-evaluations takes a whole number >= 1")
         found = identify(scenario, table, measured, keys, train, validate,
-                         weights, args.max_evaluations)
+                         weights, args.max_evaluations, args.replay)
     except ValueError as err:
         print(f"{NAME}: error: {str(err).splitlines()[0]}", file=sys.stderr)
         return 2
@@ -139,7 +151,8 @@ def _main(argv=None) -> int:
 
     t = table.time - table.time[0]
     model = {"columns": measured, "signals": replay(
-        found.scenario, t, table.signals(scenario.input.column))}
+        found.scenario, t, table.signals(scenario.input.column),
+        args.replay)}
     try:
         writer = FolderWriter(args.out, "identified")
     except (OutputConflict, OSError) as err:

@@ -53,7 +53,8 @@ def markdown(study, seconds: float) -> str:
         "under its lab's own controller (a square wave of +-30 degrees on "
         "the servo angle theta), with the servo's voltage and the root "
         "gauge's deflection angle alpha (its README gives its source and "
-        "license). The model: the arm kind `rotflex`, 3 modes. Fit [%] = "
+        "license). The model: the arm kind `rotflex`, 3 modes, replayed "
+        "nonlinear and compiled (`drake_flex.identify.replays`). Fit [%] = "
         "100 (1 - |y - y_model| / |y - mean(y)|), every replay from rest "
         "at the record's start, read over each window. Each half "
         "identifies the model and the other half checks it.", "",
