@@ -16,6 +16,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig
 from drake_flex.base import interrupts
 from drake_flex.compiled.backends import compile_loop
 from drake_flex.compiled.backends.python import PythonLoop
+from drake_flex.compiled.native import CompileError
 from drake_flex.diagram import BuiltDiagram, build_diagram
 from drake_flex.linearize import initial_state, initialize
 from drake_flex.metrics import (
@@ -166,7 +167,8 @@ def run(scenario: Scenario, meshcat=None,
 def _compile(built: BuiltDiagram, scenario: Scenario, x0: np.ndarray):
     """The run's compiled loop from ``x0`` by the scenario's backend and
     integrator (drake_flex.compiled.backends); (None, reason) for a diagram
-    without a symbolic form. Returns (loop, fallback)."""
+    without a symbolic form, or a native backend asked for that cannot be
+    built here. Returns (loop, fallback)."""
     config = scenario.simulator_config
     integrator = scenario.fast_path_integrator
     try:
@@ -175,6 +177,10 @@ def _compile(built: BuiltDiagram, scenario: Scenario, x0: np.ndarray):
             None if integrator == "auto" else integrator, config.accuracy,
             config.max_step_size, scenario.max_steps, x0=x0,
             t_final=scenario.duration)
+    except CompileError as err:  # the native backend, asked for
+        interrupts.reraise(err)
+        return None, ("the native backend cannot be built here: "
+                      f"{str(err).splitlines()[0][:160]}")
     except RuntimeError as err:  # a system without a symbolic form
         interrupts.reraise(err)
         return None, f"no symbolic form: {str(err).splitlines()[0]}"

@@ -24,8 +24,14 @@ p is the parameter vector drake_flex.compiled.codegen returned with the source
 C-contiguous float64 numpy arrays, checked for size before the call. The
 cache folder is ``$DRAKE_FLEX_CACHE``, else ``$XDG_CACHE_HOME/drake_flex``,
 else ``~/.cache/drake_flex``; a library is only loaded from a folder owned
-by this user with mode 0700 (``module_folder``), and only when its SHA-256
-matches the record written beside it when it was built.
+by this user with mode 0700 (``module_folder``), and only when the library
+and the record written beside it when it was built are regular files
+owned by this user that nobody else may write (a file planted while the
+folder was open to others stays the planter's, after a ``chmod 700`` as
+well) and the library's SHA-256 is the record's. A library that cannot
+be written (a full file system, a folder under its name) is a
+CompileError naming why, so the run falls back; one that is intact but
+does not load is built again once.
 ``CompileError`` (a RuntimeError) says why a library could not be built:
 no compiler, a compiler error, a library that cannot be loaded.
 """
@@ -143,15 +149,44 @@ def _digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _intact(library: Path) -> bool:
-    """Whether ``library`` is the file this process's build wrote: its
-    SHA-256 is the one recorded beside it (a damaged, truncated or
-    replaced library is not loaded)."""
-    record = library.with_name(library.name + ".sha256")
+def _ours(path: Path) -> bool:
+    """Whether ``path`` is a regular file (no link) owned by this user
+    that group and others may not write."""
     try:
-        return record.read_text().strip() == _digest(library)
+        st = os.lstat(path)
     except OSError:
         return False
+    return stat.S_ISREG(st.st_mode) and st.st_uid == os.getuid() and \
+        not st.st_mode & 0o022
+
+
+def _record(library: Path) -> Path:
+    return library.with_name(library.name + ".sha256")
+
+
+def _intact(library: Path) -> bool:
+    """Whether ``library`` is a file a build of this user wrote (module
+    doc): it and its record are this user's own files, and its SHA-256
+    is the recorded one (a damaged, truncated, replaced or planted
+    library is not loaded)."""
+    record = _record(library)
+    if not (_ours(library) and _ours(record)):
+        return False
+    try:
+        return record.read_text().strip() == _digest(library)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def _remove(library: Path) -> None:
+    """The library and its record gone (a folder under either name is a
+    user's, and left alone)."""
+    for path in (library, _record(library)):
+        try:
+            if not stat.S_ISDIR(os.lstat(path).st_mode):
+                path.unlink()
+        except OSError:
+            pass
 
 
 LOADED: dict[str, Library] = {}  # name -> library loaded by this process
@@ -166,20 +201,37 @@ def build(functions: str, n: int, m: int, n_p: int) -> Library:
     if name in LOADED:
         return LOADED[name]
     library = module_folder() / f"{name}{SUFFIX}"
-    if not (library.exists() and _intact(library)):
-        _compile(TEMPLATE % {"functions": functions + _INTEGRATOR,
-                              "n": n, "m": m, "np": n_p}, library)
-    try:
-        loaded = Library(library)
-    except (OSError, AttributeError) as err:  # e.g. a noexec cache folder
-        raise CompileError(f"cannot load {library}: "
-                           f"{str(err).splitlines()[0]}") from None
+    source = TEMPLATE % {"functions": functions + _INTEGRATOR, "n": n,
+                         "m": m, "np": n_p}
+    for again in (False, True):
+        fresh = not _intact(library)
+        if fresh:
+            _compile(source, library)
+        try:
+            loaded = Library(library)
+            break
+        except (OSError, AttributeError) as err:
+            if fresh or again:  # e.g. a noexec cache folder
+                raise CompileError(f"cannot load {library}: "
+                                   f"{str(err).splitlines()[0]}") from None
+            _remove(library)  # an intact file that does not load: anew
     LOADED[name] = loaded
     return loaded
 
 
 def _compile(source: str, library: Path) -> None:
+    """Build ``source`` into ``library`` with its record (the record
+    first); CompileError when it cannot be built or written."""
     cc = compiler()
+    try:
+        _write(cc, source, library)
+    except OSError as err:  # a full file system, a folder under the name
+        raise CompileError(f"cannot write {library.name} in "
+                           f"{library.parent}: "
+                           f"{err.strerror or type(err).__name__}") from None
+
+
+def _write(cc: str, source: str, library: Path) -> None:
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         c_file = Path(tmp) / "loop.c"
         c_file.write_text(source)
@@ -189,8 +241,9 @@ def _compile(source: str, library: Path) -> None:
              str(c_file), "-o", str(out), "-lm"],
             capture_output=True, text=True)
         if result.returncode != 0:
-            first = (result.stderr.strip().splitlines() or ["?"])[0]
-            raise CompileError(f"{cc} failed: {first}")
+            first = (result.stderr.strip().splitlines() or [
+                f"exit status {result.returncode}, no message"])[0]
+            raise CompileError(f"{cc} failed: {first[:160]}")
         if not out.is_file():  # CC=true: "succeeded", built nothing
             raise CompileError(f"{cc} exited 0 but wrote no library")
         os.chmod(out, 0o700)

@@ -122,13 +122,60 @@ def record(meshcat: Meshcat, model, times: np.ndarray, states: np.ndarray,
     meshcat.PublishRecording()
 
 
+RESOLVE_SECONDS = 5.0  # the longest a host name's lookup may take
+
+
+def listenable(host: str) -> None:
+    """RuntimeError unless a server can listen on ``host`` here: a name
+    that resolves (within RESOLVE_SECONDS) to an address of this machine,
+    or "*" (every interface). Drake's Meshcat retries such a host for
+    minutes, deaf to Ctrl-C, before it gives up."""
+    import socket
+    import threading
+
+    if host == "*":
+        return
+    shown = repr(host[:60])
+    found: list = []
+
+    def lookup() -> None:
+        try:
+            found.append(socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM))
+        except (OSError, UnicodeError, ValueError) as err:
+            found.append(err)
+
+    # a daemon thread: a lookup that hangs neither holds the process's exit
+    # nor Ctrl-C, which the main thread keeps receiving while it waits
+    worker = threading.Thread(target=lookup, daemon=True)
+    worker.start()
+    worker.join(RESOLVE_SECONDS)
+    if not found:
+        raise RuntimeError(f"host {shown} did not resolve within "
+                           f"{RESOLVE_SECONDS:g} s")
+    addresses = found[0]
+    if isinstance(addresses, Exception):
+        raise RuntimeError(f"host {shown} does not resolve "
+                           f"({str(addresses)[:60]})")
+    for family, kind, proto, _, address in addresses:
+        try:
+            with socket.socket(family, kind, proto) as probe:
+                probe.bind((address[0], 0, *address[2:]))
+            return
+        except OSError:
+            continue
+    raise RuntimeError(f"host {shown} is not an address of this machine: "
+                       "use localhost, 0.0.0.0 or one of its own")
+
+
 def start_meshcat(host: str = "localhost", quiet: bool = False) -> Meshcat:
     """A Meshcat server (ports 7000-7099) listening on ``host`` only:
     localhost by default (Drake's own default, ``*``, answers on every
     interface); "0.0.0.0" opens it deliberately (a container). ``quiet``
     drops Drake's "listening for connections" line (a run that only saves
     a recording has no viewer to connect). Raises RuntimeError where the
-    network policy forbids one (``DRAKE_ALLOW_NETWORK``)."""
+    network policy forbids one (``DRAKE_ALLOW_NETWORK``), or where
+    ``host`` is not an address of this machine (``listenable``)."""
+    listenable(host)
     params = MeshcatParams()
     params.host = host
     drake_log = logging.getLogger("drake")
