@@ -138,6 +138,12 @@ def _main(argv=None) -> int:
             measured.pop("theta")
         if args.max_evaluations < 1:
             raise ValueError("--max-evaluations takes a whole number >= 1")
+        from drake_flex.app.run_folder import unwritable
+        from drake_flex.base.errors import excerpt
+
+        why = unwritable(args.out, f"--out {excerpt(args.out)}")
+        if why is not None:  # before the fit's work
+            raise ValueError(why)
         found = identify(scenario, table, measured, keys, train, validate,
                          weights, args.max_evaluations, args.replay)
     except ValueError as err:

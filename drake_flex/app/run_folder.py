@@ -29,6 +29,9 @@ def check_writable(out: str | os.PathLike, create: bool = False) -> Path:
     Raises OSError with the reason when not.
     """
     path = Path(out)
+    if path.is_symlink() and not path.exists():
+        raise NotADirectoryError(errno.ENOTDIR, "a symbolic link to nothing "
+                                 "(name a folder)", str(path))
     if create:
         path.mkdir(parents=True, exist_ok=True)
     if path.exists():

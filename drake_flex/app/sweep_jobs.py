@@ -19,6 +19,7 @@ from pydrake.common.schema import (
     UniformDiscrete,
 )
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+import yaml
 
 from drake_flex.base.errors import first_line
 from drake_flex.scenario import Scenario
@@ -168,6 +169,8 @@ def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
         config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
     except (OSError, RuntimeError, ValueError) as err:  # Drake: RuntimeError
         raise ValueError(first_line(err)) from None
+    except yaml.YAMLError as err:  # a tag Drake's reader takes for a variant
+        raise ValueError(f"not valid YAML: {first_line(err)}") from None
     try:
         base = load_named(config.base, relative_to=filename.parent)
     except ValueError as err:

@@ -47,6 +47,10 @@ for _tag in DISTRIBUTIONS:  # a sweep's random draws: their fields as a map
 MAX_TEXT = 256 * 1024
 
 
+TOO_DEEP = ("not valid YAML: nested deeper than a reader follows (a "
+            "scenario's or sweep's fields are a few levels deep)")
+
+
 def check_size(text: str) -> None:
     """ValueError when ``text`` holds more than MAX_TEXT characters."""
     if len(text) > MAX_TEXT:
@@ -64,6 +68,8 @@ def parse(text: str):
         return yaml.load(text, Loader=_Loader)  # noqa: S506 (safe loader)
     except yaml.YAMLError as err:
         raise ValueError(f"not valid YAML: {first_line(err)}") from None
+    except RecursionError:
+        raise ValueError(TOO_DEEP) from None
 
 
 def parse_mapping(text: str, what: str) -> dict:
@@ -85,3 +91,5 @@ def refuse_duplicate_keys(text: str) -> None:
         yaml.load(text, Loader=_Loader)  # noqa: S506 (safe loader)
     except yaml.YAMLError:
         return
+    except RecursionError:
+        raise ValueError(TOO_DEEP) from None

@@ -71,7 +71,15 @@ def design_lqr(plant, model, target, Q: np.ndarray,
     """Drake's LQR on the linearisation of ``model``'s plant about
     ``target`` (the joints; the beam at its static equilibrium)."""
     linear = linearize_plant(design_plant(plant, model), target)
-    K, S = LinearQuadraticRegulator(linear.A, linear.B, Q, R)
+    try:
+        K, S = LinearQuadraticRegulator(linear.A, linear.B, Q, R)
+    except RuntimeError as err:  # Drake's Riccati solver gave up
+        span = max(np.max(np.diag(Q)), np.max(np.diag(R))) / max(
+            min(np.min(np.diag(Q)), np.min(np.diag(R))), 1e-300)
+        raise ValueError(
+            f"lqr: no regulator at these weights (they span {span:.1g}; "
+            f"Drake: {str(err).splitlines()[0][:80]}): keep the weights "
+            "within a few decades of each other") from None
     return LqrDesign(np.asarray(K), np.asarray(S), linear, Q, R)
 
 
