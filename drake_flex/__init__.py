@@ -25,6 +25,7 @@ _EXPORTS = {
     "DifferentiatingFilter_": "drake_flex.systems.filters",
     "DynamicController": "drake_flex.systems.controllers.dynamic",
     "DynamicController_": "drake_flex.systems.controllers.dynamic",
+    "ExtendedKalmanFilter": "drake_flex.compiled.ekf",
     "FlexibleLink": "drake_flex.models.chain_parts",
     "FlexibleLinkModel": "drake_flex.models.flex1",
     "FlexibleLinkParams": "drake_flex.models.params",

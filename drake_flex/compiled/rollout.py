@@ -108,6 +108,24 @@ class Rollout:
         rho = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0
         return min(MAX_SUBSTEPS, max(1, math.ceil(h * rho / STEP_BOUND)))
 
+    def discrete(self, h: float, substeps: int) -> ca.Function:
+        """x[k+1] = F(x[k], u[k]) over a period ``h`` with u held (the
+        same Runge-Kutta steps as ``outputs``, time-invariant systems
+        only), as a CasADi function (x, u) -> (F, dF/dx, dF/du): the
+        Jacobians by CasADi's algorithmic differentiation, exact for the
+        steps."""
+        t, x, u, p, f, _ = self._sx()
+        if ca.depends_on(f, t):
+            raise RuntimeError("a discrete model needs a time-invariant "
+                               "system")
+        ode = ca.substitute(f, p, ca.DM(self.data)) if self.data else f
+        F = ca.integrator("F", "rk", {"x": x, "p": u, "ode": ode}, 0.0, h,
+                          {"number_of_finite_elements": substeps,
+                           "simplify": True})
+        xf = F(x0=x, p=u)["xf"]
+        return ca.Function("discrete", [x, u],
+                           [xf, ca.jacobian(xf, x), ca.jacobian(xf, u)])
+
     def _roll(self, h: float, samples: int, degree: int, substeps: int):
         key = (self.key, round(h, 15), samples, degree, substeps)
         fn = _FUNCTIONS.get(key)

@@ -6,6 +6,7 @@ import math
 from drake_flex.base.checks import check_choice, check_positive
 
 SENSOR_KINDS = ("exact", "measured")
+ESTIMATORS = ("observer", "ekf")
 # laws that read neither y nor the joints through the observer
 OWN_SENSING = ("lqr", "lqg")
 DISTURBANCE_NOISE = 1.0e-4  # (N m)^2 / s
@@ -27,7 +28,12 @@ class SensorsConfig:
     ``disturbance_noise`` [(N m)^2 / s per joint] is the random walk of
     the torque the observer estimates beside the state (a disturbance,
     friction its model lacks), so that a constant one leaves no bias in
-    the estimate (0: none estimated)."""
+    the estimate (0: none estimated). ``estimator`` observer: that
+    observer, its gain the steady state's of the arm linearised at the
+    target; ekf: an extended Kalman filter on the law's model
+    (drake_flex.compiled.ekf: its gain from the covariance it carries
+    along the run, the model's Jacobian at each estimate; the same
+    process_noise, no disturbance estimated)."""
 
     kind: str = "exact"
     encoder_counts: int = 4096
@@ -35,10 +41,12 @@ class SensorsConfig:
     process_noise: float = 1.0e-6
     disturbance_noise: float = DISTURBANCE_NOISE
     seed: int = 0
+    estimator: str = "observer"
 
     def validate(self, law: str, sample_period: float | None) -> None:
         """ValueError naming the first invalid field."""
         check_choice("sensors.kind", self.kind, SENSOR_KINDS)
+        check_choice("sensors.estimator", self.estimator, ESTIMATORS)
         counts = self.encoder_counts
         if isinstance(counts, bool) or not isinstance(counts, int) \
                 or not 0 <= counts <= 2**40:
