@@ -1,7 +1,8 @@
 """Input that used to end in a traceback, now one line: YAML nested
 thousands of levels deep (a scenario, a sweep), a sweep file with a
 Python tag (never run), LQR weights Drake's Riccati solver cannot take,
-and an ``--out`` that is a symbolic link to nothing."""
+an ``--out`` that is a symbolic link to nothing, and a huge sparse file
+as a scenario or sweep (refused before it is read)."""
 
 from conftest import run_cli
 import pytest
@@ -63,3 +64,34 @@ def test_an_out_that_links_to_nothing_is_one_line(tmp_path):
     assert res.returncode == 2 and len(lines) == 1, res.stderr[-400:]
     assert "a symbolic link to nothing" in lines[0]
     assert link.is_symlink() and not (tmp_path / "nowhere").exists()
+
+
+@pytest.mark.parametrize("what", ["scenario", "sweep"])
+def test_a_huge_sparse_file_is_refused_before_it_is_read(tmp_path,
+                                                        monkeypatch, what):
+    """A 10 GB sparse file as a scenario or a sweep (reading it took 43 s
+    and 10 GB of memory before the size was checked): one line, and the
+    file is never opened."""
+    import builtins
+
+    from drake_flex.scenario import yaml_text
+
+    huge = tmp_path / "huge.yaml"
+    with open(huge, "wb") as f:
+        f.truncate(10 * 2**30)
+    opened = []
+    real_open = builtins.open
+
+    def watched(file, *args, **kwargs):
+        if str(file) == str(huge):
+            opened.append(file)
+        return real_open(file, *args, **kwargs)
+
+    monkeypatch.setattr(yaml_text, "open", watched, raising=False)
+    monkeypatch.setattr(builtins, "open", watched)
+    load = (lambda: load_scenario(filename=str(huge))) if what == \
+        "scenario" else (lambda: load_sweep(huge))
+    with pytest.raises(ValueError, match="kB is more than the 256 kB") \
+            as err:
+        load()
+    assert "\n" not in str(err.value) and not opened

@@ -161,12 +161,13 @@ def load_sweep(filename: str | os.PathLike) -> tuple[SweepConfig, list[Job]]:
     """A sweep file's configuration and its jobs (ValueError on bad
     input, naming what is wrong)."""
     from drake_flex.scenario.catalog import load_named
-    from drake_flex.scenario.yaml_text import refuse_duplicate_keys
+    from drake_flex.scenario.yaml_text import read_text, refuse_duplicate_keys
 
     filename = Path(filename)
     try:
-        refuse_duplicate_keys(filename.read_text(encoding="utf-8"))
-        config = yaml_load_typed(schema=SweepConfig, filename=str(filename))
+        text = read_text(filename)
+        refuse_duplicate_keys(text)
+        config = yaml_load_typed(schema=SweepConfig, data=text)
     except (OSError, RuntimeError, ValueError) as err:  # Drake: RuntimeError
         raise ValueError(first_line(err)) from None
     except yaml.YAMLError as err:  # a tag Drake's reader takes for a variant

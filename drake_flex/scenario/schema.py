@@ -14,7 +14,6 @@ built from the registry when this module is first imported.
 
 import dataclasses
 import math
-from pathlib import Path
 
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
@@ -284,10 +283,9 @@ def load_scenario(
     validated. Raises ValueError with a one-line message naming the first
     unknown or invalid field."""
     from drake_flex.scenario.overrides import apply, leaves
-    from drake_flex.scenario.yaml_text import parse_mapping
+    from drake_flex.scenario.yaml_text import parse_mapping, read_text
 
-    text = Path(filename).read_text(encoding="utf-8") if filename \
-        else (data or "{}")
+    text = read_text(filename) if filename else (data or "{}")
     tree = parse_mapping(text, "a scenario")
     plant = tree.pop("plant", DEFAULT_PLANT)
     controller = tree.pop("controller", DEFAULT_LAW)

@@ -60,6 +60,28 @@ def check_size(text: str) -> None:
                          "joint)")
 
 
+def read_text(path) -> str:
+    """The text of the YAML file ``path``, read only when it is a regular
+    file of at most 4 MAX_TEXT bytes (a 10 GB sparse file, a device or a
+    pipe is refused before any of it is read; ValueError in one line,
+    OSError when it cannot be opened)."""
+    import os
+    import stat
+
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError("not a regular file")
+    if st.st_size > 4 * MAX_TEXT:
+        raise ValueError(f"{st.st_size / 1024:.0f} kB is more than the "
+                         f"{MAX_TEXT // 1024} kB of YAML a scenario or "
+                         "sweep may hold (every field takes a few numbers "
+                         "per joint)")
+    with open(path, encoding="utf-8") as f:
+        text = f.read(4 * MAX_TEXT + 1)  # a file that grew since its stat
+    check_size(text)
+    return text
+
+
 def parse(text: str):
     """The plain data of ``text``; ValueError with a one-line message for a
     syntax error, a repeated key or more than MAX_TEXT characters."""
