@@ -91,7 +91,7 @@ def test_a_huge_sparse_file_is_refused_before_it_is_read(tmp_path,
     monkeypatch.setattr(builtins, "open", watched)
     load = (lambda: load_scenario(filename=str(huge))) if what == \
         "scenario" else (lambda: load_sweep(huge))
-    with pytest.raises(ValueError, match="kB is more than the 256 kB") \
+    with pytest.raises(ValueError, match="kB of YAML is more than the 256") \
             as err:
         load()
     assert "\n" not in str(err.value) and not opened

@@ -54,10 +54,13 @@ TOO_DEEP = ("not valid YAML: nested deeper than a reader follows (a "
 def check_size(text: str) -> None:
     """ValueError when ``text`` holds more than MAX_TEXT characters."""
     if len(text) > MAX_TEXT:
-        raise ValueError(f"{len(text) / 1024:.0f} kB of YAML is more than "
-                         f"the {MAX_TEXT // 1024} kB a scenario or sweep "
-                         "may hold (every field takes a few numbers per "
-                         "joint)")
+        raise ValueError(_too_big(len(text)))
+
+
+def _too_big(size: int) -> str:
+    return (f"{size / 1024:.0f} kB of YAML is more than the "
+            f"{MAX_TEXT // 1024} kB a scenario or sweep may hold (every "
+            "field takes a few numbers per joint)")
 
 
 def read_text(path) -> str:
@@ -72,10 +75,7 @@ def read_text(path) -> str:
     if not stat.S_ISREG(st.st_mode):
         raise ValueError("not a regular file")
     if st.st_size > 4 * MAX_TEXT:
-        raise ValueError(f"{st.st_size / 1024:.0f} kB is more than the "
-                         f"{MAX_TEXT // 1024} kB of YAML a scenario or "
-                         "sweep may hold (every field takes a few numbers "
-                         "per joint)")
+        raise ValueError(_too_big(st.st_size))
     with open(path, encoding="utf-8") as f:
         text = f.read(4 * MAX_TEXT + 1)  # a file that grew since its stat
     check_size(text)
