@@ -139,12 +139,12 @@ def _observer(builder: DiagramBuilder, scenario: Scenario, plant,
     from drake_flex.systems.sensors import add_sensors
 
     model = controller_model(scenario, plant)
-    if scenario.sensors.estimator == "ekf":
-        observer = _ekf(builder, scenario, plant, model)
-    else:
-        observer = add_sensors(builder, plant, model, scenario.sensors,
-                               scenario.control.sample_period,
-                               np.asarray(scenario.reference.target, float))
+    period = scenario.control.sample_period
+    q = np.asarray(scenario.reference.target, float)
+    estimator = _ekf(scenario, plant, model, q) \
+        if scenario.sensors.estimator == "ekf" else None
+    observer = add_sensors(builder, plant, model, scenario.sensors, period,
+                           q, estimator)
     estimate = observer.GetOutputPort("controlled_output")
     sources["controlled_output"] = estimate
     sources["estimated_state"] = _joint_state(
@@ -158,10 +158,10 @@ def _observer(builder: DiagramBuilder, scenario: Scenario, plant,
     return observer
 
 
-def _ekf(builder: DiagramBuilder, scenario: Scenario, plant, model):
-    """The sensors on ``plant`` read by an extended Kalman filter on the
-    law's ``model`` (drake_flex.compiled.ekf), its ``actuation`` left to
-    connect: the observer's ports, its ``controlled_output`` [S q, S v]."""
+def _ekf(scenario: Scenario, plant, model, q: np.ndarray):
+    """An extended Kalman filter on the law's ``model``
+    (drake_flex.compiled.ekf) for the sensors of ``scenario``: the
+    observer's ports, its ``controlled_output`` [S q, S v]."""
     from drake_flex.compiled.ekf import ExtendedKalmanFilter
     from drake_flex.models.sensing import measurement_std, sensor_matrix
     from drake_flex.systems.controllers.design_loop import (
@@ -169,24 +169,17 @@ def _ekf(builder: DiagramBuilder, scenario: Scenario, plant, model):
         linear_plant,
     )
     from drake_flex.systems.controllers.lqr import design_plant
-    from drake_flex.systems.sensors import Sensors
 
-    config, period = scenario.sensors, scenario.control.sample_period
-    sensors = builder.AddNamedSystem("sensors", Sensors(
-        plant.model, config.encoder_counts, config.strain_std, period,
-        config.seed))
+    config = scenario.sensors
     std = measurement_std(model, config.encoder_counts, config.strain_std)
-    q = np.asarray(scenario.reference.target, float)
     S = linear_plant(model, at_rest(model, q))[2]  # y = S q
     zero = np.zeros_like(S)
-    ekf = builder.AddNamedSystem("observer", ExtendedKalmanFilter(
+    ekf = ExtendedKalmanFilter(
         design_plant(plant, model), sensor_matrix(model), np.diag(std**2),
-        np.full(model.n_u, config.process_noise), period,
-        output_map=np.block([[S, zero], [zero, S]])))
+        np.full(model.n_u, config.process_noise),
+        scenario.control.sample_period,
+        output_map=np.block([[S, zero], [zero, S]]))
     ekf.model = model  # the law's (linearize.observer_start reads it)
-    builder.Connect(plant.GetOutputPort("state"), sensors.get_input_port())
-    builder.Connect(sensors.get_output_port(),
-                    ekf.GetInputPort("measurement"))
     return ekf
 
 

@@ -34,7 +34,8 @@ estimation error squared against its chi-square bounds
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_flex.compiled.rollout import Rollout
 
@@ -74,27 +75,34 @@ class ExtendedKalmanFilter(LeafSystem):
                              f"{self.V.shape}")
         self.S_out = np.eye(n) if output_map is None else np.atleast_2d(
             np.asarray(output_map, float))
-        self.n, self.m, self.period = n, m, float(period)
+        self.n, self.period = n, float(period)
         if substeps is None:
             substeps = rollout.substeps_for(period, rollout.x0,
                                             np.zeros(m))
         self.substeps = substeps
         self._F = rollout.discrete(period, substeps)
-        self._x0 = rollout.x0
         ports = (self.DeclareVectorInputPort("measurement", self.C.shape[0]),
                  self.DeclareVectorInputPort("actuation", m))
         self._z = self.DeclareDiscreteState(n + n * n)
         deps = {self.xd_ticket(), *(p.ticket() for p in ports)}
+        # one step per sample, whichever of the outputs and the update
+        # asks first: [x[k|k], P[k|k] row by row]
+        self._posterior = self.DeclareCacheEntry(
+            "posterior", ValueProducer(
+                allocate=AbstractValue.Make(np.zeros(n + n * n)).Clone,
+                calc=lambda c, value: value.set_value(np.concatenate(
+                    [v.ravel() for v in self._step_at(c)]))), deps)
+        ticket = {self._posterior.ticket()}
         self.DeclareVectorOutputPort(
             "estimated_state", n, lambda c, out: out.SetFromVector(
-                self.estimate(c)[0]), prerequisites_of_calc=deps)
+                self.estimate(c)[0]), prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort(
             "covariance", n * n, lambda c, out: out.SetFromVector(
-                self.estimate(c)[1].ravel()), prerequisites_of_calc=deps)
+                self._posterior.Eval(c)[n:]), prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort(
             "controlled_output", self.S_out.shape[0],
             lambda c, out: out.SetFromVector(self.S_out @ self.estimate(c)[0]),
-            prerequisites_of_calc=deps)
+            prerequisites_of_calc=ticket)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0,
                                                 self._update)
 
@@ -113,16 +121,20 @@ class ExtendedKalmanFilter(LeafSystem):
         P_new = I_KC @ P_prior @ I_KC.T + K @ V @ K.T
         return x_new, 0.5 * (P_new + P_new.T)
 
-    def estimate(self, context) -> tuple[np.ndarray, np.ndarray]:
-        """(x[k|k], P[k|k]) at a sample from the state and the inputs."""
+    def _step_at(self, context) -> tuple[np.ndarray, np.ndarray]:
         z = context.get_discrete_state(self._z).CopyToVector()
         x, P = z[:self.n], z[self.n:].reshape(self.n, self.n)
         return self.step(x, P, self.get_input_port(1).Eval(context),
                          self.get_input_port(0).Eval(context))
 
+    def estimate(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """(x[k|k], P[k|k]) at a sample from the state and the inputs
+        (computed once per sample: a cache entry)."""
+        z = self._posterior.Eval(context)
+        return z[:self.n], z[self.n:].reshape(self.n, self.n)
+
     def _update(self, context, discrete_state) -> None:
-        x, P = self.estimate(context)
-        discrete_state.set_value(self._z, np.concatenate([x, P.ravel()]))
+        discrete_state.set_value(self._z, self._posterior.Eval(context))
 
     def set_estimate(self, context, x, P=None) -> None:
         """Start at (x, P): the estimate one period before t = 0, which

@@ -32,13 +32,17 @@ import math
 
 import casadi as ca
 import numpy as np
-from pydrake.symbolic import Expression, MakeVectorVariable, Variable
+from pydrake.symbolic import Expression, MakeVectorVariable
 from pydrake.systems.framework import Diagram
 
-from drake_flex.base import linalg
 from drake_flex.compiled.casadi_trace import sx_nodes
 from drake_flex.compiled.expression_graph import Graph, split_numbers
-from drake_flex.compiled.tracing import SharedValues, expressions
+from drake_flex.compiled.tracing import (
+    SharedValues,
+    expressions,
+    symbolic_context,
+    tracing,
+)
 
 STEP_BOUND = 0.1  # h rho per Runge-Kutta step (module doc)
 MAX_SUBSTEPS = 64
@@ -60,21 +64,13 @@ class Rollout:
             raise RuntimeError("a rollout needs a system with one input "
                                "port (the recorded input)")
         self.x0 = context.get_continuous_state_vector().CopyToVector()
-        sym = diagram.ToSymbolic()
-        ctx = sym.CreateDefaultContext()
-        self.n = ctx.num_continuous_states()
+        sym, ctx, t, x = symbolic_context(diagram)
+        self.n = len(x)
         self.m = sym.get_input_port(0).size()
-        x = list(MakeVectorVariable(self.n, "x"))
         u = list(MakeVectorVariable(self.m, "u"))
-        t = Variable("t")
-        ctx.SetTime(Expression(t))
-        ctx.SetContinuousState([Expression(v) for v in x])
         sym.get_input_port(0).FixValue(ctx, [Expression(v) for v in u])
         share = SharedValues()
-        # the floating-point flags of Drake's symbolic code: not warnings
-        # (drake_flex.compiled.tracing)
-        with linalg.sharing(share), np.errstate(invalid="ignore",
-                                                divide="ignore"):
+        with tracing(share):
             f = expressions(sym.EvalTimeDerivatives(ctx).CopyToVector())
             y = expressions(sym.get_output_port(output).Eval(ctx))
         graph = Graph(t, x + u, share.levels)

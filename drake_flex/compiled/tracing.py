@@ -7,6 +7,7 @@ entries that track an input in error coordinates
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 
@@ -105,6 +106,30 @@ def expressions(values) -> list[Expression]:
             for v in np.asarray(values).flat]
 
 
+def symbolic_context(diagram: Diagram):
+    """(sym, context, t, x): ``diagram`` converted to Expression and its
+    default context at the time variable t with the continuous state the
+    variables x."""
+    sym = diagram.ToSymbolic()
+    context = sym.CreateDefaultContext()
+    x = list(MakeVectorVariable(context.num_continuous_states(), "x"))
+    t = Variable("t")
+    context.SetTime(Expression(t))
+    context.SetContinuousState([Expression(v) for v in x])
+    return sym, context, t, x
+
+
+@contextlib.contextmanager
+def tracing(share: SharedValues):
+    """Evaluate a symbolic context with the models' shared values
+    replaced by ``share``'s variables. numpy's object loops report the
+    floating-point flags Drake's symbolic code leaves set (no float is
+    computed here): not warnings."""
+    with linalg.sharing(share), np.errstate(invalid="ignore",
+                                            divide="ignore"):
+        yield
+
+
 def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
           errors: bool = True) -> Trace:
     """Trace the closed ``diagram`` (no free inputs) symbolically: its
@@ -116,18 +141,9 @@ def trace(diagram: Diagram, loggers: dict[str, VectorLogSink],
     if plain.num_discrete_state_groups() or plain.num_abstract_states():
         raise RuntimeError("the fast path needs a diagram with continuous "
                            "state only")
-    sym = diagram.ToSymbolic()
-    context = sym.CreateDefaultContext()
-    n = context.num_continuous_states()
-    x = list(MakeVectorVariable(n, "x"))
-    t = Variable("t")
-    context.SetTime(Expression(t))
-    context.SetContinuousState([Expression(v) for v in x])
+    sym, context, t, x = symbolic_context(diagram)
     share = SharedValues()
-    # numpy's object loops report the floating-point flags Drake's
-    # symbolic code leaves set (no float is computed here): not warnings
-    with linalg.sharing(share), np.errstate(invalid="ignore",
-                                            divide="ignore"):
+    with tracing(share):
         f = expressions(sym.EvalTimeDerivatives(context).CopyToVector())
         logged = {}
         for name, logger in loggers.items():

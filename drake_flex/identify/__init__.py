@@ -82,9 +82,6 @@ def identify(scenario, table: Table, measured: dict, keys: list[str],
     converge says so and keeps its best point."""
     from scipy.optimize import least_squares
 
-    if how not in REPLAYS:
-        raise ValueError(f"a replay is one of {', '.join(REPLAYS)}, got "
-                         f"{how!r:.20}")
     t = table.time - table.time[0]
     command = table.signals(scenario.input.column)
     weights = weights or {}

@@ -193,17 +193,21 @@ class OutputObserver(LeafSystem):
             [np.asarray(x, float), np.zeros(self.n_d)]))
 
 
-def add_sensors(builder, plant, model, config, period: float, q):
-    """Sensors on ``plant``'s state and an OutputObserver on ``model``
-    (the law's) reading them, sampled every ``period`` s and linearised
-    at joint angles q; the observer (its ``actuation`` left to connect).
-    ``config``: the scenario's sensors section."""
+def add_sensors(builder, plant, model, config, period: float, q,
+                estimator=None):
+    """Sensors on ``plant``'s state read by ``estimator`` (a system with
+    a ``measurement`` input; None: an OutputObserver on ``model``, the
+    law's, linearised at joint angles q), sampled every ``period`` s;
+    the estimator, added as "observer" (its ``actuation`` left to
+    connect). ``config``: the scenario's sensors section."""
     sensors = builder.AddNamedSystem("sensors", Sensors(
         plant.model, config.encoder_counts, config.strain_std, period,
         config.seed))
-    observer = builder.AddNamedSystem("observer", OutputObserver(
-        model, q, config.encoder_counts, config.strain_std, period,
-        config.process_noise, config.disturbance_noise))
+    if estimator is None:
+        estimator = OutputObserver(
+            model, q, config.encoder_counts, config.strain_std, period,
+            config.process_noise, config.disturbance_noise)
+    observer = builder.AddNamedSystem("observer", estimator)
     builder.Connect(plant.GetOutputPort("state"), sensors.get_input_port())
     builder.Connect(sensors.get_output_port(),
                     observer.GetInputPort("measurement"))
