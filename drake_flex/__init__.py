@@ -36,6 +36,7 @@ _EXPORTS = {
     "LawSystems": "drake_flex.kinds",
     "LocalizationController": "drake_flex.systems.controllers.localization",
     "LocalizationController_": "drake_flex.systems.controllers.localization",
+    "ModelPredictiveController": "drake_flex.compiled.mpc",
     "PdController": "drake_flex.systems.controllers.pd",
     "PdController_": "drake_flex.systems.controllers.pd",
     "PlanarChain": "drake_flex.models.chain",

@@ -268,6 +268,10 @@ def build_diagram(scenario: Scenario, meshcat=None,
         _connect_actuation(builder, torque, plant, loop_input)
 
     loggers["torque"] = LogVectorOutput(torque, builder, period)
+    if controller.HasOutputPort("solve_time"):  # one sample per solve
+        loggers["solve_time"] = LogVectorOutput(
+            controller.GetOutputPort("solve_time"), builder,
+            controller.period)
     loggers["reference"] = LogVectorOutput(reference, builder, period)
     for name in ("state", "controlled_output", "tip_position", "tip_angle"):
         loggers[name] = LogVectorOutput(

@@ -233,3 +233,24 @@ def estimation_error(metrics: dict, signals: dict, n: int) -> None:
         "y_max": np.max(np.abs(error[:n]), axis=1).tolist(),
         "ydot_rms": np.sqrt(np.mean(error[n:2 * n]**2, axis=1)).tolist(),
         "ydot_max": np.max(np.abs(error[n:2 * n]), axis=1).tolist()}
+
+
+def solve_times(metrics: dict, signals: dict) -> None:
+    """For a law that solves a problem each sample (its ``solve_time``
+    logged once per sample): ``solve_time_mean`` and ``solve_time_worst``
+    [s] of the wall-clock time of its solves, and ``real_time_factor``,
+    the period over the worst solve (at least 1: every solve fitted in
+    its period on the machine that ran it); ``solve_failures``, the
+    samples whose quadratic program failed (their input the best found)."""
+    if "solve_time" not in signals:
+        return
+    t, logged = signals["solve_time"]
+    done = np.isfinite(logged[0])
+    spent = logged[0][done]
+    if spent.size == 0 or t.size < 2:
+        return
+    worst = float(np.max(spent))
+    metrics["solve_time_mean"] = float(np.mean(spent))
+    metrics["solve_time_worst"] = worst
+    metrics["real_time_factor"] = float(t[1] - t[0]) / max(worst, 1e-12)
+    metrics["solve_failures"] = int(np.sum(logged[1][done] > 0))

@@ -24,6 +24,7 @@ from drake_flex.metrics import (
     estimation_error,
     flag_large_deflection,
     residual_vibration,
+    solve_times,
 )
 from drake_flex.scenario import Scenario
 from drake_flex.simulate import log_times
@@ -137,6 +138,7 @@ def run(scenario: Scenario, meshcat=None,
     flag_large_deflection(metrics, plant.model, signals)
     residual_vibration(metrics, plant.model, signals)
     estimation_error(metrics, signals, plant.model.n_u)
+    solve_times(metrics, signals)
     metrics["fast_path"] = loop.backend != "python"
     metrics["integrator"] = loop.statistics()
     metrics["backend"] = loop.backend

@@ -118,7 +118,9 @@ UNITS = {"t_final": "s", "settling_time": "s", "settling_time_5pct": "s",
          "final_error": "rad", "tip_error": "rad",
          "tracking_error_bound": "rad", "max_abs_torque": "N m",
          "overshoot": "%", "rise_time": "s", "control_effort": "N^2 m^2 s",
-         "residual_vibration": "rad", "max_tip_deflection": "1 (of l)"}
+         "residual_vibration": "rad", "max_tip_deflection": "1 (of l)",
+         "solve_time_mean": "s", "solve_time_worst": "s",
+         "real_time_factor": "1 (period / worst solve)"}
 
 
 def described(metrics: dict, name: str) -> dict:

@@ -91,10 +91,11 @@ class Rollout:
         return (t, x, u, p, ca.vertcat(*[values[i] for i in self._f]),
                 ca.vertcat(*[values[i] for i in self._y]))
 
-    def substeps_for(self, h: float, x0: np.ndarray,
-                     u0: np.ndarray) -> int:
-        """The Runge-Kutta steps per sample of length ``h`` (module
-        doc), from the Jacobian at (0, x0, u0)."""
+    def substeps_for(self, h: float, x0: np.ndarray, u0: np.ndarray,
+                     bound: float = STEP_BOUND) -> int:
+        """The Runge-Kutta steps per sample of length ``h`` that keep h
+        rho / steps within ``bound`` (module doc), rho from the Jacobian
+        at (0, x0, u0)."""
         t, x, u, p, f, _ = self._sx()
         J = ca.Function("J", [t, x, u, p], [ca.jacobian(f, x)])
         A = np.array(J(0.0, x0, u0, self.data), float)
@@ -102,25 +103,38 @@ class Rollout:
             raise ValueError("the system's Jacobian at the start is not "
                              "finite")
         rho = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0
-        return min(MAX_SUBSTEPS, max(1, math.ceil(h * rho / STEP_BOUND)))
+        return min(MAX_SUBSTEPS, max(1, math.ceil(h * rho / bound)))
 
-    def discrete(self, h: float, substeps: int) -> ca.Function:
+    def discrete(self, h: float, substeps: int,
+                 points: int = 1) -> ca.Function:
         """x[k+1] = F(x[k], u[k]) over a period ``h`` with u held (the
         same Runge-Kutta steps as ``outputs``, time-invariant systems
         only), as a CasADi function (x, u) -> (F, dF/dx, dF/du): the
         Jacobians by CasADi's algorithmic differentiation, exact for the
-        steps."""
+        steps. With ``points`` p > 1, F is the states at the p evenly
+        spaced times h/p, 2h/p, ..., h of the period (n x p, the last
+        x[k+1]; ``substeps`` / p steps each, rounded up) and the
+        Jacobians those of its columns stacked (n p rows)."""
         t, x, u, p, f, _ = self._sx()
         if ca.depends_on(f, t):
             raise RuntimeError("a discrete model needs a time-invariant "
                                "system")
         ode = ca.substitute(f, p, ca.DM(self.data)) if self.data else f
-        F = ca.integrator("F", "rk", {"x": x, "p": u, "ode": ode}, 0.0, h,
-                          {"number_of_finite_elements": substeps,
+        # the p pieces chained, each its own integrator: a grid's output
+        # is not one expression graph (15 times slower to differentiate)
+        F = ca.integrator("F", "rk", {"x": x, "p": u, "ode": ode}, 0.0,
+                          h / points,
+                          {"number_of_finite_elements":
+                           max(1, math.ceil(substeps / points)),
                            "simplify": True})
-        xf = F(x0=x, p=u)["xf"]
+        states, xk = [], x
+        for _ in range(points):
+            xk = F(x0=xk, p=u)["xf"]
+            states.append(xk)
+        xf = ca.horzcat(*states)
         return ca.Function("discrete", [x, u],
-                           [xf, ca.jacobian(xf, x), ca.jacobian(xf, u)])
+                           [xf, ca.jacobian(ca.vec(xf), x),
+                            ca.jacobian(ca.vec(xf), u)])
 
     def _roll(self, h: float, samples: int, degree: int, substeps: int):
         key = (self.key, round(h, 15), samples, degree, substeps)
