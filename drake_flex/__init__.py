@@ -5,6 +5,7 @@ each can be dropped into any Drake diagram. Arms and laws are registered
 kinds (drake_flex.kinds): ``register_plant`` and ``register_law`` add
 one. ``simulate`` runs any closed diagram of them (or of other
 scalar-generic systems) on the compiled path (drake_flex.compiled.backends).
+``drake_flex.envs`` registers Gymnasium environments on the arms.
 """
 
 from drake_flex.base import moved as _moved
@@ -70,6 +71,8 @@ _EXPORTS = {
 
 
 _moved.install()  # the old module paths, for one release
+if "gymnasium" in __import__("sys").modules:  # its ids, at no import cost
+    import drake_flex.envs  # noqa: F401
 _lazy_getattr, __dir__ = _lazy_names(__name__, _EXPORTS)
 
 

@@ -163,6 +163,14 @@ def linearize_built(built: BuiltDiagram, scenario: Scenario,
     input)."""
     check_about(scenario, about)
     context = built.diagram.CreateDefaultContext()
+    if context.num_discrete_state_groups() and \
+            context.num_continuous_states():
+        raise ValueError(
+            f"the {scenario.law_label()} loop samples its law (discrete "
+            "states beside the arm's continuous ones): Drake linearises "
+            "continuous or discrete systems, not both; analyse a sampled "
+            "loop by its one-period map (control.sample_period's design "
+            "report)")
     if loop_input:
         built.diagram.get_input_port(0).FixValue(
             context, np.zeros(built.plant.model.n_u))

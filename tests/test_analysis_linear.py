@@ -120,7 +120,10 @@ def test_the_analysis_script_writes_its_numbers_and_figures(tmp_path):
     data = json.loads((out / "analysis.json").read_text())
     assert data["alpha_star_zeros"] == pytest.approx(
         data["alpha_star_zero_dynamics"], abs=1e-3)
-    assert set(data["laws"]) == {"pd", "ct", "dynamic", "lqr", "lqg"}
+    assert set(data["laws"]) == {"pd", "ct", "dynamic", "lqr", "lqg",
+                                 "nmpc"}
+    # a sampled law has no continuous linearisation: said, not a crash
+    assert "samples its law" in data["laws"]["nmpc"]["refused"]
     lqr, lqg = data["laws"]["lqr"], data["laws"]["lqg"]
     assert lqr["phase_margin_deg"][0] > 60  # LQR's guarantee: >= 60 deg
     # LQG keeps no such guarantee (Doyle 1978): its margins are smaller

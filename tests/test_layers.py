@@ -16,7 +16,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "drake_flex"
 # top first; the names in one Layer are independent of each other
 LAYERS = (
     ("drake_flex.thesis",),
-    ("drake_flex.app",),
+    ("drake_flex.app", "drake_flex.envs"),
     ("drake_flex.identify",),
     ("drake_flex.analysis",),
     ("drake_flex.run",),

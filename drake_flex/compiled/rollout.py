@@ -105,8 +105,8 @@ class Rollout:
         rho = float(np.max(np.abs(np.linalg.eigvals(A)))) if A.size else 0
         return min(MAX_SUBSTEPS, max(1, math.ceil(h * rho / bound)))
 
-    def discrete(self, h: float, substeps: int,
-                 points: int = 1) -> ca.Function:
+    def discrete(self, h: float, substeps: int, points: int = 1,
+                 jacobians: bool = True) -> ca.Function:
         """x[k+1] = F(x[k], u[k]) over a period ``h`` with u held (the
         same Runge-Kutta steps as ``outputs``, time-invariant systems
         only), as a CasADi function (x, u) -> (F, dF/dx, dF/du): the
@@ -114,7 +114,8 @@ class Rollout:
         steps. With ``points`` p > 1, F is the states at the p evenly
         spaced times h/p, 2h/p, ..., h of the period (n x p, the last
         x[k+1]; ``substeps`` / p steps each, rounded up) and the
-        Jacobians those of its columns stacked (n p rows)."""
+        Jacobians those of its columns stacked (n p rows). Without
+        ``jacobians``: (x, u) -> F alone."""
         t, x, u, p, f, _ = self._sx()
         if ca.depends_on(f, t):
             raise RuntimeError("a discrete model needs a time-invariant "
@@ -132,6 +133,8 @@ class Rollout:
             xk = F(x0=xk, p=u)["xf"]
             states.append(xk)
         xf = ca.horzcat(*states)
+        if not jacobians:
+            return ca.Function("discrete", [x, u], [xf])
         return ca.Function("discrete", [x, u],
                            [xf, ca.jacobian(ca.vec(xf), x),
                             ca.jacobian(ca.vec(xf), u)])
