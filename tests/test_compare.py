@@ -26,8 +26,8 @@ def test_the_report_writes_a_table_and_a_figure(tmp_path):
     out = tmp_path / "comparison"
     done = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "compare_laws.py"),
-         "--arms", "flex1", "--laws", "pd,lqr", "--duration", "2",
-         "--workers", "1", "--out", str(out)],
+         "--defaults", "--arms", "flex1", "--laws", "pd,lqr", "--duration",
+         "2", "--workers", "1", "--out", str(out)],
         capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     text = (out / "comparison.md").read_text()
@@ -47,7 +47,10 @@ def test_the_report_writes_a_table_and_a_figure(tmp_path):
 @pytest.mark.parametrize("args,words", [
     (["--arms", "rigid2"], "not a flexible arm"),
     (["--laws", "bogus"], "not a law"),
-    (["--duration", "0"], "--duration must be"),
+    (["--defaults", "--duration", "0"], "--duration must be"),
+    (["--duration", "5"], "--duration is for --defaults"),
+    (["--target", "flex1=0"], "--target must be ARM=S"),
+    (["--target", "rigid2=2"], "--target must be ARM=S"),
 ])
 def test_bad_input_is_one_line(tmp_path, args, words):
     done = subprocess.run(

@@ -103,12 +103,15 @@ def test_fast_path_needs_fewer_evaluations_than_the_logger_capped_loop():
 
 
 def test_fast_path_stops_a_diverging_run_and_keeps_its_logs():
-    """Every backend stops where the Python systems stop (their run, 45 s
-    of tiny steps into the divergence, made once)."""
+    """Every backend stops where the Python systems stop (their run made
+    once, at an accuracy of 1e-4: tiny steps into the divergence, 12 s
+    where 1e-6 takes 50, and the same time to 2e-5)."""
     s = Scenario.for_plant("flex1", "rigid-dynamic")
     s.duration = 0.1
     s.fast_path = False
+    s.simulator_config.accuracy = 1e-4
     slow = run(s)
+    s.simulator_config.accuracy = 1e-6
     assert slow.diverged and slow.metrics["backend"] == "python"
     s.fast_path = True
     for backend, integrator in COMPILED:

@@ -109,7 +109,9 @@ def test_the_observer_estimates_a_torque_the_law_does_not_know():
     ("plant: flex1\ncontroller: dynamic\nsensors: {kind: measured}\n",
      "needs a digital law"),
     ("plant: flex1\ncontroller: lqr\ncontrol: {sample_period: 0.001}\n"
-     "sensors: {kind: measured}\n", "lqr reads the whole state"),
+     "sensors: {kind: measured}\n", "for lqr with sensors.estimator ekf"),
+    ("plant: flex1\ncontroller: lqg\ncontrol: {sample_period: 0.001}\n"
+     "sensors: {kind: measured, estimator: ekf}\n", "lqg has its own"),
     ("sensors: {encoder_counts: -1}\n", "sensors.encoder_counts"),
     ("sensors: {strain_std: .nan}\n", "sensors.strain_std"),
     ("sensors: {disturbance_noise: -1}\n", "sensors.disturbance_noise"),

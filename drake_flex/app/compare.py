@@ -31,12 +31,9 @@ def laws_for(arm: str) -> list[str]:
             if kind.supports(arm) and kind.feedback]
 
 
-def scenario(arm: str, law: str, condition: str, duration: float = 10.0):
-    """The run of ``law`` on ``arm`` under ``condition``."""
-    from drake_flex.scenario import Scenario
-    from drake_flex.scenario.overrides import set_value
-
-    s = Scenario.for_plant(arm, law)
+def condition_settings(arm: str, condition: str,
+                       duration: float = 10.0) -> dict:
+    """The dotted keys of ``condition`` on ``arm`` (and its payload)."""
     settings = {"duration": duration, **ARM_SETTINGS.get(arm, {})}
     if condition == "disturbance":
         settings["disturbance.torque[0]"] = DISTURBANCE[arm]
@@ -44,8 +41,16 @@ def scenario(arm: str, law: str, condition: str, duration: float = 10.0):
     elif condition == "payload error":
         settings["model_error.payload_mass_scale"] = PAYLOAD_ERROR
         settings["model_error.payload_inertia_scale"] = PAYLOAD_ERROR
-    for key, value in settings.items():
-        s = set_value(s, key, value)
+    return settings
+
+
+def scenario(arm: str, law: str, condition: str, duration: float = 10.0):
+    """The run of ``law`` on ``arm`` under ``condition``."""
+    from drake_flex.scenario import Scenario
+    from drake_flex.scenario.overrides import apply
+
+    s = apply(Scenario.for_plant(arm, law),
+              condition_settings(arm, condition, duration))
     s.validate()
     return s
 
@@ -100,6 +105,23 @@ def row(record: dict) -> dict:
     return out
 
 
+def table_row(law: str, condition: str, record: dict) -> str:
+    """One line of the table: the run's figures of COLUMNS."""
+    r = row(record)
+    cells = []
+    for key, _, fmt in COLUMNS:
+        value = r[key]
+        text = "-" if value is None else fmt.format(value)
+        if key == "settling_time" and value is not None and \
+                not r["settled"]:
+            text = "not settled"
+        cells.append(text)
+    status = "yes" if r["stable"] else (
+        "no" if r["status"] != "error" else "error")
+    return f"| {law} | {condition} | " + " | ".join(cells) + \
+        f" | {status} |"
+
+
 def markdown(records: list[dict], jobs: list, wall: float,
              duration: float = 10.0) -> str:
     """The report: one table per arm, every law under every condition."""
@@ -127,20 +149,8 @@ def markdown(records: list[dict], jobs: list, wall: float,
         for job, record in zip(jobs, records, strict=True):
             if job.params["arm"] != arm:
                 continue
-            r = row(record)
-            cells = []
-            for key, _, fmt in COLUMNS:
-                value = r[key]
-                text = "-" if value is None else fmt.format(value)
-                if key == "settling_time" and value is not None and \
-                        not r["settled"]:
-                    text = "not settled"
-                cells.append(text)
-            status = "yes" if r["stable"] else (
-                "no" if r["status"] != "error" else "error")
-            lines.append(f"| {job.params['law']} | "
-                         f"{job.params['condition']} | "
-                         + " | ".join(cells) + f" | {status} |")
+            lines.append(table_row(job.params["law"],
+                                   job.params["condition"], record))
         lines += ["", f"![{arm}: the laws compared](comparison_{arm}.png)",
                   ""]
     return "\n".join(lines)

@@ -11,8 +11,9 @@ from pydrake.systems.controllers import DiscreteTimeLinearQuadraticRegulator
 
 QP_SOLVERS = ("daqp", "osqp")
 _QUIET = {"daqp": {"error_on_fail": False},
-          "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-9,
-                            "eps_rel": 1e-9}, "error_on_fail": False}}
+          "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-7,
+                            "eps_rel": 1e-7, "polishing": True,
+                            "max_iter": 20000}, "error_on_fail": False}}
 
 
 

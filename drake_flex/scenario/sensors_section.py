@@ -71,11 +71,13 @@ class SensorsConfig:
                 or not 0 <= self.seed < 2**32:
             raise ValueError(f"sensors.seed must be in [0, 2^32), got "
                              f"{self.seed!r:.40}")
-        if self.kind == "measured" and law in OWN_SENSING:
+        if self.kind == "measured" and law in OWN_SENSING and (
+                law == "lqg" or self.estimator != "ekf"):
             raise ValueError(
                 f"sensors.kind measured is for the laws reading y or the "
-                f"joints; {law} reads the whole state (lqg has its own "
-                "sensors: lqg.encoder_std, lqg.strain_std)")
+                f"joints, and for {law} with sensors.estimator ekf (the "
+                "whole state estimated); lqg has its own sensors: "
+                "lqg.encoder_std, lqg.strain_std")
         if self.kind == "measured" and sample_period is None:
             raise ValueError(
                 "sensors.kind measured needs a digital law: set "
