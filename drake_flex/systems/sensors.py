@@ -40,8 +40,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.math import DiscreteAlgebraicRiccatiEquation
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_flex.models.sensing import (
     encoder_resolution,
@@ -146,21 +147,38 @@ class OutputObserver(LeafSystem):
         self.model, self.period = model, period
         nq, n = model.n_q, model.n_u
         self.n_d = n if disturbance_noise > 0.0 else 0
-        self.DeclareVectorInputPort("measurement", self.C.shape[0])
-        self.DeclareVectorInputPort("actuation", n)
-        self._x = self.DeclareDiscreteState(2 * nq + self.n_d)
+        ports = (self.DeclareVectorInputPort("measurement",
+                                             self.C.shape[0]),
+                 self.DeclareVectorInputPort("actuation", n))
+        size = 2 * nq + self.n_d
+        self._x = self.DeclareDiscreteState(size)
+        # one step per sample, whichever of the outputs and the update
+        # asks first
+        self._posterior = self.DeclareCacheEntry(
+            "posterior", ValueProducer(
+                allocate=AbstractValue.Make(np.zeros(size)).Clone,
+                calc=lambda c, value: value.set_value(self._step(c))),
+            {self.xd_ticket(), *(port.ticket() for port in ports)})
+        ticket = {self._posterior.ticket()}
         self.DeclareVectorOutputPort(
             "controlled_output", 2 * n, lambda c, out: out.SetFromVector(
-                self._output(self.estimate(c))))
+                self._output(self.estimate(c))),
+            prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort(
             "estimated_state", 2 * nq, lambda c, out: out.SetFromVector(
-                self.estimate(c)[:2 * nq]))
+                self.estimate(c)[:2 * nq]), prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort(
             "disturbance", n, lambda c, out: out.SetFromVector(
-                self._disturbance(self.estimate(c))))
+                self._disturbance(self.estimate(c))),
+            prerequisites_of_calc=ticket)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def estimate(self, context) -> np.ndarray:
+        """[x_hat, d_hat][k|k] (module doc), computed once per sample (a
+        cache entry)."""
+        return self._posterior.Eval(context)
+
+    def _step(self, context) -> np.ndarray:
         """[x_hat, d_hat][k|k] from their values at k-1 (the state), the
         torque held over the last period and the measurement m[k] (module
         doc)."""
