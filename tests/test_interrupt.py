@@ -97,6 +97,8 @@ def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
     assert code == 130, err
     assert took < 2.0, took
     assert "interrupted:" in err and "Traceback" not in err
+    # one line: the ended workers' semaphores freed without a warning
+    assert len(err.strip().splitlines()) == 1, err
     assert not list((out / "runs").glob("*.json"))  # none had finished
 
 

@@ -28,6 +28,7 @@ import json
 import multiprocessing
 import os
 from pathlib import Path
+import sys
 import time
 
 from pydrake.common.yaml import yaml_load_typed
@@ -160,6 +161,11 @@ def _run_processes(todo: list, workers: int, finished,
     its worker is recorded as an error, and the sweep completes."""
     context = multiprocessing.get_context("spawn")
     function = function or run_job
+    # workers ended on an interrupt leave their pool's semaphores to
+    # multiprocessing's resource tracker, which frees them and warns on
+    # stderr; the tracker takes this process's -W options when it starts
+    if TRACKER_QUIET not in sys.warnoptions:
+        sys.warnoptions.append(TRACKER_QUIET)
 
     def pool(n: int):
         return concurrent.futures.ProcessPoolExecutor(
@@ -204,6 +210,7 @@ def _stopped_on_interrupt(executor):
     executor.shutdown(wait=True)
 
 
+TRACKER_QUIET = "ignore::UserWarning:multiprocessing.resource_tracker"
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                     "MKL_NUM_THREADS")
 
