@@ -155,6 +155,10 @@ def run(scenario: Scenario, meshcat=None,
             acceleration == "filter" and
             gain_growth_warning(design, plant.model,
                                 built.controller.nominal_q)) if w]
+    problem = getattr(built.controller, "problem", None)  # a predictive law
+    if problem is not None:
+        metrics["prediction_backend"] = problem.backend
+        warnings += [problem.note] if problem.note else []
     if warnings:
         metrics["warnings"] = warnings
     if fallback:

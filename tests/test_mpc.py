@@ -201,3 +201,28 @@ def test_a_rigid_arm_has_no_tip_to_bound():
                                          "nmpc.q_joint": [1, 1],
                                          "nmpc.r": [1, 1]}
               ).validate()
+
+
+def test_the_compiled_prediction_is_the_virtual_machines(linear_flex1,
+                                                         tmp_path,
+                                                         monkeypatch):
+    """Built in C (drake_flex.compiled.native), the steps give the same
+    law; without a compiler the law says so and runs them on CasADi."""
+    from drake_flex.compiled import native
+
+    lin, Q, R, _, _ = linear_flex1
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "cache"))
+    x = np.zeros(lin.A.shape[0])
+    x[0] = 0.1
+    laws = {}
+    for compiled in (False, True):
+        law = _mpc(lin, Q, R, compiled=compiled).problem
+        laws[law.backend] = law.solve(x, 0 * x, *law.initial_guess(x))[1]
+    assert set(laws) == {"casadi", "native"}
+    assert np.allclose(laws["native"], laws["casadi"], rtol=1e-12,
+                       atol=1e-15)
+    monkeypatch.setenv("CC", "false")
+    monkeypatch.setenv("DRAKE_FLEX_CACHE", str(tmp_path / "other"))
+    native.LOADED.clear()
+    law = _mpc(lin, Q, R, compiled=True).problem
+    assert law.backend == "casadi" and "false failed" in law.note

@@ -94,6 +94,10 @@ class ModelPredictiveController(LeafSystem):
             (h/p, 2h/p, ..., h: between the samples too).
         substeps: Runge-Kutta steps per period (None: from the model's
             Jacobian at the target, drake_flex.compiled.rollout).
+        compiled: the prediction's steps and Jacobians compiled to C
+            (drake_flex.compiled.native, cached; 18 times faster on flex2
+            than CasADi's virtual machine, which runs them when there is
+            no compiler: ``problem.note`` says why).
     """
 
     def __init__(self, system, period: float, horizon: int, Q, R,
@@ -102,8 +106,8 @@ class ModelPredictiveController(LeafSystem):
                  g_min=None, g_max=None, margin: float = 0.0,
                  slack_weight: float = 1e4, iterations: int = 1,
                  qp_solver: str = "daqp", delay_periods: int = 0,
-                 points: int = 4,
-                 substeps: int | None = None) -> None:
+                 points: int = 4, substeps: int | None = None,
+                 compiled: bool = False) -> None:
         super().__init__()
         rollout = Rollout(system)
         n, m = rollout.n, rollout.m
@@ -127,7 +131,7 @@ class ModelPredictiveController(LeafSystem):
             np.atleast_2d(np.asarray(Q, float)) * self.period,
             np.atleast_2d(np.asarray(R, float)) * self.period,
             self.x_target, self.u_target, u_min, u_max, G, g_min, g_max,
-            margin, slack_weight, iterations, qp_solver)
+            margin, slack_weight, iterations, qp_solver, compiled)
         self.K, self.P = self.problem.K, self.problem.P
 
         ports = [self.DeclareVectorInputPort("estimated_state", n)]

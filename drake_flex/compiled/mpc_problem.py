@@ -9,6 +9,8 @@ import casadi as ca
 import numpy as np
 from pydrake.systems.controllers import DiscreteTimeLinearQuadraticRegulator
 
+from drake_flex.compiled import native
+
 QP_SOLVERS = ("daqp", "osqp")
 _QUIET = {"daqp": {"error_on_fail": False},
           "osqp": {"osqp": {"verbose": False, "eps_abs": 1e-7,
@@ -30,13 +32,13 @@ class ShootingProblem:
         x_target, u_target: the equilibrium the terminal cost is designed
             at; u_target the inputs' target.
         u_min, u_max, G, g_min, g_max, margin, slack_weight, iterations,
-            qp_solver: as ModelPredictiveController's.
+            qp_solver, compiled: as ModelPredictiveController's.
     """
 
     def __init__(self, F, F1, horizon: int, Q, R, x_target, u_target,
                  u_min, u_max, G, g_min, g_max, margin: float,
                  slack_weight: float, iterations: int,
-                 qp_solver: str) -> None:
+                 qp_solver: str, compiled: bool = False) -> None:
         if qp_solver not in QP_SOLVERS:
             raise ValueError(f"qp_solver must be one of {QP_SOLVERS}, got "
                              f"{qp_solver!r:.30}")
@@ -65,6 +67,16 @@ class ShootingProblem:
         self.u_max = np.full(m, np.inf) if u_max is None else \
             np.broadcast_to(np.asarray(u_max, float), (m,)).copy()
         self._F = F
+        self.backend, self.note = "casadi", None
+        if compiled:
+            try:
+                self._F = native.build_casadi(ca.Function(
+                    "drake_flex_mpc_step", F.expand().sx_in(),
+                    F.expand().call(F.expand().sx_in())))
+                self.backend = "native"
+            except native.CompileError as err:
+                self.note = ("the prediction runs on CasADi's virtual "
+                             f"machine: {str(err)[:160]}")
         self._build(float(slack_weight), qp_solver)
         self.size = (self.N + 1) * n + self.N * m
 

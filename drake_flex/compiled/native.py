@@ -219,25 +219,60 @@ def build(functions: str, n: int, m: int, n_p: int) -> Library:
     return loaded
 
 
-def _compile(source: str, library: Path) -> None:
+def build_casadi(function):
+    """A CasADi function (of SX, expanded) compiled to C by CasADi's own
+    code generator and built, cached and checked as ``build``'s
+    libraries are (optimised at -O1: CasADi's advice for its large
+    generated sources), loaded back as a CasADi ``external`` function of
+    the same inputs and outputs; CompileError when it cannot be."""
+    import casadi
+
+    name = function.name()
+    generator = casadi.CodeGenerator(f"{name}.c")
+    generator.add(function)
+    source = generator.dump()
+    key = "\n".join([sysconfig.get_platform(), "-O1", source])
+    library = module_folder() / (
+        "drake_flex_casadi_" + hashlib.sha1(key.encode()).hexdigest()[:20]
+        + SUFFIX)
+    if library.name in LOADED:
+        return LOADED[library.name]
+    for again in (False, True):
+        fresh = not _intact(library)
+        if fresh:
+            _compile(source, library, "-O1")
+        try:
+            loaded = casadi.external(name, str(library))
+            break
+        except RuntimeError as err:
+            if fresh or again:
+                raise CompileError(f"cannot load {library}: "
+                                   f"{str(err).splitlines()[0][:120]}"
+                                   ) from None
+            _remove(library)
+    LOADED[library.name] = loaded
+    return loaded
+
+
+def _compile(source: str, library: Path, optimise: str = "-O2") -> None:
     """Build ``source`` into ``library`` with its record (the record
     first); CompileError when it cannot be built or written."""
     cc = compiler()
     try:
-        _write(cc, source, library)
+        _write(cc, source, library, optimise)
     except OSError as err:  # a full file system, a folder under the name
         raise CompileError(f"cannot write {library.name} in "
                            f"{library.parent}: "
                            f"{err.strerror or type(err).__name__}") from None
 
 
-def _write(cc: str, source: str, library: Path) -> None:
+def _write(cc: str, source: str, library: Path, optimise: str) -> None:
     with tempfile.TemporaryDirectory(dir=library.parent) as tmp:
         c_file = Path(tmp) / "loop.c"
         c_file.write_text(source)
         out = Path(tmp) / library.name
         result = subprocess.run(
-            [cc, "-O2", "-shared", "-fPIC", "-fno-math-errno",
+            [cc, optimise, "-shared", "-fPIC", "-fno-math-errno",
              str(c_file), "-o", str(out), "-lm"],
             capture_output=True, text=True)
         if result.returncode != 0:

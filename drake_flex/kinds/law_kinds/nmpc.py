@@ -26,7 +26,9 @@ class NmpcConfig(LqrConfig):
     ``constraint_margin`` of their size. ``iterations`` Gauss-Newton
     steps per sample (1: the real-time iteration), each a quadratic
     program of ``qp_solver``; ``substeps`` Runge-Kutta steps per period
-    (null: from the arm's fastest mode)."""
+    (null: from the arm's fastest mode). ``compiled``: the prediction's
+    steps built in C with the machine's compiler (cached; without one,
+    CasADi's virtual machine runs them and the run says so)."""
 
     period: float = 0.01
     horizon: int = 20
@@ -40,6 +42,7 @@ class NmpcConfig(LqrConfig):
     qp_solver: str = "daqp"
     substeps: int | None = None
     slack_weight: float = 1.0e4
+    compiled: bool = True
 
     def validate(self, arm) -> None:
         """ValueError naming the first invalid field."""
@@ -146,7 +149,7 @@ def make(cfg: NmpcConfig, plant, model, scenario) -> LawSystems:
         slack_weight=cfg.slack_weight, iterations=cfg.iterations,
         qp_solver=cfg.qp_solver, points=cfg.points,
         delay_periods=scenario.control.delay_periods,
-        substeps=cfg.substeps)
+        substeps=cfg.substeps, compiled=cfg.compiled)
     controller.set_name("nmpc")
     return LawSystems(controller)
 
