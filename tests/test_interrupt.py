@@ -102,6 +102,31 @@ def test_a_sweep_of_long_runs_on_processes_stops_at_once(tmp_path):
     assert not list((out / "runs").glob("*.json"))  # none had finished
 
 
+def test_ctrl_c_twice_on_a_process_sweep_is_still_one_line(tmp_path):
+    """The second signal lands while the command exits (its pool's
+    threads joined by the interpreter): ignored, not a traceback."""
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("base: main\nset: {duration: 10.0, fast_path: 0}"
+                     "\ngrid:\n  dynamic.K1: [100, 200, 300]\n")
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), str(sweep),
+         "--out", str(out), "--workers", "2"], cwd=tmp_path,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 120
+    while not (out / "runs").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "interrupted:" in err
+
+
 def test_sigterm_stops_a_run_with_143_and_leaves_nothing(tmp_path):
     started = tmp_path / "started"
     code, _, err, took = _interrupt(

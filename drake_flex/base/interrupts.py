@@ -26,15 +26,18 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 import contextlib
 import functools
+import math
 import signal
 import sys
 import threading
+import time
 from typing import ParamSpec, TypeVar
 
 P = ParamSpec("P")
 R = TypeVar("R")
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+INTERRUPTED = tuple(128 + s for s in SIGNALS)  # their exit statuses
 
 _received: int | None = None  # the signal taken since the handler went in
 
@@ -57,9 +60,20 @@ def exit_code(err: BaseException) -> int:
     return getattr(err, "exit_code", 128 + signal.SIGINT)
 
 
+# a signal again within this many seconds of the one being handled is the
+# same request (a second Ctrl-C, a wrapper such as timeout passing it on):
+# ignored, so that the first one's unwinding ends in its one line; later
+# ones raise again (a library may have swallowed the first)
+REPEAT_WINDOW = 1.0
+_taken_at = -math.inf
+
+
 def _handler(signum: int, frame) -> None:
-    global _received
-    _received = signum
+    global _received, _taken_at
+    now = time.monotonic()
+    if _received is not None and now - _taken_at < REPEAT_WINDOW:
+        return
+    _received, _taken_at = signum, now
     raise Interrupted(signum)
 
 
@@ -152,11 +166,19 @@ def entry_point(prog: str) -> Callable[[Callable[P, int]],
         def handled_main(*args: P.args, **kwargs: P.kwargs) -> int:
             with handled():
                 try:
-                    return main(*args, **kwargs)
+                    code = main(*args, **kwargs)
                 except KeyboardInterrupt as err:
                     print(f"{prog}: interrupted", file=sys.stderr,
                           flush=True)
-                    return exit_code(err)
+                    code = exit_code(err)
+            if code in INTERRUPTED and \
+                    threading.current_thread() is threading.main_thread():
+                # the command is over and exits: a second Ctrl-C (or a
+                # signal a wrapper passes on) must not raise in the
+                # interpreter's shutdown (a pool's threads joined there)
+                for signum in SIGNALS:
+                    signal.signal(signum, signal.SIG_IGN)
+            return code
 
         return handled_main
 
