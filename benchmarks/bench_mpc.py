@@ -12,7 +12,9 @@ quadratic programs, and what the run did (settling time, peak torque and
 peak tip deflection against their bounds). On flex1 the horizon (10, 20,
 40 samples), the Gauss-Newton iterations per sample (1, the real-time
 iteration, against 3) and the quadratic-program solver (DAQP against
-OSQP) are varied one at a time, each with its ratio to the shipped
+OSQP) are varied one at a time, and on flex2 the prediction on CasADi's
+virtual machine instead of compiled (what a machine without a C compiler
+runs), each with its ratio to the shipped
 setting's mean solve, run side by side on the same machine.
 """
 
@@ -34,6 +36,7 @@ VARIANTS = [  # (scenario, label, overrides)
     ("flex1_nmpc", "3 iterations", {"nmpc.iterations": 3}),
     ("flex1_nmpc", "osqp", {"nmpc.qp_solver": "osqp"}),
     ("flex2_nmpc", "shipped", {}),
+    ("flex2_nmpc", "no compiler", {"nmpc.compiled": False}),
 ]
 
 

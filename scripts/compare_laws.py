@@ -138,8 +138,13 @@ def main(argv=None) -> int:
         plt.close(fig)
         write_text(out / f"comparison_{arm}.png", png.getvalue())
     wall = time.monotonic() - start
+    command = " ".join(["python scripts/compare_laws.py"] + [
+        f"--{name} {value}" for name, value in (
+            ("arms", args.arms if args.arms != ",".join(compare.ARMS)
+             else None), ("laws", args.laws)) if value]
+        + [f"--target {t}" for t in args.target])
     text = compare.markdown(records, jobs, wall, duration) if args.defaults \
-        else fair_report.markdown(tunings, targets, records, jobs, wall)
+        else fair_report.markdown(tunings, targets, records, jobs, command)
     write_text(out / "comparison.md", text + "\n")
     print(f"wrote {out}/comparison.md and "
           + ", ".join(f"comparison_{a}.png" for a in arms))
