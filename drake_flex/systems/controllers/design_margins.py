@@ -18,6 +18,7 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+import scipy.linalg
 
 if TYPE_CHECKING:
     from drake_flex.systems.controllers.design_sampled import SampledLoop
@@ -56,14 +57,37 @@ def frequency_grid(loop: SampledLoop, points: int = 4000) -> np.ndarray:
     return np.unique(omega[(omega > 0) & (omega < top)])
 
 
-def return_ratio(loop: SampledLoop, j: int,
-                 omega: np.ndarray) -> np.ndarray:
-    """L_j(e^(j omega h)): input j open, the others closed."""
+def _opened(loop: SampledLoop, j: int):
+    """(M_j, g, h) of the loop with input j open and the others closed:
+    x+ = M_j x + g u_j, the law's u_j = h x."""
     n = loop.H.shape[0]
     E = np.eye(n)
     E[j, j] = 0.0
-    M = loop.M_open + loop.G @ E @ loop.H
-    g, hrow = loop.G[:, j], loop.H[j]
+    return loop.M_open + loop.G @ E @ loop.H, loop.G[:, j], loop.H[j]
+
+
+def return_ratio(loop: SampledLoop, j: int,
+                 omega: np.ndarray) -> np.ndarray:
+    """L_j(e^(j omega h)) = -h (zI - M_j)^-1 g: input j open, the others
+    closed. M_j = U T U^H (complex Schur form, once), then for every z
+    at once the triangular system (zI - T) x = U^H g by back-substitution,
+    backward stable at each z, defective poles (an open joint's double
+    pole at z = 1) included."""
+    M, g, hrow = _opened(loop, j)
+    T, U = scipy.linalg.schur(M, output="complex")
+    b, c = U.conj().T @ g, hrow @ U
+    z = np.exp(1j * omega * loop.period)
+    x = np.zeros((z.size, T.shape[0]), complex)
+    for i in range(T.shape[0] - 1, -1, -1):
+        x[:, i] = (b[i] + x[:, i + 1:] @ T[i, i + 1:]) / (z - T[i, i])
+    return -(x @ c)
+
+
+def solved_return_ratio(loop: SampledLoop, j: int,
+                        omega: np.ndarray) -> np.ndarray:
+    """return_ratio by a dense linear solve at each frequency (the
+    reference it is checked and measured against)."""
+    M, g, hrow = _opened(loop, j)
     z = np.exp(1j * omega * loop.period)
     eye = np.eye(M.shape[0])
     out = np.empty(z.size, complex)
@@ -108,4 +132,4 @@ def margins(loop: SampledLoop, omega: np.ndarray | None = None) -> Margins:
 
 
 __all__ = ["Margins", "channel_margins", "frequency_grid", "margins",
-           "return_ratio"]
+           "return_ratio", "solved_return_ratio"]
