@@ -113,6 +113,7 @@ def ComputedTorqueController_(T):
                 other.delay_periods, other.damping_floor, converter=converter,
                 _checked=True,
             )
+            self.design = other.design
 
         def actuation_value(self, context, x):
             """The law's torque from its inputs (x: no state)."""

@@ -132,6 +132,7 @@ def DynamicController_(T):
             delay_periods: int = 0,
             damping_floor: float | None = None,
             converter=None,
+            _design=None,
         ):
             LeafSystem_[T].__init__(self, converter=converter)
             sample_period, delay_periods = check_sampling(
@@ -151,13 +152,16 @@ def DynamicController_(T):
                     check_positive(f"DynamicController.{name}", value)
             self.design = None
             self.B_nominal = None
-            if model is not None:
+            if _design is not None:  # a scalar-converted copy's design
+                self.design = _design
+            elif model is not None:
                 self.design = design_dynamic(
                     model, K1, mu=mu, D1=D1, D0=D0, K0=K0,
                     nominal_q=nominal_q, Td=Td, xi=xi, filter_mu=filter_mu,
                     filter_d=filter_d, acceleration=acceleration,
                     sample_period=sample_period,
                     delay_periods=delay_periods, damping_floor=damping_floor)
+            if model is not None:
                 mu, K0 = self.design.mu, self.design.K0
                 q_nom = (np.zeros(model.n_q) if nominal_q is None
                          else np.asarray(nominal_q, float))
@@ -207,7 +211,7 @@ def DynamicController_(T):
                  else other.filter_mu),
                 other.filter_d, other.acceleration, other.gravity_model,
                 other.sample_period, other.delay_periods, other.damping_floor,
-                converter=converter,
+                converter=converter, _design=other.design,
             )
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
