@@ -4,13 +4,15 @@ native library; Drake's Simulator on the Python systems) is sent SIGINT
 at seeded random times, from the diagram's build to the last step, and
 each signal that arrives before the run returns must surface as
 KeyboardInterrupt (drake_flex.base.interrupts), never as a diverged or
-finished run."""
+finished run, nor as a library's error; likewise on a digital law's
+compiled sampled-data loop."""
 
 import os
 from pathlib import Path
 import random
 import signal
 import threading
+import time
 import traceback
 
 import pytest
@@ -89,11 +91,74 @@ def test_ctrl_c_always_wins(backend):
         signal.signal(signal.SIGINT, previous)
 
 
+# a digital law (the compiled sampled-data loop): its discrete updates in
+# mapped chunks of samples, the rule's design and the trace before them
+HYBRID = ("plant: flex1\ncontroller: dynamic\nduration: {duration}\n"
+          "log_period: 0.01\ncontrol: {{sample_period: 0.001}}\n"
+          "fast_path_backend: native\n")
+
+
+def test_ctrl_c_always_wins_on_a_digital_law():
+    """As above, on the compiled sampled-data loop: its first build
+    interrupted, then (its library built by short runs) signals at
+    random times up to three times the set-up a warm run takes before it
+    integrates, so that most land among the chunks of samples."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        rng = random.Random(f"{SEED}-hybrid")
+        text = HYBRID.format(duration=2000.0)
+        _signal_during_run(text, 0.0)
+        for _ in range(2):  # the second: a warm run's set-up alone
+            start = time.perf_counter()
+            short = run(load_scenario(data=HYBRID.format(duration=0.01)))
+            setup = time.perf_counter() - start
+        assert short.metrics["backend"] in ("native", "casadi")
+        landed, late, swallowed = 0, 0, []
+        for _ in range(LANDINGS // 2):
+            delay = rng.uniform(0.0, 3.0 * setup)
+            sent, outcome = _signal_during_run(text, delay)
+            if sent:
+                landed += 1
+                late += delay > 1.2 * setup
+                if outcome != "interrupted":
+                    swallowed.append((round(delay, 3), outcome))
+        assert not swallowed, swallowed
+        assert landed >= LANDINGS // 2 - 1, landed
+        assert late >= 3, (late, setup)  # among the chunks, not the set-up
+        assert interrupts.pending() is None
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def test_an_interrupt_a_library_reported_as_its_error_is_raised_again():
     with pytest.raises(interrupts.Interrupted) as caught:
         interrupts.reraise(RuntimeError("rhs failed: KeyboardInterrupt"))
     assert caught.value.exit_code == 130
     assert interrupts.reraise(RuntimeError("CVODES: CV_CONV_FAIL")) is None
+
+
+def test_an_error_raised_on_a_signals_way_out_is_the_interrupt():
+    """A C extension that takes the signal inside a conversion reports a
+    SystemError ("returned a result with an exception set", CasADi's
+    DM.__array__ among them): the guarded block raises the interrupt."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    message = "<function DM.__array__> returned a result with an exception set"
+    try:
+        with pytest.raises(interrupts.Interrupted):
+            with interrupts.guarded():
+                try:
+                    os.kill(os.getpid(), signal.SIGINT)
+                    for _ in range(1000):
+                        pass
+                except KeyboardInterrupt as err:
+                    raise SystemError(message) from err
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    wrapped = SystemError(message)
+    wrapped.__context__ = KeyboardInterrupt()
+    with pytest.raises(interrupts.Interrupted):
+        interrupts.reraise(wrapped)
+    assert interrupts.reraise(SystemError("a library's own fault")) is None
 
 
 def test_a_signal_waits_for_a_deferred_block_and_is_not_lost():

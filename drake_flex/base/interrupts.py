@@ -11,7 +11,10 @@ failure handler would read as a diverged run. So the handler records the
 signal before it raises, and every place that catches a library's error
 calls ``reraise(err)`` first: a recorded signal, or an error that names
 KeyboardInterrupt, is raised again as ``Interrupted``. ``check()`` does
-the same where no error was caught (between the steps of a run).
+the same where no error was caught (between the steps of a run), and an
+error that leaves a block with the handler in place is the signal's when
+one was taken (or is in its causes): a C extension that takes the signal
+in a conversion reports a SystemError, wherever that lands.
 
 ``handled()`` installs the handler for both signals (the command-line
 entry points); ``guarded()`` installs it for SIGINT only, and only where
@@ -88,13 +91,25 @@ def check() -> None:
         raise Interrupted(_received)
 
 
+def _caused_by_interrupt(err: BaseException) -> bool:
+    """Whether a KeyboardInterrupt is in ``err``'s chain of causes (a C
+    extension's SystemError "returned a result with an exception set")."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return False
+
+
 def reraise(err: BaseException) -> None:
     """Raise ``Interrupted`` instead of ``err`` when ``err`` is an
     interrupt that a library turned into its own error; else return."""
     if isinstance(err, KeyboardInterrupt):
         raise err
     check()
-    if "KeyboardInterrupt" in str(err):
+    if "KeyboardInterrupt" in str(err) or _caused_by_interrupt(err):
         raise Interrupted(signal.SIGINT) from None
 
 
@@ -122,6 +137,9 @@ def _installed(signums: tuple[int, ...], own: bool) -> Iterator[None]:
         _received = None
     try:
         yield
+    except Exception as err:  # an error raised on a signal's way out
+        reraise(err)
+        raise
     finally:
         for signum, previous in saved.items():
             signal.signal(signum, previous)
