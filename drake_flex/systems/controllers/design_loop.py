@@ -46,6 +46,22 @@ def at_rest(model, q) -> np.ndarray:
     return out
 
 
+def static_gravity_torque(model, y, sag_constants=None):
+    """g_joints of ``model`` at the static configuration whose output is
+    y: the beam's sag delta from K delta = -g_delta(q) and q_joints =
+    y - psi delta (two fixed-point passes from delta = 0, exact to second
+    order in the sag); ``sag_constants`` (K^-1, psi) of a flexible model,
+    computed once by its caller."""
+    n = model.n_u
+    q = np.concatenate([y, np.zeros(model.n_q - n)])
+    if model.n_q > n:
+        K_inv, psi = sag_constants
+        for _ in range(2):
+            delta = -K_inv @ np.asarray(model.gravity(q))[n:]
+            q = np.concatenate([y - psi @ delta, delta])
+    return np.asarray(model.gravity(q))[:n]
+
+
 def linear_plant(model, q=None):
     """(A, B, S) of the arm linearised at rest at q (delta = 0): x = [q, v],
     xdot = A x + B u, y = S q (S = [I, psi]; I for the rigid arm).

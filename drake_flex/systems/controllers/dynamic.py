@@ -43,6 +43,7 @@ from drake_flex.systems.controllers.design import (
     fast_subsystem_matrix,
     law_gains,
 )
+from drake_flex.systems.controllers.design_loop import static_gravity_torque
 from drake_flex.systems.documented import template_system
 from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
 
@@ -237,19 +238,12 @@ def DynamicController_(T):
                     + self.B0d * r)
 
         def gravity_torque(self, y):
-            """g_joints at the static configuration whose output is y: the
-            beam's sag delta from K delta = -g_delta(q) and q_joints =
-            y - psi delta (two fixed-point passes from delta = 0, exact to
-            second order in the sag). The rest (the dynamic deflection) is
-            taken up by the integral action of D0 = 0."""
-            m, n = self.gravity_model, self.n
-            q = np.concatenate([y, np.zeros(m.n_q - n)])
-            if m.n_q > n:
-                K_inv, psi = self._sag_constants
-                for _ in range(2):
-                    delta = -K_inv @ np.asarray(m.gravity(q))[n:]
-                    q = np.concatenate([y - psi @ delta, delta])
-            return np.asarray(m.gravity(q))[:n]
+            """g_joints at the static configuration whose output is y
+            (design_loop.static_gravity_torque); the rest (the dynamic
+            deflection) is taken up by the integral action of D0 = 0."""
+            return static_gravity_torque(self.gravity_model, y,
+                                         getattr(self, "_sag_constants",
+                                                 None))
 
         def actuation_value(self, context, x):
             """u = K0 v (3.34), plus the gravity torque at y."""
