@@ -9,13 +9,16 @@ with its reference model.
     python scripts/sampled_design.py [--plants flex1,flex2]
         [--rates 1000,500] [--delay 1] [--reflected 0,2.1e-3] [--geared]
         [--acceleration none] [--floors 0.005] [--n-modes N] [--run]
-        [--step 1.0] [--law-at-floor]
+        [--step 1.0] [--law-at-floor] [--inductances 0,8.23e-5]
 
 ``--reflected``: a DC motor on every joint whose rotor's inertia J_m G^2
 takes each value [kg m^2] (0: ideal torque; as scripts/motor_effect.py).
 ``--geared``: instead, the geared motor of diagrams/flex2_geared_1khz.yaml
-(J_m G^2 = 0.026 kg m^2). ``--acceleration filter``: the law with the
-thesis's differentiating filter instead of integrated once;
+(J_m G^2 = 0.026 kg m^2). ``--inductances``: the motors' armature
+inductances [H] to try (the torque lag L / R the rules judge their loops
+behind, drake_flex.systems.controllers.actuator_lag).
+``--acceleration filter``: the law with the thesis's differentiating
+filter instead of integrated once;
 ``--acceleration ct``: computed torque at its defaults instead (its
 margins checked at the period, drake_flex.systems.controllers.ct_sampled).
 ``--floors``: the modal damping floors (design.damping_floor) the designs
@@ -56,9 +59,11 @@ CONTINUOUS_H = 1.0e-5  # the continuous design's loop read at this period
 GEARED = "flex2_geared_1khz"  # the shipped scenario whose motor --geared takes
 
 
-def geared_motor() -> str:
-    """The actuators section of the geared scenario, as scenario text."""
-    motor = load_named(GEARED).actuators.motor
+def geared_motor(inductance: float = 0.0) -> str:
+    """The actuators section of the geared scenario, as scenario text,
+    its motors' armature ``inductance`` [H] set."""
+    motor = dataclasses.replace(load_named(GEARED).actuators.motor,
+                                inductance=inductance)
     fields = ", ".join(f"{f.name}: {getattr(motor, f.name)!r}"
                        for f in dataclasses.fields(motor))
     return f"actuators: {{kind: dc_motor, motor: {{{fields}}}}}\n"
@@ -76,7 +81,8 @@ def beams(plant: str, floor: float) -> str:
 def scenario_text(plant: str, rate: float, delay: int, reflected,
                   n_modes: int | None, refined: bool,
                   acceleration: str = "none", floor: float = 0.005,
-                  step: float = 1.0, law_at_floor: bool = False) -> str:
+                  step: float = 1.0, law_at_floor: bool = False,
+                  inductance: float = 0.0) -> str:
     law = ("controller: ct\n" if acceleration == "ct" else
            f"controller: dynamic\ndynamic: {{acceleration: {acceleration}}}\n")
     text = f"plant: {plant}\n{law}design: {{damping_floor: {floor!r}}}\n"
@@ -88,10 +94,11 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
     if n_modes is not None and not refined:
         text += f"n_modes: {n_modes}\n"
     if reflected == "geared":
-        text += geared_motor()
+        text += geared_motor(inductance)
     elif reflected > 0.0:
         text += ("actuators:\n  kind: dc_motor\n  motor:\n"
-                 f"    rotor_inertia: {reflected / 70.0**2!r}\n")
+                 f"    rotor_inertia: {reflected / 70.0**2!r}\n"
+                 f"    inductance: {inductance!r}\n")
     if refined:  # the plant refined and lightly damped, the law as before
         law_modes = n_modes or load_scenario(data=f"plant: {plant}").n_modes
         text += (f"n_modes: 12\nmodel_error: {{n_modes: {law_modes}}}\n"
@@ -154,12 +161,16 @@ def main(argv=None) -> int:
     p.add_argument("--run", action="store_true")
     p.add_argument("--step", type=float, default=1.0)
     p.add_argument("--law-at-floor", action="store_true")
+    p.add_argument("--inductances", default="0")
     args = p.parse_args(argv)
     try:
         rates = numbers(args.rates, "rates")
         reflected = (["geared"] if args.geared
                      else numbers(args.reflected, "reflected"))
         floors = numbers(args.floors, "floors")
+        inductances = numbers(args.inductances, "inductances")
+        if any(L < 0 for L in inductances):
+            raise ValueError("--inductances must be >= 0 H")
         if any(rate < 0 for rate in rates):
             raise ValueError("--rates must be >= 0 Hz (0: continuous)")
         if any(f >= 1.0 for f in floors):
@@ -169,13 +180,14 @@ def main(argv=None) -> int:
     except ValueError as err:
         print(f"{NAME}: error: {err}", file=sys.stderr)
         return 2
-    rows = [(plant, rate, J, floor)
+    rows = [(plant, rate, J, floor, L)
             for plant in [x for x in args.plants.split(",") if x]
-            for rate in rates for J in reflected for floor in floors]
-    for plant, rate, J, floor in rows:
+            for rate in rates for J in reflected for floor in floors
+            for L in (inductances if J == "geared" or J > 0 else [0.0])]
+    for plant, rate, J, floor, L in rows:
         text = scenario_text(plant, rate, args.delay, J, args.n_modes,
                              False, args.acceleration, floor,
-                             law_at_floor=args.law_at_floor)
+                             law_at_floor=args.law_at_floor, inductance=L)
         try:
             law = build_diagram(load_scenario(data=text)).controller
         except ValueError as err:
@@ -186,6 +198,8 @@ def main(argv=None) -> int:
                  else continuous_check(law, floor))
         m = found.margins
         motor = f"J_m G^2 {J:7.3g}" if J != "geared" else "geared motor"
+        if L > 0.0:
+            motor += f" ({1e3 * L:g} mH)"
         what = (f"mu {law.mu:.3g} s" if hasattr(law, "mu")
                 else "computed torque")
         where = f"{rate:6g} Hz" if rate > 0.0 else "continuous"
@@ -200,7 +214,8 @@ def main(argv=None) -> int:
         if args.run and found.realised:
             line += run_row(scenario_text(
                 plant, rate, args.delay, J, args.n_modes, True,
-                args.acceleration, floor, args.step), args.step)
+                args.acceleration, floor, args.step, inductance=L),
+                args.step)
         print(line, flush=True)
     return 0
 

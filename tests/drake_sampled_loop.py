@@ -20,6 +20,7 @@ from pydrake.systems.primitives import (
     Demultiplexer,
     Linearize,
     MatrixGain,
+    PassThrough,
 )
 
 from drake_flex.systems.controllers.ct_sampled import projection
@@ -27,10 +28,27 @@ from drake_flex.systems.controllers.design_sampled import SampledLoop
 from drake_flex.systems.plants import PlanarChainPlant
 
 
-def discrete_plant(fine, port: str, h: float):
+def discrete_plant(fine, port: str, h: float, motors=None):
     """The refined arm linearised at rest, its input held over ``h``,
-    with the output ``port`` (state or controlled_output)."""
-    plant = PlanarChainPlant(fine)
+    with the output ``port`` (state or controlled_output); with
+    ``motors`` (one DcMotorParams per joint), the arm behind the package's
+    DcMotorDrive (torque drive), its input the torque command."""
+    arm = PlanarChainPlant(fine)
+    if motors is None:
+        plant = arm
+    else:
+        from drake_flex.systems.motor import add_motor_drive
+
+        builder = DiagramBuilder()
+        builder.AddSystem(arm)
+        command = builder.AddSystem(PassThrough(fine.n_u))
+        drive = add_motor_drive(builder, arm, motors, "torque",
+                                command.get_output_port())
+        builder.Connect(drive.GetOutputPort("actuation"),
+                        arm.get_input_port(0))
+        builder.ExportInput(command.get_input_port(), "command")
+        builder.ExportOutput(arm.GetOutputPort(port), port)
+        plant = builder.Build()
     context = plant.CreateDefaultContext()
     plant.get_input_port(0).FixValue(context, np.zeros(fine.n_u))
     linear = Linearize(
@@ -39,15 +57,17 @@ def discrete_plant(fine, port: str, h: float):
     return DiscreteTimeApproximation(linear, h)
 
 
-def drake_loop(law, diff_filter, fine, h: float) -> SampledLoop:
-    """The loop of ``law`` (its ``diff_filter`` or None) on ``fine``,
-    open at every actuator input: d -> arm -> law -> u, as Drake
-    linearises it (x[k+1] = A x + B d, u = C x)."""
+def drake_loop(law, diff_filter, fine, h: float,
+               motors=None) -> SampledLoop:
+    """The loop of ``law`` (its ``diff_filter`` or None) on ``fine``
+    (behind ``motors``, discrete_plant), open at every actuator input:
+    d -> arm -> law -> u, as Drake linearises it (x[k+1] = A x + B d,
+    u = C x)."""
     n = fine.n_u
     reads_state = law.HasInputPort("estimated_state")
     builder = DiagramBuilder()
     arm = builder.AddSystem(discrete_plant(
-        fine, "state" if reads_state else "controlled_output", h))
+        fine, "state" if reads_state else "controlled_output", h, motors))
     builder.AddSystem(law)
     source = builder.AddSystem(ConstantVectorSource(np.zeros(3 * n)))
     builder.Connect(source.get_output_port(), law.GetInputPort("reference"))

@@ -270,6 +270,13 @@ class ActuatorsConfig:
         """The motor of each of the n joints."""
         return list(self.motors) if self.motors else [self.motor] * n
 
+    def lags(self, n: int) -> list[float] | None:
+        """Each joint's torque lag L / R [s] behind the current-mode drive
+        (the design rules' actuator_lag); None: ideal, or volts in."""
+        if self.kind != "dc_motor" or self.drive != "torque":
+            return None
+        return [m.electrical_time_constant for m in self.per_joint(n)]
+
     def with_rotors(self, params, n: int):
         """An arm's parameters with each motor's rotor inertia J_m G^2 on
         its joint's ``armature`` (themselves with ideal actuators)."""

@@ -45,6 +45,7 @@ def make(cfg: ComputedTorqueConfig, plant, model, scenario) -> LawSystems:
     return LawSystems(ComputedTorqueController(
         model, kp=cfg.kp, kd=cfg.kd,
         damping_floor=scenario.design.damping_floor,
+        actuator_lag=scenario.actuators.lags(model.n_u),
         **scenario.control.law_arguments()))
 
 

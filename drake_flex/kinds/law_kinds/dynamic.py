@@ -144,6 +144,7 @@ def make(cfg: DynamicConfig, plant, model, scenario) -> LawSystems:
         filter_d=cfg.filter_d, acceleration=cfg.acceleration,
         gravity_model=gravity_model,
         damping_floor=scenario.design.damping_floor,
+        actuator_lag=scenario.actuators.lags(plant.model.n_u),
         **scenario.control.law_arguments())
     diff_filter = None
     if cfg.acceleration == "filter":

@@ -20,6 +20,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 
 from drake_flex.base.linalg import solve_small
+from drake_flex.systems.controllers.actuator_lag import check_lag
 from drake_flex.systems.controllers.gains import as_gain_vector
 from drake_flex.systems.documented import template_system
 from drake_flex.systems.sampling import LawOutput, Sampling, check_sampling
@@ -70,6 +71,8 @@ def ComputedTorqueController_(T):
         damping_floor: with a period, the modal damping of the refined
             beam its margins are checked on (ct_sampled; null: 0.5%);
             ``design.sampled`` holds what that check found.
+        actuator_lag: each joint's torque lag behind u [s] in that check
+            (actuator_lag; null: ideal torque).
     """
 
     class Impl(Sampling, LeafSystem_[T]):
@@ -81,6 +84,7 @@ def ComputedTorqueController_(T):
             sample_period: float | None = None,
             delay_periods: int = 0,
             damping_floor: float | None = None,
+            actuator_lag: float | Sequence[float] | None = None,
             converter=None,
             _checked: bool = False,
         ):
@@ -100,18 +104,20 @@ def ComputedTorqueController_(T):
                 "actuation", n, self.actuation_value)], None,
                 sample_period, delay_periods)
             self.damping_floor, self.design = damping_floor, None
+            self.actuator_lag = actuator_lag
             if sample_period is not None and not _checked:
                 from drake_flex.systems.controllers import ct_sampled
 
                 self.design = ct_sampled.CtDesign(
                     self.kp, self.kd, ct_sampled.check_ct(
-                        self, sample_period, delay_periods, damping_floor))
+                        self, sample_period, delay_periods, damping_floor,
+                        check_lag(actuator_lag, n)))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
                 self, other.model, other.kp, other.kd, other.sample_period,
-                other.delay_periods, other.damping_floor, converter=converter,
-                _checked=True,
+                other.delay_periods, other.damping_floor, other.actuator_lag,
+                converter=converter, _checked=True,
             )
             self.design = other.design
 

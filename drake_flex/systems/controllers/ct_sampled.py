@@ -25,6 +25,10 @@ import dataclasses
 import numpy as np
 from pydrake.systems.primitives import Linearize
 
+from drake_flex.systems.controllers.actuator_lag import (
+    behind_actuators,
+    place,
+)
 from drake_flex.systems.controllers.design_loop import (
     is_flexible,
     linear_plant,
@@ -83,27 +87,33 @@ def projection(law_model, fine) -> np.ndarray:
 
 
 def ct_loop(K: np.ndarray, fine, P: np.ndarray, period: float,
-            delay_periods: int, plant=None) -> SampledLoop:
-    """The sampled loop of the module doc on the refined model ``fine``."""
+            delay_periods: int, plant=None,
+            lag: np.ndarray | None = None) -> SampledLoop:
+    """The sampled loop of the module doc on the refined model ``fine``,
+    the torque reaching each joint through its actuator's ``lag``
+    (actuator_lag: the lagged joints' torques the last states)."""
     A, Bu, _ = plant if plant is not None else linear_plant(fine)
-    Phi, Gp = zoh(A, Bu, period)
     nx, n = A.shape[0], Bu.shape[1]
-    N = nx + (n if delay_periods else 0)
+    A, Bu, m = behind_actuators(A, Bu, lag)
+    Phi, Gp = zoh(A, Bu, period)
+    N = nx + (n if delay_periods else 0) + m
     M, G, H = np.zeros((N, N)), np.zeros((N, n)), np.zeros((n, N))
-    M[:nx, :nx], G[:nx] = Phi, Gp
+    place(M, G, Phi, Gp, nx, m)
     if delay_periods:
-        M[nx:, :nx] = K @ P  # computed now, applied next period
-        H[:, nx:] = np.eye(n)
+        M[nx:nx + n, :nx] = K @ P  # computed now, applied next period
+        H[:, nx:nx + n] = np.eye(n)
     else:
         H[:, :nx] = K @ P
     return SampledLoop(M, G, H, period)
 
 
 def check_ct(law, period: float, delay_periods: int,
-             damping_floor: float | None = None) -> SampledDesign:
+             damping_floor: float | None = None,
+             lag: np.ndarray | None = None) -> SampledDesign:
     """The margins of ``law`` (computed torque with its kp, kd) sampled
     at ``period`` on its model refined to 12 modes at ``damping_floor``,
-    and the report when they fall short."""
+    behind the actuators' ``lag`` (actuator_lag), and the report when they
+    fall short."""
     if damping_floor is None:
         damping_floor = DAMPING_FLOOR
     model = law.model
@@ -112,10 +122,13 @@ def check_ct(law, period: float, delay_periods: int,
     fine = refined(model)
     if is_flexible(fine):
         fine = with_damping(fine, damping_floor)
-    loop = ct_loop(K, fine, projection(model, fine), period, delay_periods)
+    loop = ct_loop(K, fine, projection(model, fine), period, delay_periods,
+                   lag=lag)
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
              f"{100 * damping_floor:g}% damping")
+    if lag is not None:
+        where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
     if loop.spectral_radius() >= 1.0:
         return SampledDesign(period, delay_periods, damping_floor, None,
                              False, f"computed torque's sampled loop is "

@@ -54,6 +54,7 @@ import math
 
 import numpy as np
 
+from drake_flex.systems.controllers.actuator_lag import check_lag
 from drake_flex.systems.controllers.design_loop import (
     REFINE_MODES,
     at_rest,
@@ -142,11 +143,13 @@ def design_dynamic(model, K1: float | Sequence[float],
                    acceleration: str = "filter",
                    sample_period: float | None = None,
                    delay_periods: int = 0,
-                   damping_floor: float | None = None) -> DynamicDesign:
+                   damping_floor: float | None = None,
+                   actuator_lag=None) -> DynamicDesign:
     """The rule of the module docstring; every argument given is kept.
     With a ``sample_period`` (and ``acceleration`` none) mu null is the
     smallest that gives the sampled loop its margins on the refined beam
-    at ``damping_floor`` (design_sampled.design_mu)."""
+    at ``damping_floor``, behind the actuators' ``actuator_lag``
+    (design_sampled.design_mu, actuator_lag)."""
     n = model.n_u
     K1v, D1v, D0v = law_gains(K1, D1, D0, n)
     q_nom = (np.zeros(model.n_q) if nominal_q is None
@@ -178,7 +181,7 @@ def design_dynamic(model, K1: float | Sequence[float],
                  else damping_floor)
         chosen, design.sampled = design_sampled.design_mu(
             design, fine, sample_period, delay_periods, floor, mu_free,
-            acceleration)
+            acceleration, check_lag(actuator_lag, n))
         design.mu, design.filter_mu = chosen.mu, chosen.filter_mu
         if acceleration == "filter":
             return design

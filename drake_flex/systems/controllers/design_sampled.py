@@ -14,6 +14,10 @@ import dataclasses
 import numpy as np
 
 from drake_flex.systems.controllers import fast_lag
+from drake_flex.systems.controllers.actuator_lag import (
+    behind_actuators,
+    place,
+)
 from drake_flex.systems.controllers.design_loop import (
     linear_plant,
     with_damping,
@@ -110,24 +114,26 @@ def controller_map(design, S: np.ndarray, nq: int, period: float,
 
 
 def sampled_loop(design, model, period: float, delay_periods: int = 0,
-                 q=None, plant=None,
-                 acceleration: str = "none") -> SampledLoop:
+                 q=None, plant=None, acceleration: str = "none",
+                 lag: np.ndarray | None = None) -> SampledLoop:
     """The arm (``model`` linearised at rest at q) and the law sampled every
-    ``period`` s, the torque ``delay_periods`` (0 or 1) samples late.
-    States: plant [q, v], the controller's (``controller_map``) and, with
-    a delay, the torque held."""
+    ``period`` s, the torque ``delay_periods`` (0 or 1) samples late and
+    reaching each joint through its actuator's ``lag`` (actuator_lag).
+    States: plant [q, v], the controller's (``controller_map``), with a
+    delay the torque held, and the lagged joints' torques."""
     A, Bu, S = plant if plant is not None else linear_plant(model, q)
     nq, n = model.n_q, model.n_u
+    A, Bu, m = behind_actuators(A, Bu, lag)
     Phi, Gp = zoh(A, Bu, period)
     Mkk, Mkp, Ck = controller_map(design, S, nq, period, acceleration)
     nx, nc = 2 * nq, Mkk.shape[0]
-    N = nx + nc + (n if delay_periods else 0)
+    N = nx + nc + (n if delay_periods else 0) + m
     M, G, H = np.zeros((N, N)), np.zeros((N, n)), np.zeros((n, N))
     p, c = slice(0, nx), slice(nx, nx + nc)
-    M[p, p], M[c, p], M[c, c] = Phi, Mkp, Mkk
-    G[p] = Gp
+    place(M, G, Phi, Gp, nx, m)
+    M[c, p], M[c, c] = Mkp, Mkk
     if delay_periods:
-        w = slice(nx + nc, N)
+        w = slice(nx + nc, nx + nc + n)
         M[w, c] = Ck  # the torque computed now, applied next period
         H[:, w] = np.eye(n)
     else:
@@ -227,7 +233,8 @@ def _candidates(design, search: bool, acceleration: str, period: float):
 
 def design_mu(design, fine, period: float, delay_periods: int,
               damping_floor: float = DAMPING_FLOOR, search: bool = True,
-              acceleration: str = "none") -> tuple[object, SampledDesign]:
+              acceleration: str = "none",
+              lag: np.ndarray | None = None) -> tuple[object, SampledDesign]:
     """The design with the smallest mu, from the continuous rule's
     ``design.mu`` up to MU_MAX on a logarithmic grid (with ``acceleration``
     filter, and filter_mu not given, each with the filters of
@@ -237,7 +244,8 @@ def design_mu(design, fine, period: float, delay_periods: int,
     one whose worst margin, in units of the one required (dB /
     GAIN_MARGIN_DB or deg / PHASE_MARGIN_DEG), is the largest, and a
     one-line report (or ``design`` itself when none is stable).
-    ``search`` False: mu is ``design.mu``."""
+    ``search`` False: mu is ``design.mu``. ``lag``: the actuators'
+    (actuator_lag), in every loop judged."""
     flexible = fine.n_q > fine.n_u
     plant_model = with_damping(fine, damping_floor) if flexible else fine
     plant = linear_plant(plant_model, None)
@@ -246,7 +254,7 @@ def design_mu(design, fine, period: float, delay_periods: int,
                                      period):
         trial = dataclasses.replace(design, mu=mu, filter_mu=filter_mu)
         loop = sampled_loop(trial, plant_model, period, delay_periods,
-                            plant=plant, acceleration=acceleration)
+                            plant=plant, acceleration=acceleration, lag=lag)
         if loop.spectral_radius() >= 1.0:
             continue
         found = margins(loop)
@@ -261,6 +269,8 @@ def design_mu(design, fine, period: float, delay_periods: int,
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
              f"{100 * damping_floor:g}% damping")
+    if lag is not None:
+        where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
     tried = (f"no mu up to {MU_MAX:g} s" if search
              else f"mu = {design.mu:.3g} s")
     if acceleration == "filter":

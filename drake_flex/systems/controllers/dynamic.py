@@ -107,6 +107,8 @@ def DynamicController_(T):
             computation delay of one period).
         damping_floor: the modal damping ratio a design at a period must
             survive on the refined beam (null: 0.5%, design_sampled).
+        actuator_lag: each joint's torque lag behind u [s] (a motor's L /
+            R) in a design at a period (actuator_lag; null: ideal torque).
     """
 
     class Impl(Sampling, LeafSystem_[T]):
@@ -132,6 +134,7 @@ def DynamicController_(T):
             sample_period: float | None = None,
             delay_periods: int = 0,
             damping_floor: float | None = None,
+            actuator_lag: float | Sequence[float] | None = None,
             converter=None,
             _design=None,
         ):
@@ -151,8 +154,7 @@ def DynamicController_(T):
             for name, value in (("mu", mu), ("Td", Td), ("xi", xi)):
                 if value is not None:
                     check_positive(f"DynamicController.{name}", value)
-            self.design = None
-            self.B_nominal = None
+            self.design, self.B_nominal = None, None
             if _design is not None:  # a scalar-converted copy's design
                 self.design = _design
             elif model is not None:
@@ -161,7 +163,8 @@ def DynamicController_(T):
                     nominal_q=nominal_q, Td=Td, xi=xi, filter_mu=filter_mu,
                     filter_d=filter_d, acceleration=acceleration,
                     sample_period=sample_period,
-                    delay_periods=delay_periods, damping_floor=damping_floor)
+                    delay_periods=delay_periods, damping_floor=damping_floor,
+                    actuator_lag=actuator_lag)
             if model is not None:
                 mu, K0 = self.design.mu, self.design.K0
                 q_nom = (np.zeros(model.n_q) if nominal_q is None
@@ -178,17 +181,16 @@ def DynamicController_(T):
             self.A0d = np.full(n, 1.0 / Td**2)
             self.B1d = np.full(n, b1 / Td**2)
             self.B0d = np.full(n, b0 / Td**2)
-            self.nominal_q = nominal_q
+            self.nominal_q, self.acceleration = nominal_q, acceleration
             self.filter_mu, self.filter_d = filter_mu, filter_d
-            self.acceleration = acceleration
             self.K0 = np.array(np.atleast_2d(K0), dtype=float)
             if self.K0.shape != (n, n):
                 raise ValueError(f"DynamicController.K0 must be {n} x {n}, "
                                  f"got {self.K0.shape}")
             self.check_fast, self.damping_floor = check_fast, damping_floor
+            self.actuator_lag, self.gravity_model = actuator_lag, gravity_model
             if self.B_nominal is not None and check_fast:
                 self.check_fast_subsystem(self.B_nominal)
-            self.gravity_model = gravity_model
             if gravity_model is not None and gravity_model.n_q > n:
                 # K^-1 and psi of gravity_torque, once (not per evaluation)
                 self._sag_constants = (np.linalg.inv(gravity_model.K),
@@ -212,7 +214,7 @@ def DynamicController_(T):
                  else other.filter_mu),
                 other.filter_d, other.acceleration, other.gravity_model,
                 other.sample_period, other.delay_periods, other.damping_floor,
-                converter=converter, _design=other.design,
+                other.actuator_lag, converter=converter, _design=other.design,
             )
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
