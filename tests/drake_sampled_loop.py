@@ -23,7 +23,13 @@ from pydrake.systems.primitives import (
     PassThrough,
 )
 
-from drake_flex.systems.controllers.ct_sampled import projection
+from drake_flex.systems.controllers import design_sampled as ds
+from drake_flex.systems.controllers.ct_sampled import (
+    ct_gain,
+    ct_loop,
+    projection,
+)
+from drake_flex.systems.controllers.design_loop import linear_plant
 from drake_flex.systems.controllers.design_sampled import SampledLoop
 from drake_flex.systems.plants import PlanarChainPlant
 
@@ -127,3 +133,20 @@ def placeholder(A, B, C, i: int) -> bool:
     e = np.eye(A.shape[0])[i]
     return bool(np.array_equal(A[i], e) and np.array_equal(A[:, i], e)
                 and not B[i].any() and not C[:, i].any())
+
+
+def rule_loop(law, fine, h: float, acceleration: str, lag=None):
+    """The loop the rule judged, with its one-period delay (and the
+    actuators' ``lag``): the dynamic law's (``acceleration`` none or
+    filter) or computed torque's (``acceleration`` empty)."""
+    if acceleration:
+        return ds.sampled_loop(law.design, fine, h, 1,
+                               plant=linear_plant(fine, None),
+                               acceleration=acceleration, lag=lag)
+    K = ct_gain(type(law)(law.model, kp=law.kp, kd=law.kd, _checked=True))
+    return ct_loop(K, fine, projection(law.model, fine), h, 1, lag=lag)
+
+
+def nonzero_poles(loop) -> np.ndarray:
+    p = loop.poles()
+    return np.sort_complex(p[np.abs(p) > 1e-9])

@@ -12,17 +12,8 @@ from drake_flex.scenario.catalog import load_named
 from drake_flex.scenario.overrides import apply
 from drake_flex.systems.controllers import design_sampled as ds
 from drake_flex.systems.controllers.actuator_lag import check_lag
-from drake_flex.systems.controllers.ct_sampled import (
-    ct_gain,
-    ct_loop,
-    projection,
-)
-from drake_flex.systems.controllers.design_loop import (
-    linear_plant,
-    refined,
-    with_damping,
-)
-from tests.drake_sampled_loop import drake_loop
+from drake_flex.systems.controllers.design_loop import refined, with_damping
+from tests.drake_sampled_loop import drake_loop, nonzero_poles, rule_loop
 
 H, FLOOR = 1e-3, 0.005
 # ten times the geared motor class's 0.0823 mH: L / R = 2.75 ms, a slow
@@ -37,22 +28,6 @@ def geared(law: str, delay: int, extra: dict | None = None):
         overrides["controller"] = "ct"
     return apply(load_named("flex2_geared_1khz"), dict(overrides,
                                                        **(extra or {})))
-
-
-def rule_loop(law, fine, lag):
-    """The loop the rule judged (one period of delay)."""
-    if law.HasInputPort("estimated_state"):
-        K = ct_gain(type(law)(law.model, kp=law.kp, kd=law.kd,
-                              _checked=True))
-        return ct_loop(K, fine, projection(law.model, fine), H, 1, lag=lag)
-    return ds.sampled_loop(law.design, fine, H, 1,
-                           plant=linear_plant(fine, None),
-                           acceleration=law.acceleration, lag=lag)
-
-
-def nonzero_poles(loop) -> np.ndarray:
-    p = loop.poles()
-    return np.sort_complex(p[np.abs(p) > 1e-9])
 
 
 @pytest.mark.parametrize("law", ["dynamic", "ct"])
@@ -73,7 +48,8 @@ def test_the_rules_loop_behind_the_current_lag_is_drakes(law):
     fine = with_damping(refined(ours.model), FLOOR)
     drake = drake_loop(systems.controller, systems.filter, fine, H,
                        motors=scenario.actuators.per_joint(2))
-    mine = rule_loop(ours, fine, lag)
+    mine = rule_loop(ours, fine, H, "" if law == "ct" else ours.acceleration,
+                     lag)
     assert mine.M.shape == drake.M.shape
     np.testing.assert_allclose(nonzero_poles(drake), nonzero_poles(mine),
                                atol=1e-6)
@@ -100,7 +76,8 @@ def test_the_geared_design_takes_a_slower_fast_loop_behind_a_slow_drive():
     told = make_law(scenario, make_plant(scenario)).controller
     lag = check_lag(scenario.actuators.lags(2), 2)
     fine = with_damping(refined(told.model), FLOOR)
-    assert rule_loop(blind, fine, lag).spectral_radius() > 1.0
+    assert rule_loop(blind, fine, H, blind.acceleration,
+                     lag).spectral_radius() > 1.0
     assert told.design.mu > 1.5 * blind.design.mu
     assert told.design.sampled.realised
     assert told.design.sampled.margins.meets(ds.GAIN_MARGIN_DB,

@@ -17,17 +17,8 @@ import pytest
 from drake_flex.diagram import make_law, make_plant
 from drake_flex.scenario import load_scenario
 from drake_flex.systems.controllers import design_sampled as ds
-from drake_flex.systems.controllers.ct_sampled import (
-    ct_gain,
-    ct_loop,
-    projection,
-)
-from drake_flex.systems.controllers.design_loop import (
-    linear_plant,
-    refined,
-    with_damping,
-)
-from tests.drake_sampled_loop import drake_loop
+from drake_flex.systems.controllers.design_loop import refined, with_damping
+from tests.drake_sampled_loop import drake_loop, nonzero_poles, rule_loop
 
 FLOOR = 0.005
 
@@ -39,21 +30,6 @@ def scenario(arm: str, law: str, h: float, delay: int, extra: str = ""):
     if kind == "dynamic":
         text += f"dynamic: {{acceleration: {acceleration}{extra}}}\n"
     return load_scenario(data=text)
-
-
-def rule_loop(law, fine, h: float, acceleration: str):
-    """The loop the rule judged, with its one-period delay."""
-    if acceleration:
-        return ds.sampled_loop(law.design, fine, h, 1,
-                               plant=linear_plant(fine, None),
-                               acceleration=acceleration)
-    K = ct_gain(type(law)(law.model, kp=law.kp, kd=law.kd, _checked=True))
-    return ct_loop(K, fine, projection(law.model, fine), h, 1)
-
-
-def nonzero_poles(loop) -> np.ndarray:
-    p = loop.poles()
-    return np.sort_complex(p[np.abs(p) > 1e-9])
 
 
 @pytest.mark.parametrize("rate", [1000.0, 500.0])
