@@ -198,6 +198,15 @@ except SystemExit as exit:
 print("PEAK", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
 """
 
+# what a failing memory check reports of its child: where the peak sits
+# (anonymous or file-backed pages, threads) and what the run loaded
+STATUS = """
+status = dict(line.split(":", 1) for line in open("/proc/self/status"))
+print("STATUS", {k: status[k].strip() for k in (
+    "VmHWM", "RssAnon", "RssFile", "Threads")},
+    len(sys.modules), sorted({m.split(".")[0] for m in sys.modules}))
+"""
+
 
 def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
     """The check that refuses a run too long for the machine estimates
@@ -205,6 +214,7 @@ def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
     scenario, 10 s and 110 s logged every 1 ms with their plots: the
     estimate covers the longer run's peak and grows at least as fast as
     the measured peak does (the logs, their copies, matplotlib's)."""
+    import json
     import os
     from pathlib import Path
     import subprocess
@@ -215,17 +225,23 @@ def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
 
     script = str(Path(__file__).resolve().parents[1] / "scripts" /
                  "run_diagram.py")
-    peaks, estimates = [], []
+    peaks, estimates, seen = [], [], []
     for duration in (10.0, 110.0):
         proc = subprocess.run(
-            [sys.executable, "-c", PEAK, script, "--plant", "rigid2",
+            [sys.executable, "-c", PEAK + STATUS, script, "--plant", "rigid2",
              "--ctrl", "pd", "--set", f"duration={duration}", "--out",
              str(tmp_path / f"run{duration:g}")], capture_output=True,
             text=True, env=dict(os.environ, MPLBACKEND="Agg"), timeout=300)
         assert proc.returncode == 0, proc.stderr
-        peaks.append(int(proc.stdout.split("PEAK")[-1]))
+        peak, status = proc.stdout.split("PEAK")[-1].split("STATUS")
+        peaks.append(int(peak))
+        metrics = json.loads(
+            (tmp_path / f"run{duration:g}" / "metrics.json").read_text())
+        seen.append((duration, peaks[-1], status.strip(),
+                     metrics.get("backend")))
         s = Scenario.for_plant("rigid2", "pd")
         s.duration = duration
         estimates.append(log_memory(s, plots=True))
-    assert peaks[1] <= estimates[1]
-    assert peaks[1] - peaks[0] <= estimates[1] - estimates[0]
+    assert peaks[1] <= estimates[1], (estimates, seen)
+    assert peaks[1] - peaks[0] <= estimates[1] - estimates[0], (estimates,
+                                                                 seen)
