@@ -6,7 +6,8 @@
 Runs ``scripts/run_diagram.py`` (PD on rigid2, compiled and on the Python
 systems, and on flex2 compiled; with and without plots; flex2's Python
 systems take minutes per 100 s) in a fresh interpreter each,
-at two durations, and reads the process's peak resident memory. Prints
+at two durations, and reads the process's own peak resident memory
+(benchmarks/peak_memory.py). Prints
 per case the peak at each duration, the growth per logged number (8
 bytes per channel and sample, channels counted as
 drake_flex.app.flags.log_memory counts them), and the estimate's own
@@ -26,25 +27,16 @@ from drake_flex.base import interrupts
 from drake_flex.scenario import Scenario
 
 ROOT = Path(__file__).resolve().parents[1]
-PEAK = """
-import resource, runpy, sys
-sys.argv = ["run_diagram.py"] + sys.argv[1:]
-try:
-    runpy.run_path(sys.argv[0], run_name="__main__")
-except SystemExit as exit:
-    if exit.code:
-        raise
-print("PEAK", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
-"""
 
 
 def peak(args: list[str]) -> int:
     """The peak resident memory [bytes] of one run of run_diagram.py."""
     proc = subprocess.run(
-        [sys.executable, "-c", PEAK, *args], cwd=ROOT / "scripts",
+        [sys.executable, str(ROOT / "benchmarks" / "peak_memory.py"),
+         str(ROOT / "scripts" / "run_diagram.py"), *args], cwd=ROOT,
         capture_output=True, text=True, check=True,
         env=dict(os.environ, MPLBACKEND="Agg"))
-    return int(proc.stdout.split("PEAK")[-1])
+    return int(proc.stdout.split("PEAK")[-1].split("STATUS")[0])
 
 
 def main(argv=None) -> int:

@@ -187,27 +187,6 @@ def test_dask_asked_for_where_it_is_missing_is_one_line(tmp_path):
         assert not (tmp_path / script).exists()
 
 
-PEAK = """
-import resource, runpy, sys
-sys.argv = [sys.argv[1]] + sys.argv[2:]
-try:
-    runpy.run_path(sys.argv[0], run_name="__main__")
-except SystemExit as exit:
-    if exit.code:
-        raise
-print("PEAK", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
-"""
-
-# what a failing memory check reports of its child: where the peak sits
-# (anonymous or file-backed pages, threads) and what the run loaded
-STATUS = """
-status = dict(line.split(":", 1) for line in open("/proc/self/status"))
-print("STATUS", {k: status[k].strip() for k in (
-    "VmHWM", "RssAnon", "RssFile", "Threads")},
-    len(sys.modules), sorted({m.split(".")[0] for m in sys.modules}))
-"""
-
-
 def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
     """The check that refuses a run too long for the machine estimates
     its peak memory (drake_flex.app.flags.log_memory). Two runs of one
@@ -223,12 +202,14 @@ def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
     from drake_flex.app.flags import log_memory
     from drake_flex.scenario import Scenario
 
-    script = str(Path(__file__).resolve().parents[1] / "scripts" /
-                 "run_diagram.py")
+    root = Path(__file__).resolve().parents[1]
     peaks, estimates, seen = [], [], []
     for duration in (10.0, 110.0):
+        # the child's own high-water mark (benchmarks/peak_memory.py): its
+        # ru_maxrss would be this worker's, carried over through fork
         proc = subprocess.run(
-            [sys.executable, "-c", PEAK + STATUS, script, "--plant", "rigid2",
+            [sys.executable, str(root / "benchmarks" / "peak_memory.py"),
+             str(root / "scripts" / "run_diagram.py"), "--plant", "rigid2",
              "--ctrl", "pd", "--set", f"duration={duration}", "--out",
              str(tmp_path / f"run{duration:g}")], capture_output=True,
             text=True, env=dict(os.environ, MPLBACKEND="Agg"), timeout=300)
@@ -245,3 +226,27 @@ def test_the_memory_estimate_covers_what_a_long_run_takes(tmp_path):
     assert peaks[1] <= estimates[1], (estimates, seen)
     assert peaks[1] - peaks[0] <= estimates[1] - estimates[0], (estimates,
                                                                  seen)
+
+
+def test_a_childs_peak_is_its_own_not_its_parents(tmp_path):
+    """benchmarks/peak_memory.py reports the peak of the script it runs,
+    however large the process that started it: a parent holding 300 MB
+    starts a script that allocates 40 MB, whose peak stays far below the
+    parent's (ru_maxrss, carried over through fork and exec, would give
+    the parent's 300 MB and more)."""
+    from pathlib import Path
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    root = Path(__file__).resolve().parents[1]
+    script = tmp_path / "forty.py"
+    script.write_text("import numpy as np\nx = np.ones(5 * 2**20)\n")
+    held = np.ones(300 * 2**20 // 8)
+    proc = subprocess.run(
+        [sys.executable, str(root / "benchmarks" / "peak_memory.py"),
+         str(script)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    peak = int(proc.stdout.split("PEAK")[-1].split("STATUS")[0])
+    assert 40 * 2**20 < peak < held.nbytes / 2, peak
