@@ -80,6 +80,10 @@ def test_the_geared_design_takes_a_slower_fast_loop_behind_a_slow_drive():
                      lag).spectral_radius() > 1.0
     assert told.design.mu > 1.5 * blind.design.mu
     assert told.design.sampled.realised
+    # metrics.json says which lag the design judged (summary)
+    np.testing.assert_allclose(told.design.sampled.summary()["actuator_lag"],
+                               lag, rtol=1e-12)
+    assert blind.design.sampled.summary()["actuator_lag"] is None
     assert told.design.sampled.margins.meets(ds.GAIN_MARGIN_DB,
                                              ds.PHASE_MARGIN_DEG)
     # the motor class's own 0.0823 mH (0.28 ms) costs margin but no mu
@@ -90,10 +94,11 @@ def test_the_geared_design_takes_a_slower_fast_loop_behind_a_slow_drive():
         blind.design.sampled.margins.phase_deg)
 
 
-@pytest.mark.parametrize("lag", [[-1e-3], [np.nan], [1e-3, 1e-3, 1e-3]])
+@pytest.mark.parametrize("lag", [[-1e-3], [np.nan], [1e-3, 1e-3, 1e-3],
+                                 [1e-3] * 100_000])
 def test_a_bad_lag_is_one_line(lag):
     with pytest.raises(ValueError, match="actuator_lag must be one time "
                        "constant >= 0") as caught:
         check_lag(lag, 2)
-    assert "\n" not in str(caught.value)
+    assert "\n" not in str(caught.value) and len(str(caught.value)) < 200
     assert check_lag([0.0, 0.0], 2) is None and check_lag(None, 2) is None

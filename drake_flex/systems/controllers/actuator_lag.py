@@ -16,6 +16,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from drake_flex.base.errors import excerpt
+
 
 def check_lag(lag: Sequence[float] | None, n: int) -> np.ndarray | None:
     """``lag`` as n time constants [s] >= 0 (one for all, or one per
@@ -26,7 +28,8 @@ def check_lag(lag: Sequence[float] | None, n: int) -> np.ndarray | None:
         if np.size(lag) in (1, n) else None
     if T is None or not np.all(np.isfinite(T)) or np.any(T < 0.0):
         raise ValueError(f"actuator_lag must be one time constant >= 0 [s] "
-                         f"or {n} of them, got {np.ravel(lag).tolist()}")
+                         f"or {n} of them, got "
+                         f"{excerpt(np.ravel(lag).tolist())}")
     return T if np.any(T > 0.0) else None
 
 

@@ -108,10 +108,13 @@ def ComputedTorqueController_(T):
             if sample_period is not None and not _checked:
                 from drake_flex.systems.controllers import ct_sampled
 
+                lag = check_lag(actuator_lag, n)
                 self.design = ct_sampled.CtDesign(
                     self.kp, self.kd, ct_sampled.check_ct(
                         self, sample_period, delay_periods, damping_floor,
-                        check_lag(actuator_lag, n)))
+                        lag))
+                self.design.sampled.actuator_lag = (
+                    None if lag is None else lag.tolist())
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(

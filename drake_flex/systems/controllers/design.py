@@ -179,9 +179,11 @@ def design_dynamic(model, K1: float | Sequence[float],
 
         floor = (design_sampled.DAMPING_FLOOR if damping_floor is None
                  else damping_floor)
+        lag = check_lag(actuator_lag, n)
         chosen, design.sampled = design_sampled.design_mu(
             design, fine, sample_period, delay_periods, floor, mu_free,
-            acceleration, check_lag(actuator_lag, n))
+            acceleration, lag)
+        design.sampled.actuator_lag = None if lag is None else lag.tolist()
         design.mu, design.filter_mu = chosen.mu, chosen.filter_mu
         if acceleration == "filter":
             return design

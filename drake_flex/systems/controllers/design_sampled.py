@@ -14,10 +14,7 @@ import dataclasses
 import numpy as np
 
 from drake_flex.systems.controllers import fast_lag
-from drake_flex.systems.controllers.actuator_lag import (
-    behind_actuators,
-    place,
-)
+from drake_flex.systems.controllers.actuator_lag import behind_actuators, place
 from drake_flex.systems.controllers.design_loop import (
     linear_plant,
     with_damping,
@@ -163,6 +160,7 @@ class SampledDesign:
     lag: float | None = None  # tau_f [s] of the mu kept (fast_lag)
     settled_deviation: float | None = None  # tau_f |y_m'(t_s)| per rad
     fastest_Td: float | None = None  # followed within 1e-3 at that lag
+    actuator_lag: list | None = None  # the torque lags L / R judged [s]
 
     def summary(self) -> dict:
         """The figures a run's metrics.json keeps."""
@@ -170,6 +168,7 @@ class SampledDesign:
         return {"period": self.period, "delay_periods": self.delay_periods,
                 "damping_floor": self.damping_floor,
                 "realised": self.realised, "lag": self.lag,
+                "actuator_lag": self.actuator_lag,
                 "settled_deviation": self.settled_deviation,
                 "fastest_Td": self.fastest_Td,
                 "gain_margin_db": None if m is None else m.gain_db.tolist(),
