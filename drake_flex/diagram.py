@@ -143,8 +143,10 @@ def _observer(builder: DiagramBuilder, scenario: Scenario, plant,
     q = np.asarray(scenario.reference.target, float)
     estimator = _ekf(scenario, plant, model, q) \
         if scenario.sensors.estimator == "ekf" else None
+    floor = (scenario.design.damping_floor
+             if scenario.sensors.observer_damping == "floor" else None)
     observer = add_sensors(builder, plant, model, scenario.sensors, period,
-                           q, estimator)
+                           q, estimator, floor)
     estimate = observer.GetOutputPort("controlled_output")
     sources["controlled_output"] = estimate
     sources["estimated_state"] = _joint_state(

@@ -10,6 +10,7 @@ with its reference model.
         [--rates 1000,500] [--delay 1] [--reflected 0,2.1e-3] [--geared]
         [--acceleration none] [--floors 0.005] [--n-modes N] [--run]
         [--step 1.0] [--law-at-floor] [--inductances 0,8.23e-5]
+        [--sensors]
 
 ``--reflected``: a DC motor on every joint whose rotor's inertia J_m G^2
 takes each value [kg m^2] (0: ideal torque; as scripts/motor_effect.py).
@@ -26,6 +27,10 @@ must survive, and the refined beam's damping in the runs.
 ``--law-at-floor``: the law's own model damped at the floor too (its
 beams' damping_ratios), not at its nominal damping: computed torque
 cancels the damping its model has.
+``--sensors``: the law reads 4096-count encoders and a root strain gauge
+per flexible link through the observer (sensors.kind measured), and the
+rule judges that loop on the beam at 1, 2 and 4 times the floor
+(drake_flex.systems.controllers.design_observed).
 Rate 0 is the continuous design (the continuous rule's mu and filter,
 no search), its loop on the refined beam read at a period of 1e-5 s
 with no delay (CONTINUOUS_H: the zero-order hold's lag there is below
@@ -82,7 +87,7 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
                   n_modes: int | None, refined: bool,
                   acceleration: str = "none", floor: float = 0.005,
                   step: float = 1.0, law_at_floor: bool = False,
-                  inductance: float = 0.0) -> str:
+                  inductance: float = 0.0, sensors: bool = False) -> str:
     law = ("controller: ct\n" if acceleration == "ct" else
            f"controller: dynamic\ndynamic: {{acceleration: {acceleration}}}\n")
     text = f"plant: {plant}\n{law}design: {{damping_floor: {floor!r}}}\n"
@@ -93,6 +98,8 @@ def scenario_text(plant: str, rate: float, delay: int, reflected,
                  f"delay_periods: {delay}}}\n")
     if n_modes is not None and not refined:
         text += f"n_modes: {n_modes}\n"
+    if sensors:
+        text += "sensors: {kind: measured}\n"
     if reflected == "geared":
         text += geared_motor(inductance)
     elif reflected > 0.0:
@@ -162,6 +169,7 @@ def main(argv=None) -> int:
     p.add_argument("--step", type=float, default=1.0)
     p.add_argument("--law-at-floor", action="store_true")
     p.add_argument("--inductances", default="0")
+    p.add_argument("--sensors", action="store_true")
     args = p.parse_args(argv)
     try:
         rates = numbers(args.rates, "rates")
@@ -173,6 +181,9 @@ def main(argv=None) -> int:
             raise ValueError("--inductances must be >= 0 H")
         if any(rate < 0 for rate in rates):
             raise ValueError("--rates must be >= 0 Hz (0: continuous)")
+        if args.sensors and 0.0 in rates:
+            raise ValueError("--sensors needs rates > 0 (a digital law "
+                             "reads the sensors)")
         if any(f >= 1.0 for f in floors):
             raise ValueError("--floors must be damping ratios in [0, 1)")
         if not (math.isfinite(args.step) and 0.0 < args.step <= 3.0):
@@ -187,7 +198,8 @@ def main(argv=None) -> int:
     for plant, rate, J, floor, L in rows:
         text = scenario_text(plant, rate, args.delay, J, args.n_modes,
                              False, args.acceleration, floor,
-                             law_at_floor=args.law_at_floor, inductance=L)
+                             law_at_floor=args.law_at_floor, inductance=L,
+                             sensors=args.sensors)
         try:
             law = build_diagram(load_scenario(data=text)).controller
         except ValueError as err:
@@ -214,8 +226,8 @@ def main(argv=None) -> int:
         if args.run and found.realised:
             line += run_row(scenario_text(
                 plant, rate, args.delay, J, args.n_modes, True,
-                args.acceleration, floor, args.step, inductance=L),
-                args.step)
+                args.acceleration, floor, args.step, inductance=L,
+                sensors=args.sensors), args.step)
         print(line, flush=True)
     return 0
 

@@ -150,3 +150,86 @@ def rule_loop(law, fine, h: float, acceleration: str, lag=None):
 def nonzero_poles(loop) -> np.ndarray:
     p = loop.poles()
     return np.sort_complex(p[np.abs(p) > 1e-9])
+
+
+def drake_observed_loop(law, diff_filter, fine, h: float, observer,
+                        motors=None) -> SampledLoop:
+    """The loop of drake_loop with the law reading the package's Sensors
+    (exact: no quantiser, no noise) on the arm through ``observer`` (an
+    OutputObserver on the law's model, sampled at h), open at every
+    actuator input. The arm is discrete, so it receives the torque the
+    law held a period before (the rule's one-period delay); the observer
+    reads the torque the arm received over the last period, through
+    Drake's ZeroOrderHold (read before its update, it holds the law's
+    torque of the sample before). Linearised by central
+    differences of the diagram's update (the observer has no symbolic
+    form): the loop is affine but for the observer's model, whose second
+    order terms cancel."""
+    from pydrake.systems.primitives import ZeroOrderHold
+
+    from drake_flex.systems.sensors import Sensors
+
+    n = fine.n_u
+    builder = DiagramBuilder()
+    arm = builder.AddSystem(discrete_plant(fine, "state", h, motors))
+    sensors = builder.AddSystem(Sensors(fine, 0, 0.0, h))
+    builder.AddSystem(observer)
+    builder.AddSystem(law)
+    held = builder.AddSystem(ZeroOrderHold(h, n))
+    source = builder.AddSystem(ConstantVectorSource(np.zeros(3 * n)))
+    builder.Connect(source.get_output_port(), law.GetInputPort("reference"))
+    builder.Connect(arm.get_output_port(), sensors.get_input_port())
+    builder.Connect(sensors.get_output_port(),
+                    observer.GetInputPort("measurement"))
+    builder.Connect(law.GetOutputPort("actuation"), held.get_input_port())
+    builder.Connect(held.get_output_port(), observer.GetInputPort(
+        "actuation"))
+    if law.HasInputPort("estimated_state"):
+        builder.Connect(observer.GetOutputPort("estimated_state"),
+                        law.GetInputPort("estimated_state"))
+    else:
+        builder.Connect(observer.GetOutputPort("controlled_output"),
+                        law.GetInputPort("controlled_output"))
+    if diff_filter is not None:
+        builder.AddSystem(diff_filter)
+        split = builder.AddSystem(Demultiplexer([n, n]))
+        builder.Connect(observer.GetOutputPort("controlled_output"),
+                        split.get_input_port())
+        builder.Connect(split.get_output_port(0),
+                        diff_filter.GetInputPort("y"))
+        builder.Connect(diff_filter.GetOutputPort("yddot_hat"),
+                        law.GetInputPort("yddot"))
+    builder.ExportInput(arm.get_input_port(), "d")
+    builder.ExportOutput(law.GetOutputPort("actuation"), "u")
+    return differenced_update(builder.Build(), h)
+
+
+def differenced_update(diagram, h: float, eps: float = 1e-6) -> SampledLoop:
+    """linearised_update by central differences of the float diagram's
+    update at rest (step ``eps``)."""
+    context = diagram.CreateDefaultContext()
+    groups = [context.get_discrete_state(i).size()
+              for i in range(context.num_discrete_state_groups())]
+    nx, nd = sum(groups), diagram.get_input_port(0).size()
+
+    def evaluate(s):
+        offset = 0
+        for i, size in enumerate(groups):
+            context.SetDiscreteState(i, s[offset:offset + size])
+            offset += size
+        diagram.get_input_port(0).FixValue(context, s[nx:])
+        update = diagram.EvalUniquePeriodicDiscreteUpdate(context)
+        return np.concatenate(
+            [update.get_vector(i).CopyToVector() for i in range(len(groups))]
+            + [diagram.get_output_port(0).Eval(context)])
+
+    J = np.empty((nx + nd, nx + nd))
+    for j in range(nx + nd):
+        step = np.zeros(nx + nd)
+        step[j] = eps
+        J[:, j] = (evaluate(step) - evaluate(-step)) / (2.0 * eps)
+    assert np.allclose(evaluate(np.zeros(nx + nd)), 0.0, atol=1e-12)
+    A, B, C = J[:nx, :nx], J[:nx, nx:], J[nx:, :nx]
+    assert np.allclose(J[nx:, nx:], 0.0)  # the torque is held
+    keep = [i for i in range(nx) if not placeholder(A, B, C, i)]
+    return SampledLoop(A[np.ix_(keep, keep)], B[keep], C[:, keep], h)

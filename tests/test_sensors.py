@@ -47,11 +47,12 @@ def test_encoders_read_the_nearest_count_and_gauges_their_noise():
 
 
 def test_the_observer_on_exact_sensors_is_the_arm():
-    """Unquantised, noise-free sensors and the plant's own model (no
-    friction): the estimate of y stays within 2e-5 rad and of ydot within
-    5e-4 rad/s of the arm's over a 2 s transient at 1 kHz."""
+    """Unquantised, noise-free sensors and the plant's own model (its own
+    damping, no friction): the estimate of y stays within 2e-5 rad and of
+    ydot within 5e-4 rad/s of the arm's over a 2 s transient at 1 kHz."""
     scenario = apply(load_named("flex2_geared_1khz"), {
         **MEASURED, "sensors.encoder_counts": 0, "sensors.strain_std": 0.0,
+        "sensors.observer_damping": "model",
         "actuators.motor.viscous_friction": 0.0, "duration": 2.0})
     error = run(scenario).metrics["estimation_error"]
     assert max(error["y_max"]) < 2e-5
@@ -60,12 +61,12 @@ def test_the_observer_on_exact_sensors_is_the_arm():
 
 def test_the_main_diagram_on_a_lab_arm_keeps_the_reference_model():
     """diagrams/main_lab.yaml up to its disturbance: the main diagram
-    (the law with its filter, the prefilter, the torque limit) on geared
+    (the law integrated once, the prefilter, the torque limit) on geared
     motors at 1 kHz through 4096-count encoders and a gauge with 1e-6 of
-    noise. The rule realises it; once the reference model has settled
-    (2% of its final value, on the run's prefiltered reference) y stays
-    within 2e-3 rad of it until the disturbance; the estimate's errors
-    are reported."""
+    noise. The rule, judging the loop through the observer, realises it;
+    once the reference model has settled (2% of its final value, on the
+    run's prefiltered reference) y stays within 2e-3 rad of it until the
+    disturbance; the estimate's errors are reported."""
     result = run(apply(load_named("main_lab"), {"duration": 10.0}))
     m = result.metrics
     assert m["stable"] and m["sampled_design"]["realised"]

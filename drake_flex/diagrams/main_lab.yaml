@@ -1,15 +1,18 @@
 # Ours: the main command's diagram (diagrams/main.yaml) on a lab arm: flex2 on the geared DC motors of
-# diagrams/flex2_geared_1khz.yaml, the law and its differentiating filter sampled at 1 kHz with one
-# period of computation delay, reading 4096-count encoders and a root strain gauge (1e-6 noise)
-# through the observer on its own model, y: 0 -> 1 rad through the prefilter, 15 s
+# diagrams/flex2_geared_1khz.yaml, the law sampled at 1 kHz with one period of computation delay,
+# reading 4096-count encoders and a root strain gauge (1e-6 noise) through the observer on its own
+# model, y: 0 -> 1 rad through the prefilter, 15 s
 # Why: the thesis's arm (elbow hub 1.1e-4 kg m^2, ideal torque) has no design at 1 kHz on a beam at
-# 0.5% damping; with a geared motor's rotor at each joint the rule finds one (mu 0.25 s, its filter
-# at 1 / mu_f = 500 rad/s, the fastest 1 kHz carries). The slower fast loop rejects the 10 s
-# disturbance less: it takes y out of the 2% band (t_s 11.6 s; the continuous main stays inside),
-# and the observer's disturbance state finds the torque so that the law takes it up.
+# 0.5% damping; with a geared motor's rotor at each joint the rule finds one. It judges the loop
+# through the observer, whose model is damped at the 0.5% floor (an observer on the thesis's beam
+# damping makes this loop unstable there). Through the observer the law with its differentiating
+# filter needs mu 0.8 s and trails the reference model by 3.4e-3 rad per rad; the law integrated
+# once (acceleration none), reading the observer's rate, keeps mu 0.32 s (6.2 dB, 33.7 deg) within
+# 1e-3, so it is the lab's law here. The 10 s disturbance takes y out of the 2% band, and the
+# observer's disturbance state finds the torque so that the law takes it up.
 plant: flex2
 controller: dynamic
-dynamic: {K1: [100.0, 100.0], acceleration: filter}
+dynamic: {K1: [100.0, 100.0], acceleration: none}
 reference:
   prefilter: {enabled: true, T: 1.0, d: 1.0}
 saturation: {enabled: true, limit: [0.2, 0.2]}

@@ -7,6 +7,7 @@ from drake_flex.base.checks import check_choice, check_positive
 
 SENSOR_KINDS = ("exact", "measured")
 ESTIMATORS = ("observer", "ekf")
+OBSERVER_DAMPINGS = ("floor", "model")
 # laws that read neither y nor the joints through the observer
 OWN_SENSING = ("lqr", "lqg")
 DISTURBANCE_NOISE = 1.0e-4  # (N m)^2 / s
@@ -33,7 +34,13 @@ class SensorsConfig:
     target; ekf: an extended Kalman filter on the law's model
     (drake_flex.compiled.ekf: its gain from the covariance it carries
     along the run, the model's Jacobian at each estimate; the same
-    process_noise, no disturbance estimated)."""
+    process_noise, no disturbance estimated). ``observer_damping`` floor:
+    the observer predicts with the law's model, every bending mode damped
+    at design.damping_floor (drake_flex.systems.sensors.observer_model:
+    an observer that assumes more damping than the beam has mispredicts
+    its modes, and the loop may fail where the rule judged it stable);
+    model: with the law's model's own damping (exact estimates when the
+    model is the arm's, no margin for a less damped beam)."""
 
     kind: str = "exact"
     encoder_counts: int = 4096
@@ -42,11 +49,14 @@ class SensorsConfig:
     disturbance_noise: float = DISTURBANCE_NOISE
     seed: int = 0
     estimator: str = "observer"
+    observer_damping: str = "floor"
 
     def validate(self, law: str, sample_period: float | None) -> None:
         """ValueError naming the first invalid field."""
         check_choice("sensors.kind", self.kind, SENSOR_KINDS)
         check_choice("sensors.estimator", self.estimator, ESTIMATORS)
+        check_choice("sensors.observer_damping", self.observer_damping,
+                     OBSERVER_DAMPINGS)
         counts = self.encoder_counts
         if isinstance(counts, bool) or not isinstance(counts, int) \
                 or not 0 <= counts <= 2**40:
@@ -83,3 +93,20 @@ class SensorsConfig:
                 "sensors.kind measured needs a digital law: set "
                 "control.sample_period (or --sample-rate), the period "
                 "the sensors are read at")
+
+    def observer_spec(self, target):
+        """What a design rule at a period judges the law reading through
+        (design_observed.ObserverSpec): the observer of these sensors,
+        its gain at the joint angles ``target``; None when the law reads
+        exact signals or an EKF (whose loop the rules do not judge)."""
+        if self.kind != "measured" or self.estimator != "observer":
+            return None
+        from drake_flex.systems.controllers.design_observed import (
+            ObserverSpec,
+        )
+
+        return ObserverSpec(self.encoder_counts, float(self.strain_std),
+                            float(self.process_noise),
+                            float(self.disturbance_noise),
+                            tuple(float(v) for v in target),
+                            self.observer_damping == "floor")

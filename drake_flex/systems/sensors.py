@@ -50,7 +50,12 @@ from drake_flex.models.sensing import (
     quantise,
     sensor_matrix,
 )
-from drake_flex.systems.controllers.design_loop import at_rest, linear_plant
+from drake_flex.systems.controllers.design_loop import (
+    at_rest,
+    is_flexible,
+    linear_plant,
+    with_damping,
+)
 from drake_flex.systems.sampling import check_sampling, zoh_gamma
 
 
@@ -89,6 +94,15 @@ class Sensors(LeafSystem):
             k = int(math.floor(context.get_time() / self.period + 1e-6))
             m[self.n:] += self.noise(k)
         output.SetFromVector(m)
+
+
+def observer_model(model, floor: float):
+    """The model an observer at a period predicts with: the law's, every
+    bending mode damped at the design's damping floor. An observer that
+    assumes the thesis's beam damping on a beam at the floor mispredicts
+    the bending modes it estimates, and its loop can be unstable there
+    (flex2 on geared motors at 1 kHz, tests/test_observed_loop.py)."""
+    return with_damping(model, floor) if is_flexible(model) else model
 
 
 def observer_gain(model, q, std: np.ndarray, period: float,
@@ -212,16 +226,20 @@ class OutputObserver(LeafSystem):
 
 
 def add_sensors(builder, plant, model, config, period: float, q,
-                estimator=None):
+                estimator=None, damping_floor: float | None = None):
     """Sensors on ``plant``'s state read by ``estimator`` (a system with
     a ``measurement`` input; None: an OutputObserver on ``model``, the
-    law's, linearised at joint angles q), sampled every ``period`` s;
-    the estimator, added as "observer" (its ``actuation`` left to
-    connect). ``config``: the scenario's sensors section."""
+    law's, linearised at joint angles q, its bending modes damped at
+    ``damping_floor`` when given: observer_model), sampled
+    every ``period`` s; the estimator, added as "observer" (its
+    ``actuation`` left to connect). ``config``: the scenario's sensors
+    section."""
     sensors = builder.AddNamedSystem("sensors", Sensors(
         plant.model, config.encoder_counts, config.strain_std, period,
         config.seed))
     if estimator is None:
+        if damping_floor is not None:
+            model = observer_model(model, damping_floor)
         estimator = OutputObserver(
             model, q, config.encoder_counts, config.strain_std, period,
             config.process_noise, config.disturbance_noise)
@@ -232,4 +250,5 @@ def add_sensors(builder, plant, model, config, period: float, q,
     return observer
 
 
-__all__ = ["OutputObserver", "Sensors", "add_sensors", "observer_gain"]
+__all__ = ["OutputObserver", "Sensors", "add_sensors", "observer_gain",
+           "observer_model"]

@@ -46,6 +46,7 @@ def make(cfg: ComputedTorqueConfig, plant, model, scenario) -> LawSystems:
         model, kp=cfg.kp, kd=cfg.kd,
         damping_floor=scenario.design.damping_floor,
         actuator_lag=scenario.actuators.lags(model.n_u),
+        observer=scenario.sensors.observer_spec(scenario.reference.target),
         **scenario.control.law_arguments()))
 
 

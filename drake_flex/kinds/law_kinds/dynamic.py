@@ -145,6 +145,7 @@ def make(cfg: DynamicConfig, plant, model, scenario) -> LawSystems:
         gravity_model=gravity_model,
         damping_floor=scenario.design.damping_floor,
         actuator_lag=scenario.actuators.lags(plant.model.n_u),
+        observer=scenario.sensors.observer_spec(scenario.reference.target),
         **scenario.control.law_arguments())
     diff_filter = None
     if cfg.acceleration == "filter":

@@ -73,6 +73,8 @@ def ComputedTorqueController_(T):
             ``design.sampled`` holds what that check found.
         actuator_lag: each joint's torque lag behind u [s] in that check
             (actuator_lag; null: ideal torque).
+        observer: the sensors and observer the law reads through in that
+            check (design_observed.ObserverSpec; null: the exact state).
     """
 
     class Impl(Sampling, LeafSystem_[T]):
@@ -85,6 +87,7 @@ def ComputedTorqueController_(T):
             delay_periods: int = 0,
             damping_floor: float | None = None,
             actuator_lag: float | Sequence[float] | None = None,
+            observer=None,
             converter=None,
             _checked: bool = False,
         ):
@@ -104,7 +107,7 @@ def ComputedTorqueController_(T):
                 "actuation", n, self.actuation_value)], None,
                 sample_period, delay_periods)
             self.damping_floor, self.design = damping_floor, None
-            self.actuator_lag = actuator_lag
+            self.actuator_lag, self.observer = actuator_lag, observer
             if sample_period is not None and not _checked:
                 from drake_flex.systems.controllers import ct_sampled
 
@@ -112,15 +115,16 @@ def ComputedTorqueController_(T):
                 self.design = ct_sampled.CtDesign(
                     self.kp, self.kd, ct_sampled.check_ct(
                         self, sample_period, delay_periods, damping_floor,
-                        lag))
+                        lag, observer))
                 self.design.sampled.actuator_lag = (
                     None if lag is None else lag.tolist())
+                self.design.sampled.observer = observer is not None
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
                 self, other.model, other.kp, other.kd, other.sample_period,
                 other.delay_periods, other.damping_floor, other.actuator_lag,
-                converter=converter, _checked=True,
+                other.observer, converter=converter, _checked=True,
             )
             self.design = other.design
 

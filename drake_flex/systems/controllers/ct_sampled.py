@@ -42,6 +42,7 @@ from drake_flex.systems.controllers.design_sampled import (
     PHASE_MARGIN_DEG,
     SampledDesign,
     SampledLoop,
+    margin_score,
     zoh,
 )
 
@@ -109,11 +110,13 @@ def ct_loop(K: np.ndarray, fine, P: np.ndarray, period: float,
 
 def check_ct(law, period: float, delay_periods: int,
              damping_floor: float | None = None,
-             lag: np.ndarray | None = None) -> SampledDesign:
+             lag: np.ndarray | None = None,
+             observer=None) -> SampledDesign:
     """The margins of ``law`` (computed torque with its kp, kd) sampled
     at ``period`` on its model refined to 12 modes at ``damping_floor``,
-    behind the actuators' ``lag`` (actuator_lag), and the report when they
-    fall short."""
+    behind the actuators' ``lag`` (actuator_lag), reading the sensors
+    through ``observer`` (a design_observed.ObserverSpec; None: the exact
+    state), and the report when they fall short."""
     if damping_floor is None:
         damping_floor = DAMPING_FLOOR
     model = law.model
@@ -122,13 +125,34 @@ def check_ct(law, period: float, delay_periods: int,
     fine = refined(model)
     if is_flexible(fine):
         fine = with_damping(fine, damping_floor)
-    loop = ct_loop(K, fine, projection(model, fine), period, delay_periods,
-                   lag=lag)
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
              f"{100 * damping_floor:g}% damping")
     if lag is not None:
         where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
+    if observer is None:
+        loop = ct_loop(K, fine, projection(model, fine), period,
+                       delay_periods, lag=lag)
+    else:  # a static gain on the observer's estimate, 0.5-2% damping
+        from drake_flex.systems.controllers.design_observed import (
+            OBSERVED_DAMPINGS,
+            observed_loop,
+        )
+
+        n, seen = model.n_u, observer.observer_map(model, period,
+                                                   damping_floor)
+        loops = [observed_loop(
+            np.zeros((0, 0)), np.zeros((0, 2 * model.n_q)),
+            np.zeros((n, 0)), K, with_damping(fine, k * damping_floor)
+            if is_flexible(fine) else fine, seen, period, delay_periods,
+            lag=lag) for k in OBSERVED_DAMPINGS]
+        loop = max(loops, key=lambda one: one.spectral_radius())
+        if loop.spectral_radius() < 1.0:
+            loop = min(loops, key=lambda one: margin_score(margins(one)))
+        if is_flexible(fine):
+            where = where.replace(f"{100 * damping_floor:g}%", (
+                f"{100 * damping_floor:g}-{400 * damping_floor:g}%"))
+        where += ", reading its sensors through the observer"
     if loop.spectral_radius() >= 1.0:
         return SampledDesign(period, delay_periods, damping_floor, None,
                              False, f"computed torque's sampled loop is "

@@ -144,12 +144,14 @@ def design_dynamic(model, K1: float | Sequence[float],
                    sample_period: float | None = None,
                    delay_periods: int = 0,
                    damping_floor: float | None = None,
-                   actuator_lag=None) -> DynamicDesign:
+                   actuator_lag=None, observer=None) -> DynamicDesign:
     """The rule of the module docstring; every argument given is kept.
     With a ``sample_period`` (and ``acceleration`` none) mu null is the
     smallest that gives the sampled loop its margins on the refined beam
     at ``damping_floor``, behind the actuators' ``actuator_lag``
-    (design_sampled.design_mu, actuator_lag)."""
+    (design_sampled.design_mu, actuator_lag), the law reading the sensors
+    through ``observer`` (a design_observed.ObserverSpec; None: the exact
+    y and ydot)."""
     n = model.n_u
     K1v, D1v, D0v = law_gains(K1, D1, D0, n)
     q_nom = (np.zeros(model.n_q) if nominal_q is None
@@ -180,10 +182,19 @@ def design_dynamic(model, K1: float | Sequence[float],
         floor = (design_sampled.DAMPING_FLOOR if damping_floor is None
                  else damping_floor)
         lag = check_lag(actuator_lag, n)
+        loop_of = None
+        if observer is not None:  # the law reads the sensors' observer
+            from drake_flex.systems.controllers.design_observed import (
+                trial_loops,
+            )
+
+            loop_of = trial_loops(model, observer.observer_map(
+                model, sample_period, floor), lag, fine, floor)
         chosen, design.sampled = design_sampled.design_mu(
             design, fine, sample_period, delay_periods, floor, mu_free,
-            acceleration, lag)
+            acceleration, lag, loop_of)
         design.sampled.actuator_lag = None if lag is None else lag.tolist()
+        design.sampled.observer = observer is not None
         design.mu, design.filter_mu = chosen.mu, chosen.filter_mu
         if acceleration == "filter":
             return design

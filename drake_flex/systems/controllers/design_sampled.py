@@ -26,6 +26,11 @@ from drake_flex.systems.controllers.design_margins import (
     margins,
     return_ratio,
 )
+from drake_flex.systems.controllers.sampled_record import (
+    GAIN_MARGIN_DB,
+    PHASE_MARGIN_DEG,
+    SampledDesign,
+)
 from drake_flex.systems.sampling import zoh_gamma
 
 
@@ -62,6 +67,11 @@ class SampledLoop:
     G: np.ndarray
     H: np.ndarray
     period: float
+    # the states that start where the arm's joints do (an observer's
+    # estimate of them), for a step response (fast_lag.loop_deviation)
+    estimate_rows: np.ndarray | None = None
+    # the same loop on beams damped otherwise, judged with it (the worst)
+    others: tuple = ()
 
     @property
     def M(self) -> np.ndarray:
@@ -138,42 +148,9 @@ def sampled_loop(design, model, period: float, delay_periods: int = 0,
     return SampledLoop(M, G, H, period)
 
 
-# what a sampled design must hold at every actuator input
-GAIN_MARGIN_DB, PHASE_MARGIN_DEG = 6.0, 30.0
 DAMPING_FLOOR = 0.005  # the modal damping a design must survive
 MU_MAX = 2.0  # the slowest fast loop tried [s]
 MU_STEPS = 24  # mu candidates from the continuous rule's to MU_MAX
-
-
-@dataclasses.dataclass
-class SampledDesign:
-    """What the rule found at one period: the mu chosen, the margins of
-    the sampled loop on the refined beam at the damping floor, and
-    whether they meet the required ones (``report`` says why not)."""
-
-    period: float
-    delay_periods: int
-    damping_floor: float
-    margins: Margins | None
-    realised: bool
-    report: str | None = None
-    lag: float | None = None  # tau_f [s] of the mu kept (fast_lag)
-    settled_deviation: float | None = None  # tau_f |y_m'(t_s)| per rad
-    fastest_Td: float | None = None  # followed within 1e-3 at that lag
-    actuator_lag: list | None = None  # the torque lags L / R judged [s]
-
-    def summary(self) -> dict:
-        """The figures a run's metrics.json keeps."""
-        m = self.margins
-        return {"period": self.period, "delay_periods": self.delay_periods,
-                "damping_floor": self.damping_floor,
-                "realised": self.realised, "lag": self.lag,
-                "actuator_lag": self.actuator_lag,
-                "settled_deviation": self.settled_deviation,
-                "fastest_Td": self.fastest_Td,
-                "gain_margin_db": None if m is None else m.gain_db.tolist(),
-                "phase_margin_deg": (None if m is None
-                                     else m.phase_deg.tolist())}
 
 
 def with_lag(design, found: SampledDesign, loop: SampledLoop,
@@ -193,7 +170,9 @@ def with_lag(design, found: SampledDesign, loop: SampledLoop,
     y_rows = np.zeros((n, loop.M.shape[0]))
     y_rows[:, :nq] = S
     filter_rows = (2 * nq + 2 * n + np.arange(n) if acceleration == "filter"
-                   else None)
+                   else np.zeros(0, int))
+    if loop.estimate_rows is not None:  # an observer's joints start there
+        filter_rows = np.r_[filter_rows, loop.estimate_rows]
     found.lag = lag
     found.settled_deviation = fast_lag.loop_deviation(
         loop.M, loop.period, y_rows, filter_rows, design.Td, design.xi)
@@ -230,10 +209,16 @@ def _candidates(design, search: bool, acceleration: str, period: float):
             yield float(mu), filter_mu
 
 
+def margin_score(found: Margins) -> float:
+    """The worst margin in units of the one required."""
+    return min(float(np.min(found.phase_deg)) / PHASE_MARGIN_DEG,
+               float(np.min(found.gain_db)) / GAIN_MARGIN_DB)
+
+
 def design_mu(design, fine, period: float, delay_periods: int,
               damping_floor: float = DAMPING_FLOOR, search: bool = True,
-              acceleration: str = "none",
-              lag: np.ndarray | None = None) -> tuple[object, SampledDesign]:
+              acceleration: str = "none", lag: np.ndarray | None = None,
+              loop_of=None) -> tuple[object, SampledDesign]:
     """The design with the smallest mu, from the continuous rule's
     ``design.mu`` up to MU_MAX on a logarithmic grid (with ``acceleration``
     filter, and filter_mu not given, each with the filters of
@@ -244,7 +229,9 @@ def design_mu(design, fine, period: float, delay_periods: int,
     GAIN_MARGIN_DB or deg / PHASE_MARGIN_DEG), is the largest, and a
     one-line report (or ``design`` itself when none is stable).
     ``search`` False: mu is ``design.mu``. ``lag``: the actuators'
-    (actuator_lag), in every loop judged."""
+    (actuator_lag), in every loop judged. ``loop_of(trial, arm, period,
+    delay, plant, acceleration)``: the loop judged instead of sampled_loop
+    (design_observed.trial_loops: the law reading an observer)."""
     flexible = fine.n_q > fine.n_u
     plant_model = with_damping(fine, damping_floor) if flexible else fine
     plant = linear_plant(plant_model, None)
@@ -252,24 +239,30 @@ def design_mu(design, fine, period: float, delay_periods: int,
     for mu, filter_mu in _candidates(design, search, acceleration,
                                      period):
         trial = dataclasses.replace(design, mu=mu, filter_mu=filter_mu)
-        loop = sampled_loop(trial, plant_model, period, delay_periods,
-                            plant=plant, acceleration=acceleration, lag=lag)
-        if loop.spectral_radius() >= 1.0:
+        loop = (loop_of(trial, plant_model, period, delay_periods, plant,
+                        acceleration) if loop_of is not None else
+                sampled_loop(trial, plant_model, period, delay_periods,
+                             plant=plant, acceleration=acceleration, lag=lag))
+        loops = (loop, *loop.others)
+        if any(one.spectral_radius() >= 1.0 for one in loops):
             continue
-        found = margins(loop)
+        found = min((margins(one) for one in loops), key=margin_score)
         if found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
             return trial, with_lag(trial, SampledDesign(
                 period, delay_periods, damping_floor, found, True), loop,
                 plant[2], acceleration)
-        worst = min(float(np.min(found.phase_deg)) / PHASE_MARGIN_DEG,
-                    float(np.min(found.gain_db)) / GAIN_MARGIN_DB)
+        worst = margin_score(found)
         if best is None or worst > best[0]:
             best = (worst, trial, found, loop)
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
-             f"{100 * damping_floor:g}% damping")
+             f"{100 * damping_floor:g}"
+             f"{'' if loop_of is None else f'-{400 * damping_floor:g}'}% "
+             "damping")
     if lag is not None:
         where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
+    if loop_of is not None:
+        where += ", reading its sensors through the observer"
     tried = (f"no mu up to {MU_MAX:g} s" if search
              else f"mu = {design.mu:.3g} s")
     if acceleration == "filter":

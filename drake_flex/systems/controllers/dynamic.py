@@ -109,6 +109,8 @@ def DynamicController_(T):
             survive on the refined beam (null: 0.5%, design_sampled).
         actuator_lag: each joint's torque lag behind u [s] (a motor's L /
             R) in a design at a period (actuator_lag; null: ideal torque).
+        observer: the sensors and observer the law reads through
+            (design_observed.ObserverSpec), judged in a design at a period.
     """
 
     class Impl(Sampling, LeafSystem_[T]):
@@ -135,6 +137,7 @@ def DynamicController_(T):
             delay_periods: int = 0,
             damping_floor: float | None = None,
             actuator_lag: float | Sequence[float] | None = None,
+            observer=None,
             converter=None,
             _design=None,
         ):
@@ -145,12 +148,9 @@ def DynamicController_(T):
                 raise ValueError("DynamicController.acceleration must be "
                                  f"one of {', '.join(ACCELERATIONS)}, got "
                                  f"{acceleration!r}")
-            if model is not None:
-                n = model.n_u
-            elif K0 is not None:
-                n = np.atleast_2d(K0).shape[0]
-            else:
-                n = num_joints or np.atleast_1d(K1).size
+            n = (model.n_u if model is not None else
+                 np.atleast_2d(K0).shape[0] if K0 is not None else
+                 num_joints or np.atleast_1d(K1).size)
             for name, value in (("mu", mu), ("Td", Td), ("xi", xi)):
                 if value is not None:
                     check_positive(f"DynamicController.{name}", value)
@@ -164,7 +164,7 @@ def DynamicController_(T):
                     filter_d=filter_d, acceleration=acceleration,
                     sample_period=sample_period,
                     delay_periods=delay_periods, damping_floor=damping_floor,
-                    actuator_lag=actuator_lag)
+                    actuator_lag=actuator_lag, observer=observer)
             if model is not None:
                 mu, K0 = self.design.mu, self.design.K0
                 q_nom = (np.zeros(model.n_q) if nominal_q is None
@@ -189,6 +189,7 @@ def DynamicController_(T):
                                  f"got {self.K0.shape}")
             self.check_fast, self.damping_floor = check_fast, damping_floor
             self.actuator_lag, self.gravity_model = actuator_lag, gravity_model
+            self.observer = observer
             if self.B_nominal is not None and check_fast:
                 self.check_fast_subsystem(self.B_nominal)
             if gravity_model is not None and gravity_model.n_q > n:
@@ -214,8 +215,8 @@ def DynamicController_(T):
                  else other.filter_mu),
                 other.filter_d, other.acceleration, other.gravity_model,
                 other.sample_period, other.delay_periods, other.damping_floor,
-                other.actuator_lag, converter=converter, _design=other.design,
-            )
+                other.actuator_lag, other.observer, converter=converter,
+                _design=other.design)
 
         def fast_subsystem_eigenvalues(self, B) -> np.ndarray:
             """Eigenvalues of (4.38) for the output gain B."""
