@@ -85,17 +85,24 @@ def drake_loop(law, diff_filter, fine, h: float,
     else:
         builder.Connect(arm.get_output_port(),
                         law.GetInputPort("controlled_output"))
-    if diff_filter is not None:
-        builder.AddSystem(diff_filter)
-        split = builder.AddSystem(Demultiplexer([n, n]))
-        builder.Connect(arm.get_output_port(), split.get_input_port())
-        builder.Connect(split.get_output_port(0),
-                        diff_filter.GetInputPort("y"))
-        builder.Connect(diff_filter.GetOutputPort("yddot_hat"),
-                        law.GetInputPort("yddot"))
+    connect_filter(builder, diff_filter, arm.get_output_port(), law)
     builder.ExportInput(arm.get_input_port(), "d")
     builder.ExportOutput(law.GetOutputPort("actuation"), "u")
     return linearised_update(builder.Build(), h)
+
+
+def connect_filter(builder, diff_filter, y_and_rate, law) -> None:
+    """The law's ``yddot`` from ``diff_filter`` (None: none) on the y of
+    the port ``y_and_rate`` ([y, ydot])."""
+    if diff_filter is None:
+        return
+    n = law.GetInputPort("yddot").size()
+    builder.AddSystem(diff_filter)
+    split = builder.AddSystem(Demultiplexer([n, n]))
+    builder.Connect(y_and_rate, split.get_input_port())
+    builder.Connect(split.get_output_port(0), diff_filter.GetInputPort("y"))
+    builder.Connect(diff_filter.GetOutputPort("yddot_hat"),
+                    law.GetInputPort("yddot"))
 
 
 def linearised_update(diagram, h: float) -> SampledLoop:
@@ -190,15 +197,8 @@ def drake_observed_loop(law, diff_filter, fine, h: float, observer,
     else:
         builder.Connect(observer.GetOutputPort("controlled_output"),
                         law.GetInputPort("controlled_output"))
-    if diff_filter is not None:
-        builder.AddSystem(diff_filter)
-        split = builder.AddSystem(Demultiplexer([n, n]))
-        builder.Connect(observer.GetOutputPort("controlled_output"),
-                        split.get_input_port())
-        builder.Connect(split.get_output_port(0),
-                        diff_filter.GetInputPort("y"))
-        builder.Connect(diff_filter.GetOutputPort("yddot_hat"),
-                        law.GetInputPort("yddot"))
+    connect_filter(builder, diff_filter,
+                   observer.GetOutputPort("controlled_output"), law)
     builder.ExportInput(arm.get_input_port(), "d")
     builder.ExportOutput(law.GetOutputPort("actuation"), "u")
     return differenced_update(builder.Build(), h)
