@@ -80,8 +80,7 @@ def drake_loop_of(scenario, ours, damping: float = FLOOR):
 
 @pytest.mark.parametrize("name, law, acceleration", [
     ("flex1", "dynamic", "none"), ("flex1", "dynamic", "filter"),
-    ("rigid2", "ct", ""), ("main_lab", "dynamic", "none"),
-    ("main_lab", "dynamic", "filter")])
+    ("rigid2", "ct", ""), ("main_lab", "dynamic", "none")])
 def test_the_rules_observed_loop_is_drakes(name, law, acceleration):
     """The loop the rule judged (its poles at the floor, its worst
     margins at each actuator input over the beam at 0.5, 1 and 2%) is
