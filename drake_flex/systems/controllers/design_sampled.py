@@ -243,10 +243,15 @@ def design_mu(design, fine, period: float, delay_periods: int,
                         acceleration) if loop_of is not None else
                 sampled_loop(trial, plant_model, period, delay_periods,
                              plant=plant, acceleration=acceleration, lag=lag))
-        loops = (loop, *loop.others)
-        if any(one.spectral_radius() >= 1.0 for one in loops):
+        if any(one.spectral_radius() >= 1.0 for one in (loop, *loop.others)):
             continue
-        found = min((margins(one) for one in loops), key=margin_score)
+        found = margins(loop)
+        if loop.others:  # the worst over them, unless it cannot count
+            if best is not None and margin_score(found) <= best[0] and \
+                    not found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
+                continue
+            found = min((found, *map(margins, loop.others)),
+                        key=margin_score)
         if found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
             return trial, with_lag(trial, SampledDesign(
                 period, delay_periods, damping_floor, found, True), loop,
