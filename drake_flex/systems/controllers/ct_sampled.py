@@ -125,39 +125,37 @@ def check_ct(law, period: float, delay_periods: int,
     fine = refined(model)
     if is_flexible(fine):
         fine = with_damping(fine, damping_floor)
+    spread = ""  # with an observer: the other dampings judged too
+    if observer is not None and is_flexible(fine):
+        spread = f"-{400 * damping_floor:g}"
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
-             f"{100 * damping_floor:g}% damping")
+             f"{100 * damping_floor:g}{spread}% damping")
     if lag is not None:
         where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
     if observer is None:
         loop = ct_loop(K, fine, projection(model, fine), period,
                        delay_periods, lag=lag)
-    else:  # a static gain on the observer's estimate, 0.5-2% damping
+    else:  # a static gain on the observer's estimate
         from drake_flex.systems.controllers.design_observed import (
-            OBSERVED_DAMPINGS,
-            observed_loop,
+            observed_arms,
+            observed_loops,
         )
 
-        n, seen = model.n_u, observer.observer_map(model, period,
-                                                   damping_floor)
-        loops = [observed_loop(
-            np.zeros((0, 0)), np.zeros((0, 2 * model.n_q)),
-            np.zeros((n, 0)), K, with_damping(fine, k * damping_floor)
-            if is_flexible(fine) else fine, seen, period, delay_periods,
-            lag=lag) for k in OBSERVED_DAMPINGS]
-        loop = max(loops, key=lambda one: one.spectral_radius())
-        if loop.spectral_radius() < 1.0:
-            loop = min(loops, key=lambda one: margin_score(margins(one)))
-        if is_flexible(fine):
-            where = where.replace(f"{100 * damping_floor:g}%", (
-                f"{100 * damping_floor:g}-{400 * damping_floor:g}%"))
+        n = model.n_u
+        loop = observed_loops(
+            (np.zeros((0, 0)), np.zeros((0, 2 * model.n_q)),
+             np.zeros((n, 0)), K), observed_arms(refined(model),
+                                                 damping_floor),
+            observer.observer_map(model, period, damping_floor), period,
+            delay_periods, lag)
         where += ", reading its sensors through the observer"
-    if loop.spectral_radius() >= 1.0:
+    loops = (loop, *loop.others)
+    if any(one.spectral_radius() >= 1.0 for one in loops):
         return SampledDesign(period, delay_periods, damping_floor, None,
                              False, f"computed torque's sampled loop is "
                              f"unstable {where}")
-    found = margins(loop)
+    found = min(map(margins, loops), key=margin_score)  # the worst
     if found.meets(GAIN_MARGIN_DB, PHASE_MARGIN_DEG):
         return SampledDesign(period, delay_periods, damping_floor, found,
                              True)

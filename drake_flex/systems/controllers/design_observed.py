@@ -32,6 +32,7 @@ from drake_flex.models.sensing import measurement_std, sensor_matrix
 from drake_flex.systems.controllers.actuator_lag import behind_actuators, place
 from drake_flex.systems.controllers.design_loop import (
     at_rest,
+    is_flexible,
     linear_plant,
     with_damping,
 )
@@ -77,7 +78,7 @@ class ObserverSpec:
 class ObserverMap:
     """The observer's linear one-period map on the law's model at a
     period: post = Pz z + Pe e + K C_f x (the module doc), z = [x_hat,
-    d_hat]; ``rows`` picks x_hat (the law's [q, v]) from post."""
+    d_hat], whose first n_x entries are x_hat (the law's [q, v])."""
 
     Rz: np.ndarray  # prior = Rz z + Re e
     Re: np.ndarray
@@ -164,29 +165,45 @@ def observed_loop(Mkk: np.ndarray, Mkp: np.ndarray, Ck: np.ndarray,
 OBSERVED_DAMPINGS = (1.0, 2.0, 4.0)
 
 
+def observed_arms(fine, floor: float) -> list:
+    """The refined arm ``fine`` at every OBSERVED_DAMPINGS of ``floor``
+    (the arm alone when it is rigid)."""
+    if not is_flexible(fine):
+        return [fine]
+    return [with_damping(fine, k * floor) for k in OBSERVED_DAMPINGS]
+
+
+def observed_loops(maps, arms: list, observer: ObserverMap, period: float,
+                   delay_periods: int, lag, plants=None) -> SampledLoop:
+    """observed_loop of the law's ``maps`` (Mkk, Mkp, Ck, Dk) on the first
+    of ``arms`` (observed_arms), its ``others`` the same on the rest;
+    ``plants``: their linearisations, when known."""
+    first, *others = (
+        observed_loop(*maps, arm, observer, period, delay_periods,
+                      plant=plant, lag=lag)
+        for arm, plant in zip(arms, plants or [None] * len(arms),
+                              strict=True))
+    first.others = tuple(others)
+    return first
+
+
 def trial_loops(model, observer: ObserverMap, lag, fine, floor: float):
-    """The loops design_sampled.design_mu judges for each trial design:
+    """The loop design_sampled.design_mu judges for each trial design:
     the dynamic law (controller_map on its ``model``) reading
-    ``observer`` on the refined arm ``fine`` at ``floor`` (the loop) and
-    at the other OBSERVED_DAMPINGS (its ``others``), behind the actuators'
-    ``lag``."""
+    ``observer`` on the refined arm ``fine`` at every OBSERVED_DAMPINGS
+    (observed_loops), behind the actuators' ``lag``."""
     S = linear_plant(model)[2]
-    others = [with_damping(fine, k * floor) for k in OBSERVED_DAMPINGS[1:]]
-    plants = [linear_plant(arm) for arm in others]
+    arms = observed_arms(fine, floor)
+    plants = [linear_plant(arm) for arm in arms]
 
     def loop(trial, arm, period, delay_periods, plant, acceleration):
-        Mkk, Mkp, Ck = controller_map(trial, S, model.n_q, period,
-                                      acceleration)
-        first = observed_loop(Mkk, Mkp, Ck, None, arm, observer, period,
-                              delay_periods, plant=plant, lag=lag)
-        first.others = tuple(
-            observed_loop(Mkk, Mkp, Ck, None, other, observer, period,
-                          delay_periods, plant=linear, lag=lag)
-            for other, linear in zip(others, plants, strict=True))
-        return first
+        maps = (*controller_map(trial, S, model.n_q, period, acceleration),
+                None)
+        return observed_loops(maps, arms, observer, period, delay_periods,
+                              lag, plants)
 
     return loop
 
 
 __all__ = ["OBSERVED_DAMPINGS", "ObserverMap", "ObserverSpec", "observed_loop",
-           "observer_map", "trial_loops"]
+           "observed_arms", "observed_loops", "observer_map", "trial_loops"]

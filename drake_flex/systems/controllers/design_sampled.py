@@ -262,7 +262,7 @@ def design_mu(design, fine, period: float, delay_periods: int,
     where = (f"at a period of {period:g} s (delay {delay_periods}) on the "
              f"beam refined to {fine.modes_per_link} modes at "
              f"{100 * damping_floor:g}"
-             f"{'' if loop_of is None else f'-{400 * damping_floor:g}'}% "
+             f"{f'-{400 * damping_floor:g}' if loop_of and flexible else ''}% "
              "damping")
     if lag is not None:
         where += f" behind a torque lag of {1e3 * lag.max():.3g} ms"
